@@ -1,0 +1,154 @@
+"""The ``hmt`` command line: thin, parse -> call the library -> print -> exit code.
+
+Results go to stdout, diagnostics and progress to stderr.  Exit codes: see
+:class:`humoto_cli.errors.ExitCode` (design.md).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from . import __version__
+from .errors import ExitCode, SpecError
+from .paths import resolve_spec, schemas_dir, shipped_specs
+
+app = typer.Typer(
+    name="hmt",
+    help="Hierarchical least-squares control of robots (the successor of Humoto).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_show_locals=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+def _err() -> Console:
+    return Console(stderr=True, highlight=False)  # created per call so that test runners capture it
+
+
+def _fail(code: ExitCode, message: str) -> typer.Exit:
+    _err().print(message, markup=False)
+    return typer.Exit(int(code))
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"hmt {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: Annotated[Optional[bool], typer.Option("--version", callback=_version, is_eager=True, help="Show the version.")] = None,
+) -> None:
+    """hmt: describe variables, tasks and priorities in YAML; solve them exactly."""
+
+
+@app.command()
+def solve(
+    spec: Annotated[str, typer.Argument(help="A spec file, or a shipped spec by name (see `hmt list`).")],
+    json_out: Annotated[bool, typer.Option("--json", help="Print the solution as JSON.")] = False,
+    method: Annotated[Optional[str], typer.Option(help="lexicographic (default) or qp.")] = None,
+    backend: Annotated[Optional[str], typer.Option(help="daqp, proxsuite, piqp, quadprog or clarabel.")] = None,
+    set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a spec value: dotted.key=value (repeatable).")] = None,
+    max_iterations: Annotated[Optional[int], typer.Option(min=1, help="Iteration limit per backend call.")] = None,
+    time_limit: Annotated[Optional[float], typer.Option(min=0.0, help="Time limit of the whole solve, seconds.")] = None,
+) -> None:
+    """Solve a `kind: problem` spec and print levels, violations and status."""
+    from .solvers import Solver
+    from .spec import load_problem
+
+    path = resolve_spec(spec)
+    if path is None:
+        raise _fail(ExitCode.INVALID_INPUT, f"{spec}: no such file or shipped spec (see `hmt list`)")
+    overrides = list(set_ or [])
+    overrides += [f"solver.method={method}"] if method else []
+    overrides += [f"solver.backend={backend}"] if backend else []
+    overrides += [f"solver.max_iterations={max_iterations}"] if max_iterations else []
+    overrides += [f"solver.time_limit={time_limit}"] if time_limit else []
+    try:
+        problem, hierarchy = load_problem(path, overrides)
+        try:
+            solver = Solver(problem.solver.method, problem.solver.backend)
+        except ImportError as exc:
+            hint = " (GPL: install it with `pip install hmt[quadprog]`)" if problem.solver.backend == "quadprog" else ""
+            raise _fail(ExitCode.INVALID_INPUT, f"backend '{problem.solver.backend}' is not installed{hint}: {exc}") from None
+        solution = solver.solve(hierarchy, max_iterations=problem.solver.max_iterations,
+                                time_limit=problem.solver.time_limit)
+    except SpecError as exc:
+        for d in exc.diagnostics:
+            _err().print(str(d), markup=False)
+        raise typer.Exit(int(ExitCode.INVALID_INPUT)) from None
+    except KeyboardInterrupt:
+        raise _fail(ExitCode.INTERRUPTED, "interrupted") from None
+    if json_out:
+        typer.echo(json.dumps(solution.to_json()))
+    else:
+        _print_solution(solution, problem.name or path.stem)
+    if solution.status.value != "optimal":
+        raise typer.Exit(int(ExitCode.NOT_SOLVED))
+
+
+def _print_solution(solution, title: str) -> None:
+    out = Console(highlight=False)
+    table = Table(title=f"{title}: {solution.status.value}", title_justify="left")
+    for col in ("level", "task", "weight", "‖v‖", "level objective"):
+        table.add_column(col, justify="left" if col == "task" else "right")
+    for i, level in enumerate(solution.levels, start=1):
+        for j, (name, t) in enumerate(level.tasks.items()):
+            table.add_row(str(i) if j == 0 else "", name, f"{t.weight:g}", f"{t.norm:.6g}",
+                          f"{level.objective:.6g}" if j == 0 else "")
+    out.print(table)
+    for name, value in solution.variables.items():
+        out.print(f"{name} = [{', '.join(f'{v:.6g}' for v in value)}]")
+    out.print(f"method {solution.method}, backend {solution.backend}, {solution.iterations} iterations, "
+              f"{solution.time_s * 1e3:.3f} ms (backend {solution.backend_time_s * 1e3:.3f} ms)")
+    if solution.message:
+        out.print(solution.message, markup=False)
+
+
+@app.command("list")
+def list_specs() -> None:
+    """List the shipped specs and scenarios (name, kind, title)."""
+    from .spec.yaml_loader import load_file
+
+    table = Table(show_header=True, header_style="bold")
+    for col in ("name", "kind", "title"):
+        table.add_column(col)
+    for name, path in shipped_specs():
+        try:
+            data = load_file(path).data
+            kind, title = data.get("kind", "?"), data.get("name") or ""
+        except SpecError:
+            kind, title = "invalid", ""
+        table.add_row(name, str(kind), str(title))
+    Console(highlight=False).print(table)
+
+
+@app.command()
+def schema(
+    check: Annotated[bool, typer.Option("--check", help="Exit 4 if the shipped schemas are stale; write nothing.")] = False,
+    out_dir: Annotated[Optional[Path], typer.Option("--dir", help="Directory of the schemas (default: the shipped schemas/).")] = None,
+) -> None:
+    """Write the JSON Schemas of the spec kinds (or check that they are up to date)."""
+    from .spec.schema import stale_schemas, write_schemas
+
+    directory = out_dir or schemas_dir()
+    if check:
+        stale = stale_schemas(directory)
+        if stale:
+            raise _fail(ExitCode.SCHEMA_STALE, f"stale schemas in {directory}: {', '.join(stale)} (run `hmt schema`)")
+        typer.echo(f"schemas in {directory} are up to date")
+        return
+    for path in write_schemas(directory):
+        typer.echo(f"wrote {path}")
+
+
+def run() -> None:
+    app()

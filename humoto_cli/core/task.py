@@ -1,0 +1,202 @@
+"""Least-squares tasks ``lower <= A chi <= upper`` (manual Part I, 2.1 and 2.5.2.2).
+
+A task is a set of rows of the decision vector ``chi`` (length ``n``).  Its *violation*
+``v`` is defined by (2.2): ``lower <= A chi - v <= upper`` with the least ``|v|``, i.e.
+``v = r - clip(r, lower, upper)`` for ``r = A chi``: zero when a row is satisfied,
+negative below its lower bound, positive above its upper bound.
+
+Sparsity types (the table of 2.5.2.2) are detected from the matrix, never declared:
+
+=============  ==========================================================
+``DENSE``      ``A chi``: a general dense matrix
+``SEGMENT``    ``A S chi``: dense on a contiguous segment of ``chi``
+``WEIGHTED``   ``G I chi``: one non-zero per row (a gain), distinct columns
+``SELECTION``  ``I chi``: one unit entry per row, distinct columns
+=============  ==========================================================
+
+``WEIGHTED`` and ``SELECTION`` tasks are *simple*: when they are hard constraints they
+become simple bounds of the solver (a ``G I`` row ``lo <= g x_i <= hi`` is the bound
+``lo/g <= x_i <= hi/g``, swapped for ``g < 0``).
+
+Bound types (the columns of that table): ``=0``, ``=b``, ``lb<=``, ``<=ub``, ``lb<=..<=ub``.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+
+class Sparsity(str, enum.Enum):
+    DENSE = "A"
+    SEGMENT = "AS"
+    WEIGHTED = "GI"
+    SELECTION = "I"
+
+
+class BoundType(str, enum.Enum):
+    ZERO = "=0"
+    EQUAL = "=b"
+    LOWER = "lb<="
+    UPPER = "<=ub"
+    BOTH = "lb<=..<=ub"
+
+
+def violation(r: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """The violation (2.2) of rows with values ``r``: ``r - clip(r, lower, upper)``."""
+    return r - np.clip(r, lower, upper)
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    """Rows ``lower <= A chi <= upper`` over a decision vector of length ``n``.
+
+    ``A`` is stored dense (``m x n``); the sparsity and bound types are derived from it.
+    Equality rows have ``lower == upper``.  Infinite bounds are ``+-inf``.
+    """
+
+    name: str
+    A: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def __post_init__(self) -> None:
+        A = np.atleast_2d(np.asarray(self.A, dtype=float))
+        m = A.shape[0]
+        lower = np.broadcast_to(np.asarray(self.lower, dtype=float), (m,)).copy()
+        upper = np.broadcast_to(np.asarray(self.upper, dtype=float), (m,)).copy()
+        if not np.all(np.isfinite(A)):
+            raise ValueError(f"task {self.name!r}: A has non-finite entries")
+        if np.any(np.isnan(lower)) or np.any(np.isnan(upper)):
+            raise ValueError(f"task {self.name!r}: bounds contain NaN")
+        if np.any(lower > upper):
+            i = int(np.argmax(lower > upper))
+            raise ValueError(f"task {self.name!r}: row {i}: lower {lower[i]} > upper {upper[i]}")
+        if np.any(lower == np.inf) or np.any(upper == -np.inf):
+            raise ValueError(f"task {self.name!r}: a lower bound of +inf or an upper bound of -inf")
+        for arr in (A, lower, upper):
+            arr.setflags(write=False)
+        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "lower", lower)
+        object.__setattr__(self, "upper", upper)
+
+    # -- constructors -----------------------------------------------------------------
+    @classmethod
+    def bounds(cls, name: str, n: int, indices, lower=-np.inf, upper=np.inf, gains=None) -> Task:
+        """Simple bounds ``lower <= g_i chi[i] <= upper`` on ``indices`` (types I / G I)."""
+        idx = np.asarray(indices, dtype=int)
+        A = np.zeros((idx.size, n))
+        A[np.arange(idx.size), idx] = 1.0 if gains is None else np.asarray(gains, dtype=float)
+        return cls(name, A, lower, upper)
+
+    @classmethod
+    def equality(cls, name: str, A, b=0.0) -> Task:
+        """``A chi = b`` (types ``=0`` / ``=b``)."""
+        return cls(name, A, b, b)
+
+    # -- structure --------------------------------------------------------------------
+    @property
+    def n_rows(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def n_vars(self) -> int:
+        return self.A.shape[1]
+
+    @cached_property
+    def is_equality(self) -> np.ndarray:
+        """Mask of equality rows (``lower == upper``)."""
+        return self.lower == self.upper
+
+    @cached_property
+    def sparsity(self) -> Sparsity:
+        nz = self.A != 0
+        per_row = nz.sum(axis=1)
+        if self.n_rows and np.all(per_row == 1):
+            cols = np.argmax(nz, axis=1)
+            if np.unique(cols).size == cols.size:
+                gains = self.A[np.arange(self.n_rows), cols]
+                return Sparsity.SELECTION if np.all(gains == 1.0) else Sparsity.WEIGHTED
+        used = np.flatnonzero(nz.any(axis=0))
+        if used.size and used.size < self.n_vars:
+            return Sparsity.SEGMENT
+        return Sparsity.DENSE
+
+    @cached_property
+    def segment(self) -> tuple[int, int]:
+        """``(offset, length)`` of the smallest contiguous column range holding all non-zeros."""
+        used = np.flatnonzero((self.A != 0).any(axis=0))
+        if used.size == 0:
+            return (0, 0)
+        return (int(used[0]), int(used[-1] - used[0] + 1))
+
+    @cached_property
+    def bound_type(self) -> BoundType:
+        if np.all(self.is_equality):
+            return BoundType.ZERO if np.all(self.lower == 0) else BoundType.EQUAL
+        has_lower = np.isfinite(self.lower)
+        has_upper = np.isfinite(self.upper)
+        if not has_upper.any():
+            return BoundType.LOWER
+        if not has_lower.any():
+            return BoundType.UPPER
+        return BoundType.BOTH
+
+    @property
+    def is_simple(self) -> bool:
+        """A ``G I`` or ``I`` task: it maps to simple bounds of the solver."""
+        return self.sparsity in (Sparsity.WEIGHTED, Sparsity.SELECTION)
+
+    # -- evaluation -------------------------------------------------------------------
+    def violation(self, chi: np.ndarray) -> np.ndarray:
+        """Violation (2.2) of every row at ``chi``."""
+        return violation(self.A @ chi, self.lower, self.upper)
+
+
+@dataclass(frozen=True)
+class WeightedTask:
+    """A task inside a level: it adds ``weight * ||v||^2`` to the level's objective."""
+
+    task: Task
+    weight: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.weight) and self.weight > 0):
+            raise ValueError(f"task {self.task.name!r}: weight must be finite and > 0, got {self.weight}")
+
+
+@dataclass(frozen=True)
+class Level:
+    """A priority level: the objective ``sum_t w_t ||v_t||^2`` (manual 2.2, 2.5)."""
+
+    entries: tuple[WeightedTask, ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self,
+            "entries",
+            tuple(e if isinstance(e, WeightedTask) else WeightedTask(e) for e in self.entries),
+        )
+        if not self.entries:
+            raise ValueError("a level needs at least one task")
+
+    @cached_property
+    def stacked(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """All rows of the level: ``(M, lower, upper, row_weight)``."""
+        M = np.vstack([e.task.A for e in self.entries])
+        lo = np.concatenate([e.task.lower for e in self.entries])
+        hi = np.concatenate([e.task.upper for e in self.entries])
+        w = np.concatenate([np.full(e.task.n_rows, e.weight) for e in self.entries])
+        return M, lo, hi, w
+
+    @cached_property
+    def row_origins(self) -> list[tuple[str, int]]:
+        """``(task name, row)`` of every stacked row."""
+        return [(e.task.name, i) for e in self.entries for i in range(e.task.n_rows)]
+
+    def objective(self, chi: np.ndarray) -> float:
+        """``sum_t w_t ||v_t(chi)||^2``."""
+        return float(sum(e.weight * np.sum(e.task.violation(chi) ** 2) for e in self.entries))

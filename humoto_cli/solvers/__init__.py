@@ -1,0 +1,44 @@
+"""Solvers of hierarchies: methods ``lexicographic`` (default) and ``qp`` over a backend."""
+
+from __future__ import annotations
+
+from ..core.hierarchy import ActiveSet, Hierarchy, Solution
+from .backends import BACKEND_NAMES, available_backends, make_backend
+from .backends.base import Backend
+from .lexicographic import solve_lexicographic
+from .two_level_qp import solve_two_level_qp
+
+METHODS = {"lexicographic": solve_lexicographic, "qp": solve_two_level_qp}
+
+
+class Solver:
+    """A method and a backend object; keep one across the steps of an MPC loop so that the
+    backend's workspaces are reused (and warm started) instead of set up anew."""
+
+    def __init__(self, method: str = "lexicographic", backend: str | Backend = "daqp") -> None:
+        if method not in METHODS:
+            raise ValueError(f"unknown method {method!r} (choose from {', '.join(METHODS)})")
+        self.method = method
+        self.backend = make_backend(backend) if isinstance(backend, str) else backend
+
+    def solve(
+        self,
+        hierarchy: Hierarchy,
+        *,
+        guess=None,
+        active_set_guess: ActiveSet | None = None,
+        max_iterations: int | None = None,
+        time_limit: float | None = None,
+    ) -> Solution:
+        """Solve ``hierarchy``: ``guess`` a solution guess (chi), ``active_set_guess`` as
+        returned in :attr:`Solution.active_set`, ``time_limit`` in seconds."""
+        return METHODS[self.method](hierarchy, self.backend, guess=guess, active_set_guess=active_set_guess,
+                                    max_iterations=max_iterations, time_limit=time_limit)
+
+
+def solve(hierarchy: Hierarchy, method: str = "lexicographic", backend: str | Backend = "daqp", **options) -> Solution:
+    """Solve ``hierarchy`` once (see :meth:`Solver.solve` for the options)."""
+    return Solver(method, backend).solve(hierarchy, **options)
+
+
+__all__ = ["BACKEND_NAMES", "METHODS", "Solver", "available_backends", "make_backend", "solve"]

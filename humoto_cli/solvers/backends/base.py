@@ -1,0 +1,47 @@
+"""What a QP backend is: a reusable object that solves :class:`~humoto_cli.solvers.qp.QP`.
+
+A backend keeps one native workspace per *slot* (the cascade uses one slot per level), so
+that in a receding-horizon loop the same level's QP of the same size is updated in place
+instead of being set up anew.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from ..qp import QP, QPResult
+
+#: A large finite stand-in for infinity, for backends that do not take ``inf``.
+BIG = 1e20
+
+
+def finite(b: np.ndarray, big: float = BIG) -> np.ndarray:
+    """``b`` with ``+-inf`` replaced by ``+-big``."""
+    return np.clip(b, -big, big)
+
+
+class Backend(ABC):
+    """A QP solver.  ``exact``: an active-set method whose optimal points are exact to
+    rounding; ``needs_pd``: the Hessian must be positive definite."""
+
+    name: str = ""
+    exact: bool = False
+    needs_pd: bool = False
+    supports_time_limit: bool = False
+
+    @abstractmethod
+    def solve(
+        self,
+        qp: QP,
+        *,
+        slot: int = 0,
+        y0: np.ndarray | None = None,
+        active: tuple[np.ndarray, np.ndarray] | None = None,
+        max_iter: int | None = None,
+        time_limit: float | None = None,
+    ) -> QPResult:
+        """Solve ``qp``.  ``y0`` is a solution guess, ``active`` an active-set guess
+        (activation codes of the general rows and of the bounds); backends use what they
+        can and ignore the rest.  ``time_limit`` in seconds."""

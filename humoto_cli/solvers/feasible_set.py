@@ -1,0 +1,150 @@
+"""The set of points that keep every level solved so far optimal, in reduced coordinates.
+
+After level ``k`` of a lexicographic hierarchy is solved with optimal violations ``w*``
+(unique: the level's cost is strictly convex in ``w``), the points that keep it optimal are
+
+    { x in F_{k-1} :  M_i x = r_i*            for equality rows and violated rows,
+                      lo_i <= M_i x <= hi_i   for satisfied inequality rows }
+
+with ``r* = M x*``.  This module keeps that set as
+
+    x = x* + Z z,   Z an orthonormal basis of the null space of all pinned rows,
+    plus the retained inequality rows (general rows, and simple rows as bounds on x).
+
+Pinned rows never reach a QP backend as constraints: they are eliminated through ``Z`` (an
+SVD with a rank threshold), so redundant or conflicting pinned rows — the degenerate
+constraints that make a naive cascade fail — simply vanish.  Retained rows are relaxed to
+contain ``x*``, so ``z = 0`` is always feasible for the next level.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: origin of a row: (task name, row index in the task), or None
+Origin = tuple[str, int] | None
+
+
+@dataclass
+class FeasibleSet:
+    x: np.ndarray
+    Z: np.ndarray | None = None  # None: the identity (nothing pinned yet)
+    R: np.ndarray = field(default=None)  # retained general rows (x-space)
+    R_lo: np.ndarray = field(default=None)
+    R_hi: np.ndarray = field(default=None)
+    R_origin: list[Origin] = field(default_factory=list)
+    lb: np.ndarray = field(default=None)  # retained bounds on x
+    ub: np.ndarray = field(default=None)
+    lb_origin: list[Origin] = field(default=None)
+    ub_origin: list[Origin] = field(default=None)
+
+    def __post_init__(self) -> None:
+        n = self.x.size
+        if self.R is None:
+            self.R, self.R_lo, self.R_hi = np.zeros((0, n)), np.zeros(0), np.zeros(0)
+        if self.lb is None:
+            self.lb, self.ub = np.full(n, -np.inf), np.full(n, np.inf)
+            self.lb_origin, self.ub_origin = [None] * n, [None] * n
+
+    @property
+    def n(self) -> int:
+        return self.x.size
+
+    @property
+    def dof(self) -> int:
+        """Dimension of the reduced coordinates ``z``."""
+        return self.n if self.Z is None else self.Z.shape[1]
+
+    def reduce(self, M: np.ndarray) -> np.ndarray:
+        """Rows ``M`` of x-space expressed in ``z``: ``M Z``."""
+        return M if self.Z is None else M @ self.Z
+
+    def lift(self, z: np.ndarray) -> np.ndarray:
+        """``x* + Z z``."""
+        return self.x + (z if self.Z is None else self.Z @ z)
+
+    # -- changing the set -----------------------------------------------------------------
+    def pin(self, P: np.ndarray, rank_tol: float = 1e-9) -> None:
+        """Keep ``P x`` at its current value: remove the directions ``P`` sees from ``Z``.
+
+        A direction counts when its singular value exceeds ``rank_tol`` times the largest
+        row norm of ``P`` (so rows that are dependent on earlier pinned rows add nothing).
+        """
+        if P.shape[0] == 0 or self.dof == 0:
+            return
+        Pz = self.reduce(P)
+        scale = max(1.0, float(np.max(np.linalg.norm(P, axis=1))))
+        _, s, vt = np.linalg.svd(Pz, full_matrices=True)
+        rank = int(np.sum(s > rank_tol * scale))
+        if rank == 0:
+            return
+        basis = vt[rank:].T
+        self.Z = basis if self.Z is None else self.Z @ basis
+
+    def retain(self, M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: list[Origin]) -> None:
+        """Add inequality rows ``lo <= M x <= hi``; rows with one non-zero become bounds."""
+        bounded = np.isfinite(lo) | np.isfinite(hi)
+        M, lo, hi, origins = M[bounded], lo[bounded], hi[bounded], [o for o, b in zip(origins, bounded) if b]
+        nz = M != 0
+        simple = nz.sum(axis=1) == 1
+        for i in np.flatnonzero(simple):
+            j = int(np.argmax(nz[i]))
+            g = M[i, j]
+            blo, bhi = (lo[i] / g, hi[i] / g) if g > 0 else (hi[i] / g, lo[i] / g)
+            if blo > self.lb[j]:
+                self.lb[j], self.lb_origin[j] = blo, origins[i]
+            if bhi < self.ub[j]:
+                self.ub[j], self.ub_origin[j] = bhi, origins[i]
+        keep = ~simple & nz.any(axis=1)
+        if keep.any():
+            self.R = np.vstack([self.R, M[keep]])
+            self.R_lo = np.concatenate([self.R_lo, lo[keep]])
+            self.R_hi = np.concatenate([self.R_hi, hi[keep]])
+            self.R_origin += [o for o, k in zip(origins, keep) if k]
+
+    def move_to(self, x: np.ndarray) -> None:
+        """Make ``x`` the current point and relax the retained rows and bounds to contain it
+        (by rounding-sized amounts), so that ``z = 0`` stays feasible."""
+        self.x = x
+        r = self.R @ x
+        np.minimum(self.R_lo, r, out=self.R_lo)
+        np.maximum(self.R_hi, r, out=self.R_hi)
+        np.minimum(self.lb, x, out=self.lb)
+        np.maximum(self.ub, x, out=self.ub)
+
+    # -- the retained set in reduced coordinates ------------------------------------------
+    def constraints(self, relax: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[Origin], np.ndarray, np.ndarray, list, list]:
+        """The retained set as constraints on ``z``: general rows ``(C, l, u, origins)`` and
+        bounds ``(lb, ub, lb_origins, ub_origins)``.  With ``Z`` the identity the bounds on
+        ``x`` stay bounds; otherwise they become rows ``Z_j z``.  Rows that ``Z`` makes
+        constant (``||R_i Z|| ~ 0``, already implied by pinned rows) are dropped.
+
+        ``relax > 0`` widens every retained bound ``b`` by ``relax (1 + |b|) c_i`` with
+        ``c_i`` in [1, 2) varying from row to row: the classic perturbation that removes
+        degenerate vertices (more active rows than their rank at ``x*``), on which dual
+        active-set codes report feasible problems as infeasible."""
+        d = self.dof
+        r = self.R @ self.x
+        C, lo, hi, orig = self.reduce(self.R), _widen(self.R_lo, -relax) - r, _widen(self.R_hi, relax) - r, list(self.R_origin)
+        lb, ub = _widen(self.lb, -relax), _widen(self.ub, relax)
+        if self.Z is None:
+            return C, lo, hi, orig, lb - self.x, ub - self.x, self.lb_origin, self.ub_origin
+        bounded = np.flatnonzero(np.isfinite(self.lb) | np.isfinite(self.ub))
+        C = np.vstack([C, self.Z[bounded]])
+        lo = np.concatenate([lo, lb[bounded] - self.x[bounded]])
+        hi = np.concatenate([hi, ub[bounded] - self.x[bounded]])
+        orig += [self.lb_origin[j] or self.ub_origin[j] for j in bounded]
+        norms = np.linalg.norm(C, axis=1) if C.shape[0] else np.zeros(0)
+        live = norms > 1e-12 * max(1.0, float(np.max(norms, initial=0.0)))
+        none = [None] * d
+        return C[live], lo[live], hi[live], [o for o, k in zip(orig, live) if k], np.full(d, -np.inf), np.full(d, np.inf), none, none
+
+
+def _widen(b: np.ndarray, relax: float) -> np.ndarray:
+    """``b + relax (1 + |b|) c_i`` with ``c_i = 1 + frac(0.618... i)`` (row-varying)."""
+    if relax == 0.0 or b.size == 0:
+        return b
+    c = 1.0 + np.modf(0.6180339887498949 * np.arange(b.size))[0]
+    return b + relax * (1.0 + np.abs(b)) * c

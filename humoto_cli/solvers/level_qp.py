@@ -1,0 +1,178 @@
+"""One level of a hierarchy as a QP over the current feasible set (manual 2.3, (2.3)).
+
+Level rows ``lo <= M x <= hi`` with weights ``w``; over ``x = x* + Z z``:
+
+* an equality row (``lo == hi = b``) contributes ``w (M_i Z z + M_i x* - b)^2`` directly
+  (ordinary least squares: no slack);
+* an inequality row gets a free slack ``s_i`` with ``lo_i <= M_i x - s_i <= hi_i`` and
+  contributes ``w s_i^2``; at the optimum ``s_i`` is its violation (2.2).
+
+In the QP form ``1/2 y'Hy + g'y`` with ``y = (z, s)``: ``H = 2 diag(Mz_E' W Mz_E, W_I)``,
+``g = (2 Mz_E' W (M_E x* - b), 0)``.  The objective value plus the constant
+``sum w (M_E x* - b)^2`` is the level objective ``sum_t w_t ||v_t||^2``.
+
+The hard constraints are the retained rows and bounds of the feasible set.  A backend that
+needs a positive definite Hessian gets the proximal term ``eps/2 |z - c|^2`` when the ``z``
+block is singular.  Every answer that is not exact by construction is polished on its active
+set against the *unregularised* QP (:mod:`.polish`); while the polished point is not
+certified optimal, the proximal centre ``c`` moves to it and the QP is solved again
+(proximal-point iterations converge to an exact optimum; the polish usually certifies the
+first one).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.hierarchy import Activation, ActiveSet, Status
+from .backends.base import Backend
+from .feasible_set import FeasibleSet, Origin
+from .polish import polish
+from .qp import EQUALITY, LOWER, QP, QPResult, UPPER
+
+_CODES = {Activation.LOWER: LOWER, Activation.UPPER: UPPER, Activation.EQUALITY: EQUALITY}
+
+
+@dataclass
+class LevelRows:
+    M: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    w: np.ndarray
+    origins: list[Origin]
+
+
+@dataclass
+class LevelOutcome:
+    x: np.ndarray | None
+    status: Status
+    iterations: int
+    backend_time_s: float
+    certified: bool  # the answer carries a KKT certificate (or is exact by construction)
+    message: str = ""
+
+
+def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, int, list[Origin], list, list]:
+    """The QP of ``rows`` over ``fs`` (retained constraints widened by ``relax``, see
+    :meth:`FeasibleSet.constraints`)."""
+    d = fs.dof
+    Mz = fs.reduce(rows.M)
+    r0 = rows.M @ fs.x
+    eq = rows.lo == rows.hi
+    # rows with no finite bound can never be violated: no slack for them
+    ineq = ~eq & (np.isfinite(rows.lo) | np.isfinite(rows.hi))
+    mi = int(ineq.sum())
+    WE = rows.w[eq]
+    MzE = Mz[eq]
+    H = np.zeros((d + mi, d + mi))
+    H[:d, :d] = 2.0 * (MzE.T * WE) @ MzE
+    H[d:, d:] = np.diag(2.0 * rows.w[ineq])
+    g = np.zeros(d + mi)
+    g[:d] = 2.0 * MzE.T @ (WE * (r0[eq] - rows.lo[eq]))
+    Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints(relax)
+    C = np.zeros((mi + Cr.shape[0], d + mi))
+    C[:mi, :d] = Mz[ineq]
+    C[:mi, d:] = -np.eye(mi)
+    C[mi:, :d] = Cr
+    l = np.concatenate([rows.lo[ineq] - r0[ineq], lr])
+    u = np.concatenate([rows.hi[ineq] - r0[ineq], ur])
+    lb = np.concatenate([lbz, np.full(mi, -np.inf)])
+    ub = np.concatenate([ubz, np.full(mi, np.inf)])
+    origins = [o for o, k in zip(rows.origins, ineq) if k] + orig_r
+    return QP(H, g, C, l, u, lb, ub), d, origins, list(lbo) + [None] * mi, list(ubo) + [None] * mi
+
+
+def active_guess(origins: list[Origin], lb_origins: list, ub_origins: list, guess: ActiveSet | None):
+    """Activation codes of a level QP's rows and bounds from a per-task active-set guess."""
+    if guess is None:
+        return None
+
+    def code(o: Origin) -> int:
+        if o is None or o[0] not in guess or o[1] >= len(guess[o[0]]):
+            return 0
+        return _CODES.get(Activation(guess[o[0]][o[1]]), 0)
+
+    rows = np.array([code(o) for o in origins], dtype=np.int8)
+    lo = np.array([code(o) == LOWER for o in lb_origins])
+    hi = np.array([code(o) == UPPER for o in ub_origins])
+    bnds = np.where(lo, LOWER, np.where(hi, UPPER, 0)).astype(np.int8)
+    return rows, bnds
+
+
+def _needs_regularisation(H: np.ndarray, d: int) -> bool:
+    """Whether the ``z`` block of ``H`` is not safely positive definite."""
+    if d == 0:
+        return False
+    scale = max(1.0, float(np.max(np.diag(H), initial=0.0)))
+    try:
+        L = np.linalg.cholesky(H[:d, :d])
+    except np.linalg.LinAlgError:
+        return True
+    return float(np.min(np.diag(L))) ** 2 < 1e-10 * scale
+
+
+#: (widening of the retained constraints, relative proximal weight) tried in turn when a
+#: backend fails on a level (a degenerate vertex, or an ill-conditioned regularised QP)
+ATTEMPTS = ((0.0, 1e-9), (1e-10, 1e-7), (1e-8, 1e-5))
+PROXIMAL_ITERATIONS = 6
+
+
+def solve_level(
+    rows: LevelRows,
+    fs: FeasibleSet,
+    backend: Backend,
+    *,
+    slot: int,
+    z0: np.ndarray | None = None,
+    guess: ActiveSet | None = None,
+    max_iter: int | None = None,
+    time_limit: float | None = None,
+    attempts: tuple[tuple[float, float], ...] = ATTEMPTS,
+) -> LevelOutcome:
+    """Solve the level QP and return the new point ``x = x* + Z z`` (not yet adopted).
+
+    When the backend reports the (feasible by construction) QP infeasible or fails, the
+    level is solved again with the retained constraints widened and a larger proximal weight
+    (``attempts``): the answer then keeps the higher levels optimal up to that widening
+    (<= 2e-8 relative)."""
+    iterations, backend_time = 0, 0.0
+    for relax, prox in attempts:
+        qp, d, origins, lbo, ubo = build_qp(rows, fs, relax)
+        regularise = backend.needs_pd and _needs_regularisation(qp.H, d)
+        eps = prox * max(1.0, float(np.max(np.diag(qp.H), initial=0.0)))
+        centre = np.zeros(d)
+        active = active_guess(origins, lbo, ubo, guess)
+        y0 = None if z0 is None else np.concatenate([z0, np.zeros(qp.n - d)])
+        best, certified = None, False
+        for _ in range(PROXIMAL_ITERATIONS if regularise else 1):
+            solved_qp = qp
+            if regularise:
+                H, g = qp.H.copy(), qp.g.copy()
+                H[np.arange(d), np.arange(d)] += eps
+                g[:d] -= eps * centre
+                solved_qp = QP(H, g, qp.C, qp.l, qp.u, qp.lb, qp.ub)
+            res: QPResult = backend.solve(solved_qp, slot=slot, y0=y0, active=active, max_iter=max_iter,
+                                          time_limit=time_limit)
+            iterations += res.iterations
+            backend_time += res.time_s
+            if res.status != Status.OPTIMAL or res.y is None:
+                break
+            y = res.y
+            if backend.exact and not regularise:
+                best, certified = y, True
+                break
+            yp, certified = polish(qp, y)
+            best = yp if yp is not None else y
+            if certified:
+                break
+            centre, y0, active = best[:d], best, None
+        if best is not None:
+            note = "" if certified else "optimality not certified (polish failed)"
+            if relax:
+                note = f"retained constraints widened by {relax:g}" + (f"; {note}" if note else "")
+            return LevelOutcome(fs.lift(best[:d]), Status.OPTIMAL, iterations, backend_time, certified, note)
+        if res.status not in (Status.INFEASIBLE, Status.FAILED):
+            break
+    return LevelOutcome(None, res.status, iterations, backend_time, False, res.message)

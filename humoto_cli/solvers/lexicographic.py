@@ -1,0 +1,93 @@
+"""Method ``lexicographic``: exact for any number of levels, inequalities at any level,
+conflicting levels, rank-deficient and redundant rows (manual 2.3).
+
+Levels are solved in order, each as one QP (:mod:`.level_qp`) over the set of points that
+keep all higher levels optimal (:mod:`.feasible_set`).  After level ``k``:
+
+* its equality rows and its violated inequality rows (``|v_i| > pin_tol (1 + |r_i|)``) are
+  pinned at ``r* = M x*`` (recomputed from ``x*``, never taken from a solver's slack) and
+  eliminated from the variables by a null-space basis;
+* its satisfied inequality rows are kept as constraints, relaxed to contain ``x*``.
+
+A level that ``x*`` already satisfies (all violations zero) costs no QP.  When the null
+space is exhausted, lower levels cannot change ``chi`` and are only evaluated.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
+from .backends.base import Backend
+from .feasible_set import FeasibleSet
+from .level_qp import LevelRows, solve_level
+
+
+def level_rows(level: Level) -> LevelRows:
+    M, lo, hi, w = level.stacked
+    return LevelRows(M, lo, hi, w, level.row_origins)
+
+
+def satisfied(rows: LevelRows, x: np.ndarray, tol: float = 1e-12) -> bool:
+    """Whether every row holds at ``x`` (then the level's optimum, zero, is attained)."""
+    r = rows.M @ x
+    return bool(np.all(np.abs(r - np.clip(r, rows.lo, rows.hi)) <= tol * (1.0 + np.abs(r))))
+
+
+def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float) -> None:
+    """Make the solved level part of the feasible set (see the module docstring)."""
+    r = rows.M @ x
+    v = r - np.clip(r, rows.lo, rows.hi)
+    pinned = (rows.lo == rows.hi) | (np.abs(v) > pin_tol * (1.0 + np.abs(r)))
+    fs.move_to(x)
+    fs.pin(rows.M[pinned])
+    keep = ~pinned
+    fs.retain(rows.M[keep], np.minimum(rows.lo, r)[keep], np.maximum(rows.hi, r)[keep],
+              [o for o, k in zip(rows.origins, keep) if k])
+
+
+def solve_lexicographic(
+    hierarchy: Hierarchy,
+    backend: Backend,
+    *,
+    guess: np.ndarray | None = None,
+    active_set_guess: ActiveSet | None = None,
+    max_iterations: int | None = None,
+    time_limit: float | None = None,
+    pin_tol: float = 1e-8,
+) -> Solution:
+    """Solve ``hierarchy`` lexicographically.  ``guess`` is the starting point (among equal
+    optima the answer stays close to it); on early termination the answer is the point after
+    the last completed level (optimal for all levels above) with status ``max_iterations`` /
+    ``time_limit``."""
+    t0 = time.perf_counter()
+    fs = FeasibleSet(np.zeros(hierarchy.n) if guess is None else np.array(guess, dtype=float))
+    iterations, backend_time, status, message, certified, notes = 0, 0.0, Status.OPTIMAL, "", 0, {}
+    for k, level in enumerate(hierarchy.levels):
+        rows = level_rows(level)
+        x = fs.x
+        if fs.dof > 0 and not satisfied(rows, fs.x):
+            remaining = None if time_limit is None else time_limit - (time.perf_counter() - t0)
+            if remaining is not None and remaining <= 0:
+                status, message = Status.TIME_LIMIT, f"time limit reached before level {k + 1}"
+                break
+            out = solve_level(rows, fs, backend, slot=k, guess=active_set_guess, max_iter=max_iterations,
+                              time_limit=remaining if backend.supports_time_limit else None)
+            iterations += out.iterations
+            backend_time += out.backend_time_s
+            if out.status != Status.OPTIMAL:
+                # every level QP is feasible (z = 0), so "infeasible" is a backend failure
+                status = Status.FAILED if out.status == Status.INFEASIBLE else out.status
+                message = f"level {k + 1}: {out.message or out.status.value}"
+                break
+            x, certified = out.x, certified + out.certified
+            if out.message:
+                notes[k + 1] = out.message
+        adopt(fs, rows, x, pin_tol)
+    return Solution.evaluate(
+        hierarchy, fs.x, status, method="lexicographic", backend=backend.name,
+        time_s=time.perf_counter() - t0, backend_time_s=backend_time, iterations=iterations,
+        message=message, extra={"certified_levels": certified, "dof_left": fs.dof, "notes": notes},
+    )

@@ -1,0 +1,80 @@
+"""The QP that every backend solves, and what a backend returns.
+
+    minimise    1/2 y' H y + g' y
+    subject to  l <= C y <= u        (general rows; l_i == u_i is an equality row)
+                lb <= y <= ub        (simple bounds)
+
+Two-sided rows stay two-sided (manual 2.5.2.1); bounds stay bounds (2.5.2.2).  Infinite
+bounds are ``+-inf``.  Activation codes, per general row and per bound: ``-1`` at the lower
+bound, ``+1`` at the upper bound, ``2`` equality, ``0`` inactive.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.hierarchy import Status
+
+LOWER, INACTIVE, UPPER, EQUALITY = -1, 0, 1, 2
+
+
+@dataclass
+class QP:
+    H: np.ndarray
+    g: np.ndarray
+    C: np.ndarray
+    l: np.ndarray
+    u: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.g.size
+
+    @property
+    def m(self) -> int:
+        return self.C.shape[0]
+
+    def objective(self, y: np.ndarray) -> float:
+        return float(0.5 * y @ self.H @ y + self.g @ y)
+
+    def infeasibility(self, y: np.ndarray) -> float:
+        """Largest violation of a row or a bound at ``y`` (0 when feasible)."""
+        worst = 0.0
+        if self.m:
+            r = self.C @ y
+            worst = max(worst, float(np.max(np.maximum(self.l - r, r - self.u), initial=0.0)))
+        if self.n:
+            worst = max(worst, float(np.max(np.maximum(self.lb - y, y - self.ub), initial=0.0)))
+        return worst
+
+    def activation(self, y: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+        """Activation codes of rows and bounds at ``y`` (a gap of at most ``tol*(1+|b|)``)."""
+        return (
+            _activation(self.C @ y if self.m else np.zeros(0), self.l, self.u, tol),
+            _activation(y, self.lb, self.ub, tol),
+        )
+
+
+def _activation(r: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray:
+    act = np.zeros(r.size, dtype=np.int8)
+    with np.errstate(invalid="ignore"):
+        at_lo = np.isfinite(lo) & (r - lo <= tol * (1 + np.abs(lo)))
+        at_hi = np.isfinite(hi) & (hi - r <= tol * (1 + np.abs(hi)))
+    act[at_lo] = LOWER
+    act[at_hi & ~at_lo] = UPPER
+    act[at_hi & at_lo & (np.abs(r - hi) < np.abs(r - lo))] = UPPER
+    act[lo == hi] = EQUALITY
+    return act
+
+
+@dataclass
+class QPResult:
+    y: np.ndarray | None
+    status: Status
+    iterations: int = 0
+    time_s: float = 0.0  # wall time of the backend call alone
+    message: str = ""

@@ -1,0 +1,82 @@
+"""Method ``qp``: a two-level hierarchy cast as one QP (manual 2.4).
+
+Level 1 is hard: its equality rows are eliminated (least squares for a consistent right-hand
+side, then a null-space basis, so dependent rows are harmless) and its inequality rows are
+constraints.  Level 2 is the objective (its inequality rows, if any, through slacks).
+
+The manual notes that this is only correct when level 1 is feasible.  hmt never approximates:
+an infeasible level 1 gives status ``infeasible``, decided by the backend or, when the backend
+cannot tell (an iteration limit, a failure, an answer that violates level 1), by solving
+level 1 alone as a least-violation problem.  The returned point is then that least-violation
+point of level 1.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..core.hierarchy import ActiveSet, Hierarchy, Solution, Status
+from .backends.base import Backend
+from .feasible_set import FeasibleSet
+from .lexicographic import level_rows
+from .level_qp import ATTEMPTS, LevelRows, solve_level
+
+FEAS_TOL = 1e-7
+
+
+def _hard_violation(rows: LevelRows, x: np.ndarray) -> float:
+    r = rows.M @ x
+    v = np.abs(r - np.clip(r, rows.lo, rows.hi)) / (1.0 + np.abs(r))
+    return float(np.max(v, initial=0.0))
+
+
+def solve_two_level_qp(
+    hierarchy: Hierarchy,
+    backend: Backend,
+    *,
+    guess: np.ndarray | None = None,
+    active_set_guess: ActiveSet | None = None,
+    max_iterations: int | None = None,
+    time_limit: float | None = None,
+) -> Solution:
+    if len(hierarchy.levels) != 2:
+        raise ValueError(f"method 'qp' needs exactly two levels, the hierarchy has {len(hierarchy.levels)}")
+    t0 = time.perf_counter()
+    n = hierarchy.n
+    hard, objective = level_rows(hierarchy.levels[0]), level_rows(hierarchy.levels[1])
+    start = np.zeros(n) if guess is None else np.array(guess, dtype=float)
+    eq = hard.lo == hard.hi
+    E, e = hard.M[eq], hard.lo[eq]
+    x0 = start + (np.linalg.lstsq(E, e - E @ start, rcond=None)[0] if eq.any() else 0.0)
+    info = dict(method="qp", backend=backend.name, iterations=0, backend_time_s=0.0)
+    status, message = Status.OPTIMAL, ""
+    x = x0
+    if eq.any() and np.max(np.abs(E @ x0 - e) / (1.0 + np.abs(e))) > FEAS_TOL:
+        status, message = Status.INFEASIBLE, "the equalities of level 1 are inconsistent"
+    else:
+        fs = FeasibleSet(x0)
+        fs.pin(E)
+        fs.retain(hard.M[~eq], hard.lo[~eq], hard.hi[~eq], [o for o, k in zip(hard.origins, ~eq) if k])
+        z0 = None if guess is None else (start - x0 if fs.Z is None else fs.Z.T @ (start - x0))
+        out = solve_level(objective, fs, backend, slot=0, z0=z0, guess=active_set_guess,
+                          max_iter=max_iterations, time_limit=time_limit, attempts=ATTEMPTS[:1])
+        info["iterations"] += out.iterations
+        info["backend_time_s"] += out.backend_time_s
+        status, message = out.status, out.message
+        if out.status == Status.OPTIMAL:
+            x = out.x
+            if _hard_violation(hard, x) > FEAS_TOL:
+                status, message = Status.FAILED, "the backend's answer violates level 1"
+    if status != Status.OPTIMAL:
+        # decide feasibility of level 1 independently: its least-violation point
+        fs1 = FeasibleSet(np.zeros(n))
+        out1 = solve_level(hard, fs1, backend, slot=1)
+        info["iterations"] += out1.iterations
+        info["backend_time_s"] += out1.backend_time_s
+        if out1.status == Status.OPTIMAL and _hard_violation(hard, out1.x) > FEAS_TOL:
+            status, message, x = Status.INFEASIBLE, "level 1 is infeasible", out1.x
+        elif status == Status.INFEASIBLE:
+            status, message = Status.FAILED, f"backend reported infeasible, but level 1 is feasible ({message})"
+    return Solution.evaluate(hierarchy, x, status, time_s=time.perf_counter() - t0, message=message, **info)

@@ -1,0 +1,38 @@
+"""Loading specs: YAML with marks -> overrides -> pydantic -> semantic checks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..core.hierarchy import Hierarchy
+from ..errors import SpecError
+from .overrides import apply_overrides
+from .problem import ProblemSpec, check, compile_problem
+from .validation import validate
+from .yaml_loader import Document, load_file, load_text
+
+KINDS = {"problem": ProblemSpec}
+
+
+def load_problem(source: str | Path | Document, overrides: list[str] | None = None) -> tuple[ProblemSpec, Hierarchy]:
+    """Read a ``kind: problem`` spec (a path or a loaded document), apply ``--set``
+    overrides, validate and compile it.  Raises :class:`SpecError` with located messages."""
+    doc = source if isinstance(source, Document) else load_file(source)
+    apply_overrides(doc, overrides or [])
+    if not isinstance(doc.data, dict):
+        raise SpecError([doc.error((), "expected a mapping with 'kind: problem'")])
+    kind = doc.data.get("kind")
+    if kind != "problem":
+        known = ", ".join(KINDS)
+        raise SpecError([doc.error(("kind",), f"unknown or missing kind {kind!r} (known: {known})", prefer_key=False)])
+    spec = validate(ProblemSpec, doc)
+    check(spec, doc)
+    return spec, compile_problem(spec)
+
+
+def problem_from_text(text: str, source: str = "<string>", overrides: list[str] | None = None) -> tuple[ProblemSpec, Hierarchy]:
+    """:func:`load_problem` for YAML text (notebooks, tests)."""
+    return load_problem(load_text(text, source), overrides)
+
+
+__all__ = ["Document", "ProblemSpec", "SpecError", "load_problem", "problem_from_text"]

@@ -1,0 +1,49 @@
+"""``--set dotted.key=value`` overrides, applied to a document before validation.
+
+The value is read as YAML (so ``--set solver.time_limit=1e-3`` is a float and
+``--set tasks.box.bounds.upper=[1, 2]`` a list); list elements are addressed by their
+index (``hierarchy.1.0.weight=2``).  An override's errors point at the override itself
+(``--set solver.backend=foo:1:1: ...``).
+"""
+
+from __future__ import annotations
+
+from ..errors import Diagnostic, SpecError
+from .yaml_loader import Document, Mark, load_text
+
+
+def apply_overrides(doc: Document, overrides: list[str]) -> Document:
+    for text in overrides:
+        here = Mark(f"--set {text}", 1, 1)
+        key, sep, raw = text.partition("=")
+        if not sep or not key.strip():
+            raise SpecError([Diagnostic(here, "", "expected dotted.key=value")])
+        parts = [int(p) if p.lstrip("-").isdigit() else p for p in key.strip().split(".")]
+        value = load_text(raw, here.source).data if raw.strip() else None
+        node = doc.data
+        for depth, part in enumerate(parts[:-1]):
+            node = _child(node, part, parts[: depth + 1], here, create=True)
+        last = parts[-1]
+        if isinstance(node, list):
+            if not isinstance(last, int) or not -len(node) <= last < len(node):
+                raise SpecError([Diagnostic(here, key, f"no element {last} in a list of {len(node)}")])
+        elif not isinstance(node, dict):
+            raise SpecError([Diagnostic(here, key, "cannot set a key inside a plain value")])
+        node[last] = value
+        path = tuple(parts)
+        # everything at or below the overridden path now comes from the override
+        for marks in (doc.key_marks, doc.value_marks):
+            for p in [p for p in marks if p[: len(path)] == path]:
+                del marks[p]
+            marks[path] = here
+    return doc
+
+
+def _child(node, part, path, here: Mark, create: bool):
+    if isinstance(node, dict):
+        if part not in node and create:
+            node[part] = {}
+        return node[part]
+    if isinstance(node, list) and isinstance(part, int) and -len(node) <= part < len(node):
+        return node[part]
+    raise SpecError([Diagnostic(here, ".".join(map(str, path)), "no such key or index in the document")])
