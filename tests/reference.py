@@ -6,8 +6,9 @@ relaxation or polishing is used, and each uses a different formulation and solve
 * ``cascade_bounds`` (cvxpy -> Clarabel): level k minimises ``sum w v^2`` subject to
   ``lo <= M_k x - v <= hi`` and, for every row of every earlier level, its value kept in
   ``[min(lo, r*) - delta, max(hi, r*) + delta]`` with ``r* = M x*`` of that level.
-* ``cascade_slacks`` (PIQP, native): the violations of earlier levels stay variables, fixed
-  to their optimal values ``v* = v(x*)``: ``lo <= M_j x - v_j <= hi, v_j = v_j*``.
+* ``cascade_slacks`` (PIQP native, Clarabel through cvxpy where PIQP fails): the violations of
+  earlier levels stay variables, fixed to their optimal values ``v* = v(x*)``:
+  ``lo <= M_j x - v_j <= hi, v_j = v_j*``.
 
 In exact arithmetic both describe the set of points that keep each level optimal.
 """
@@ -77,16 +78,49 @@ def _cascade_bounds(h: Hierarchy, delta: float) -> list[float]:
 
 
 def cascade_slacks(h: Hierarchy) -> list[float]:
-    """Reference B; the fixed violations are widened by delta only if PIQP needs it."""
-    for delta in (0.0, 1e-9, 1e-8):
-        try:
-            return _cascade_slacks(h, delta)
-        except AssertionError:
-            continue
-    raise AssertionError("PIQP failed at every delta")
+    """Reference B; the fixed violations are widened by delta only if the solver needs it."""
+    for solve in (_solve_piqp, _solve_clarabel):
+        for delta in (0.0, 1e-9, 1e-8):
+            try:
+                return _cascade_slacks(h, delta, solve)
+            except AssertionError:
+                continue
+    raise AssertionError("PIQP and Clarabel failed at every delta")
 
 
-def _cascade_slacks(h: Hierarchy, delta: float) -> list[float]:
+def _solve_piqp(P, G, hl, hu, xl, xu):
+    nv = P.shape[0]
+    for tol in (1e-11, 1e-10, 1e-9):
+        s = piqp.DenseSolver()
+        st = s.settings
+        st.eps_abs, st.eps_rel, st.eps_duality_gap_abs, st.eps_duality_gap_rel = tol, 0.0, tol, 0.0
+        st.max_iter = 1000
+        s.setup(P=np.asfortranarray(P), c=np.zeros(nv), A=np.zeros((0, nv), order="F"), b=np.zeros(0),
+                G=np.asfortranarray(G), h_l=hl, h_u=hu, x_l=xl, x_u=xu)
+        if s.solve() == piqp.PIQP_SOLVED:
+            return np.array(s.result.x)
+    raise AssertionError("PIQP did not converge")
+
+
+def _solve_clarabel(P, G, hl, hu, xl, xu):
+    y = cp.Variable(P.shape[0])
+    cons = []
+    for M, lo, hi in ((G, hl, hu), (np.eye(P.shape[0]), xl, xu)):
+        fl, fu = np.isfinite(lo), np.isfinite(hi)
+        if fl.any():
+            cons.append(M[fl] @ y >= lo[fl])
+        if fu.any():
+            cons.append(M[fu] @ y <= hi[fu])
+    prob = cp.Problem(cp.Minimize(0.5 * cp.quad_form(y, cp.psd_wrap(P))), cons)
+    try:
+        prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-11, tol_gap_rel=1e-11, tol_feas=1e-11, max_iter=500)
+    except cp.SolverError:
+        raise AssertionError("Clarabel failed") from None
+    assert prob.status == cp.OPTIMAL, prob.status
+    return np.array(y.value)
+
+
+def _cascade_slacks(h: Hierarchy, delta: float, solve) -> list[float]:
     n = h.n
     blocks = []  # (M, lo, hi, v*)
     values = []
@@ -111,18 +145,7 @@ def _cascade_slacks(h: Hierarchy, delta: float) -> list[float]:
                 xl[n + row:n + row + mj] = vj - delta * (1 + np.abs(vj))
                 xu[n + row:n + row + mj] = vj + delta * (1 + np.abs(vj))
             row += mj
-        for tol in (1e-11, 1e-10, 1e-9):
-            s = piqp.DenseSolver()
-            st = s.settings
-            st.eps_abs, st.eps_rel, st.eps_duality_gap_abs, st.eps_duality_gap_rel = tol, 0.0, tol, 0.0
-            st.max_iter = 1000
-            s.setup(P=np.asfortranarray(P), c=np.zeros(nv), A=np.zeros((0, nv), order="F"), b=np.zeros(0),
-                    G=np.asfortranarray(G), h_l=hl, h_u=hu, x_l=xl, x_u=xu)
-            status = s.solve()
-            if status == piqp.PIQP_SOLVED:
-                break
-        assert status == piqp.PIQP_SOLVED, status
-        xs = np.array(s.result.x[:n])
+        xs = solve(P, G, hl, hu, xl, xu)[:n]
         values.append(level.objective(xs))
         r = M @ xs
         blocks.append((M, lo, hi, r - np.clip(r, lo, hi)))

@@ -115,7 +115,7 @@ def _needs_regularisation(H: np.ndarray, d: int) -> bool:
 
 #: (widening of the retained constraints, relative proximal weight) tried in turn when a
 #: backend fails on a level (a degenerate vertex, or an ill-conditioned regularised QP)
-ATTEMPTS = ((0.0, 1e-9), (1e-10, 1e-7), (1e-8, 1e-5))
+ATTEMPTS = ((0.0, 1e-6), (0.0, 1e-3), (1e-10, 1e-1))
 PROXIMAL_ITERATIONS = 6
 
 
@@ -163,7 +163,7 @@ def solve_level(
             if backend.exact and not regularise:
                 best, certified = y, True
                 break
-            yp, certified = polish(qp, y)
+            yp, certified = polish(qp, y, res.duals)
             best = yp if yp is not None else y
             if certified:
                 break

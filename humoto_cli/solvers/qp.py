@@ -78,3 +78,7 @@ class QPResult:
     iterations: int = 0
     time_s: float = 0.0  # wall time of the backend call alone
     message: str = ""
+    #: multipliers (>= 0) of the lower and upper sides of the rows then the bounds, from
+    #: backends that have them (interior point codes): they identify the active set better
+    #: than primal gaps do, which are ~1e-6 for weakly bound constraints at tolerance 1e-9
+    duals: tuple[np.ndarray, np.ndarray] | None = None

@@ -26,39 +26,53 @@ class ClarabelBackend(Backend):
     name = "clarabel"
     supports_time_limit = True
 
-    def __init__(self, eps: float = 1e-10) -> None:
+    def __init__(self, eps: float = 1e-12) -> None:
         self.eps = eps
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         y = cp.Variable(qp.n)
         H = 0.5 * (qp.H + qp.H.T)
         objective = 0.5 * cp.quad_form(y, cp.psd_wrap(H)) + qp.g @ y
-        cons = []
+        cons, sides = [], []  # sides: (index of each constraint row among rows + bounds, 0 lower | 1 upper)
         eq = qp.l == qp.u
         if eq.any():
             cons.append(qp.C[eq] @ y == qp.l[eq])
-        for M, lo, hi in ((qp.C[~eq], qp.l[~eq], qp.u[~eq]), (np.eye(qp.n), qp.lb, qp.ub)):
-            fl, fu = np.isfinite(lo), np.isfinite(hi)
-            if fl.any():
-                cons.append(M[fl] @ y >= lo[fl])
-            if fu.any():
-                cons.append(M[fu] @ y <= hi[fu])
+        all_lo, all_hi = np.concatenate([np.where(eq, -np.inf, qp.l), qp.lb]), np.concatenate([np.where(eq, np.inf, qp.u), qp.ub])
+        M = np.vstack([qp.C, np.eye(qp.n)])
+        fl, fu = np.flatnonzero(np.isfinite(all_lo)), np.flatnonzero(np.isfinite(all_hi))
+        if fl.size:
+            cons.append(M[fl] @ y >= all_lo[fl])
+            sides.append((fl, 0, len(cons) - 1))
+        if fu.size:
+            cons.append(M[fu] @ y <= all_hi[fu])
+            sides.append((fu, 1, len(cons) - 1))
         prob = cp.Problem(cp.Minimize(objective), cons)
-        opts = dict(tol_gap_abs=self.eps, tol_gap_rel=self.eps, tol_feas=self.eps, tol_ktratio=1e-8,
-                    max_iter=int(max_iter) if max_iter else 200)
-        if time_limit:
-            opts["time_limit"] = float(time_limit)
         t0 = time.perf_counter()
-        try:
-            prob.solve(solver=cp.CLARABEL, **opts)
-        except cp.SolverError as exc:
-            return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"clarabel: {exc}")
+        # a relative duality gap of eps leaves eps*|f| on the table, which a lower level of a
+        # hierarchy can turn into a large difference: ask for a tight gap, loosen on failure
+        for eps in (self.eps, 100 * self.eps, 1e4 * self.eps):
+            opts = dict(tol_gap_abs=eps, tol_gap_rel=eps, tol_feas=max(eps, 1e-10), tol_ktratio=1e-8,
+                        max_iter=int(max_iter) if max_iter else 200)
+            if time_limit:
+                opts["time_limit"] = float(time_limit)
+            try:
+                prob.solve(solver=cp.CLARABEL, **opts)
+            except cp.SolverError as exc:
+                message = f"clarabel: {exc}"
+                continue
+            if prob.status == cp.OPTIMAL or max_iter or time_limit:
+                break
+        else:
+            if prob.status is None:
+                return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, message)
         dt = time.perf_counter() - t0
         status = _STATUS.get(prob.status, Status.FAILED)
         if status == Status.MAX_ITERATIONS and time_limit and dt >= time_limit:
             status = Status.TIME_LIMIT
         iters = int(prob.solver_stats.num_iters or 0)
-        x = np.array(y.value) if status == Status.OPTIMAL and y.value is not None else None
-        if status == Status.OPTIMAL and x is None:
-            status = Status.FAILED
-        return QPResult(x, status, iters, dt, "" if x is not None else f"clarabel {prob.status}")
+        if status != Status.OPTIMAL or y.value is None:
+            return QPResult(None, Status.FAILED if status == Status.OPTIMAL else status, iters, dt, f"clarabel {prob.status}")
+        duals = (np.zeros(M.shape[0]), np.zeros(M.shape[0]))
+        for idx, side, k in sides:
+            duals[side][idx] = np.maximum(np.asarray(cons[k].dual_value, dtype=float), 0.0)
+        return QPResult(np.array(y.value), status, iters, dt, duals=duals)

@@ -49,8 +49,13 @@ class PiqpBackend(Backend):
             self._solvers.pop(slot, None)
         dt = time.perf_counter() - t0
         mapped = _STATUS.get(status, Status.FAILED)
-        x = np.array(solver.result.x) if mapped == Status.OPTIMAL else None
-        return QPResult(x, mapped, iterations, dt, "" if x is not None else f"piqp {status}")
+        if mapped != Status.OPTIMAL:
+            return QPResult(None, mapped, iterations, dt, f"piqp {status}")
+        res = solver.result
+        z_lo, z_hi = np.zeros(qp.m + qp.n), np.zeros(qp.m + qp.n)
+        z_lo[:qp.m][~eq], z_hi[:qp.m][~eq] = res.z_l, res.z_u
+        z_lo[qp.m:], z_hi[qp.m:] = res.z_bl, res.z_bu
+        return QPResult(np.array(res.x), mapped, iterations, dt, duals=(z_lo, z_hi))
 
     def _solver(self, slot: int, key: tuple, data: dict, eps: float) -> piqp.DenseSolver:
         """The slot's workspace, updated in place when the sizes and tolerance match."""

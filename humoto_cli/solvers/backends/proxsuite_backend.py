@@ -2,8 +2,11 @@
 constraints: two-sided rows, simple bounds, PSD Hessian; one workspace per slot, updated in
 place.  Its answer is polished by the cascade.
 
-The infeasibility thresholds are tightened (1e-12): with the defaults ProxQP reports feasible
-problems as primal infeasible after ``update`` (measured, ../shared/reference/solvers.md 3b)."""
+ProxQP reports some feasible problems as primal infeasible, after ``update`` (measured,
+../shared/reference/solvers.md 3b) and on inequality-only hierarchy levels even fresh.  Such a
+report is checked: the problem is solved again in a fresh workspace and then in ProxQP's
+closest-feasible mode, whose answer is accepted only if it satisfies every row and bound.
+(Tightening ``eps_primal_inf`` instead would stop it from detecting real infeasibility.)"""
 
 from __future__ import annotations
 
@@ -38,20 +41,44 @@ class ProxsuiteBackend(Backend):
         key = (n, n_eq, n_in)
         t0 = time.perf_counter()
         cached = self._solvers.get(slot)
-        if cached is not None and cached[1] == key:
+        updated = cached is not None and cached[1] == key
+        if updated:
             solver = cached[0]
             solver.update(*data)
         else:
-            solver = proxsuite.proxqp.dense.QP(n, n_eq, n_in, True)
-            s = solver.settings
-            s.eps_abs, s.eps_rel = self.eps, 0.0
-            s.eps_primal_inf = s.eps_dual_inf = 1e-12
-            solver.init(*data)
-            self._solvers[slot] = (solver, key)
-        solver.settings.max_iter = int(max_iter) if max_iter else 10000
+            solver = self._fresh(slot, key, data)
+        solver.settings.max_iter = int(max_iter) if max_iter else 1000
         solver.solve()
+        if updated and solver.results.info.status != _out.PROXQP_SOLVED and not max_iter:
+            # ProxQP can fail on a feasible problem after update(); a fresh workspace does not
+            solver = self._fresh(slot, key, data)
+            solver.solve()
+        if solver.results.info.status == _out.PROXQP_PRIMAL_INFEASIBLE and not max_iter:
+            # ProxQP calls some feasible QPs infeasible (seen on inequality-only hierarchy
+            # levels).  Its closest-feasible mode then returns the optimum itself, which is
+            # accepted only if it really satisfies every row and bound.
+            solver = self._fresh(slot, key, data, closest_feasible=True)
+            solver.solve()
         dt = time.perf_counter() - t0
         res = solver.results
         mapped = _STATUS.get(res.info.status, Status.FAILED)
-        x = np.array(res.x) if mapped == Status.OPTIMAL else None
-        return QPResult(x, mapped, int(res.info.iter), dt, "" if x is not None else f"proxsuite {res.info.status}")
+        if res.info.status == _out.PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE:
+            scale = 1.0 + float(np.max(np.abs(res.x), initial=0.0))
+            mapped = Status.OPTIMAL if qp.infeasibility(np.array(res.x)) <= 1e-7 * scale else Status.INFEASIBLE
+        if mapped != Status.OPTIMAL:
+            return QPResult(None, mapped, int(res.info.iter), dt, f"proxsuite {res.info.status}")
+        # z: one multiplier per inequality row then per bound; > 0 upper side, < 0 lower side
+        z = np.zeros(qp.m + qp.n)
+        z[:qp.m][~eq] = res.z[:n_in]
+        z[qp.m:] = res.z[n_in:]
+        return QPResult(np.array(res.x), mapped, int(res.info.iter), dt, duals=(np.maximum(-z, 0), np.maximum(z, 0)))
+
+    def _fresh(self, slot: int, key: tuple, data: tuple, closest_feasible: bool = False):
+        solver = proxsuite.proxqp.dense.QP(*key, True)
+        s = solver.settings
+        s.eps_abs, s.eps_rel = self.eps, 0.0
+        s.max_iter = 1000
+        s.primal_infeasibility_solving = closest_feasible
+        solver.init(*data)
+        self._solvers[slot] = (solver, key)
+        return solver
