@@ -28,12 +28,9 @@ app = typer.Typer(
 )
 
 
-def _err() -> Console:
-    return Console(stderr=True, highlight=False)  # created per call so that test runners capture it
-
-
 def _fail(code: ExitCode, message: str) -> typer.Exit:
-    _err().print(message, markup=False)
+    """Print ``message`` on stderr, unwrapped (one diagnostic = one line), and exit."""
+    typer.echo(message, err=True)
     return typer.Exit(int(code))
 
 
@@ -82,9 +79,7 @@ def solve(
         solution = solver.solve(hierarchy, max_iterations=problem.solver.max_iterations,
                                 time_limit=problem.solver.time_limit)
     except SpecError as exc:
-        for d in exc.diagnostics:
-            _err().print(str(d), markup=False)
-        raise typer.Exit(int(ExitCode.INVALID_INPUT)) from None
+        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
     except KeyboardInterrupt:
         raise _fail(ExitCode.INTERRUPTED, "interrupted") from None
     if json_out:

@@ -37,8 +37,8 @@ class FeasibleSet:
     R_origin: list[Origin] = field(default_factory=list)
     lb: np.ndarray = field(default=None)  # retained bounds on x
     ub: np.ndarray = field(default=None)
-    lb_origin: list[Origin] = field(default=None)
-    ub_origin: list[Origin] = field(default=None)
+    lb_origin: np.ndarray = field(default=None)  # object arrays of Origin
+    ub_origin: np.ndarray = field(default=None)
 
     def __post_init__(self) -> None:
         n = self.x.size
@@ -46,7 +46,7 @@ class FeasibleSet:
             self.R, self.R_lo, self.R_hi = np.zeros((0, n)), np.zeros(0), np.zeros(0)
         if self.lb is None:
             self.lb, self.ub = np.full(n, -np.inf), np.full(n, np.inf)
-            self.lb_origin, self.ub_origin = [None] * n, [None] * n
+            self.lb_origin, self.ub_origin = np.full(n, None, dtype=object), np.full(n, None, dtype=object)
 
     @property
     def n(self) -> int:
@@ -89,14 +89,23 @@ class FeasibleSet:
         M, lo, hi, origins = M[bounded], lo[bounded], hi[bounded], [o for o, b in zip(origins, bounded) if b]
         nz = M != 0
         simple = nz.sum(axis=1) == 1
-        for i in np.flatnonzero(simple):
-            j = int(np.argmax(nz[i]))
-            g = M[i, j]
-            blo, bhi = (lo[i] / g, hi[i] / g) if g > 0 else (hi[i] / g, lo[i] / g)
-            if blo > self.lb[j]:
-                self.lb[j], self.lb_origin[j] = blo, origins[i]
-            if bhi < self.ub[j]:
-                self.ub[j], self.ub_origin[j] = bhi, origins[i]
+        rows = np.flatnonzero(simple)
+        if rows.size:
+            cols = np.argmax(nz[rows], axis=1)
+            g = M[rows, cols]
+            blo = np.where(g > 0, lo[rows], hi[rows]) / g
+            bhi = np.where(g > 0, hi[rows], lo[rows]) / g
+            orig = np.empty(rows.size, dtype=object)
+            orig[:] = [origins[i] for i in rows]
+            # fancy assignment applies in order: sorted, the tightest bound of a column wins
+            up = np.argsort(blo, kind="stable")
+            tighter = blo[up] > self.lb[cols[up]]
+            self.lb[cols[up][tighter]] = blo[up][tighter]
+            self.lb_origin[cols[up][tighter]] = orig[up][tighter]
+            down = np.argsort(-bhi, kind="stable")
+            tighter = bhi[down] < self.ub[cols[down]]
+            self.ub[cols[down][tighter]] = bhi[down][tighter]
+            self.ub_origin[cols[down][tighter]] = orig[down][tighter]
         keep = ~simple & nz.any(axis=1)
         if keep.any():
             self.R = np.vstack([self.R, M[keep]])

@@ -84,6 +84,55 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, 
     return QP(H, g, C, l, u, lb, ub), d, origins, list(lbo) + [None] * mi, list(ubo) + [None] * mi
 
 
+def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> tuple[QP, list[Origin], list, list]:
+    """For a level of inequality rows only: the projection of ``x*`` onto the points where
+    every row holds, ``min 1/2 |z|^2`` subject to the rows and the retained constraints.
+    ``H = I``: well conditioned for every backend, and no slack variables.  With ``Z`` the
+    identity, rows with one non-zero are bounds."""
+    d = fs.dof
+    Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints()
+    bounded = np.isfinite(rows.lo) | np.isfinite(rows.hi)
+    M, lo, hi = rows.M[bounded], rows.lo[bounded], rows.hi[bounded]
+    origins = [o for o, b in zip(rows.origins, bounded) if b]
+    r0 = M @ fs.x
+    lbz, ubz, lbo, ubo = lbz.copy(), ubz.copy(), list(lbo), list(ubo)
+    general = np.ones(M.shape[0], dtype=bool)
+    if fs.Z is None:
+        nz = M != 0
+        for i in np.flatnonzero(nz.sum(axis=1) == 1):
+            j = int(np.argmax(nz[i]))
+            gain = M[i, j]
+            blo, bhi = (lo[i] - r0[i], hi[i] - r0[i]) if gain > 0 else (hi[i] - r0[i], lo[i] - r0[i])
+            blo, bhi = blo / gain, bhi / gain
+            if blo > lbz[j]:
+                lbz[j], lbo[j] = blo, origins[i]
+            if bhi < ubz[j]:
+                ubz[j], ubo[j] = bhi, origins[i]
+            general[i] = False
+    Mz = fs.reduce(M[general])
+    C = np.vstack([Mz, Cr])
+    l = np.concatenate([lo[general] - r0[general], lr])
+    u = np.concatenate([hi[general] - r0[general], ur])
+    orig = [o for o, g in zip(origins, general) if g] + orig_r
+    return QP(np.eye(d), np.zeros(d), C, l, u, lbz, ubz), orig, lbo, ubo
+
+
+def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: int, guess, max_iter, time_limit):
+    """A point where every (inequality) row of the level holds, or ``None``."""
+    qp, origins, lbo, ubo = build_feasibility_qp(rows, fs)
+    if np.any(qp.lb > qp.ub):
+        return None, 0, 0.0
+    res = backend.solve(qp, slot=slot, active=active_guess(origins, lbo, ubo, guess), max_iter=max_iter,
+                        time_limit=time_limit)
+    if res.status != Status.OPTIMAL or res.y is None:
+        return None, res.iterations, res.time_s
+    x = fs.lift(res.y)
+    r = rows.M @ x
+    v = np.abs(r - np.clip(r, rows.lo, rows.hi))
+    exact = np.all(v <= 1e-12 * (1.0 + np.abs(r))) and qp.infeasibility(res.y) <= 1e-9 * (1.0 + np.max(np.abs(res.y), initial=0.0))
+    return (x if exact else None), res.iterations, res.time_s
+
+
 def active_guess(origins: list[Origin], lb_origins: list, ub_origins: list, guess: ActiveSet | None):
     """Activation codes of a level QP's rows and bounds from a per-task active-set guess."""
     if guess is None:
@@ -133,11 +182,20 @@ def solve_level(
 ) -> LevelOutcome:
     """Solve the level QP and return the new point ``x = x* + Z z`` (not yet adopted).
 
+    A level of inequality rows only is first tried as a feasibility problem (see
+    :func:`build_feasibility_qp`); the slack formulation is used when its rows cannot all hold.
     When the backend reports the (feasible by construction) QP infeasible or fails, the
     level is solved again with the retained constraints widened and a larger proximal weight
     (``attempts``): the answer then keeps the higher levels optimal up to that widening
     (<= 2e-8 relative)."""
     iterations, backend_time = 0, 0.0
+    if np.all(rows.lo < rows.hi) and fs.dof > 0:
+        # inequality rows only: if they can all hold, the optimum (zero) is any point where
+        # they do; the nearest one is found without slacks and is exact by construction
+        x, it, t = _feasible_point(rows, fs, backend, slot, guess, max_iter, time_limit)
+        iterations, backend_time = iterations + it, backend_time + t
+        if x is not None:
+            return LevelOutcome(x, Status.OPTIMAL, iterations, backend_time, True)
     for relax, prox in attempts:
         qp, d, origins, lbo, ubo = build_qp(rows, fs, relax)
         regularise = backend.needs_pd and _needs_regularisation(qp.H, d)

@@ -36,12 +36,15 @@ def satisfied(rows: LevelRows, x: np.ndarray, tol: float = 1e-12) -> bool:
     return bool(np.all(np.abs(r - np.clip(r, rows.lo, rows.hi)) <= tol * (1.0 + np.abs(r))))
 
 
-def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float) -> None:
-    """Make the solved level part of the feasible set (see the module docstring)."""
+def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float, last: bool = False) -> None:
+    """Make the solved level part of the feasible set (see the module docstring); after the
+    last level only the point is kept (nothing below needs the null space)."""
+    fs.move_to(x)
+    if last:
+        return
     r = rows.M @ x
     v = r - np.clip(r, rows.lo, rows.hi)
     pinned = (rows.lo == rows.hi) | (np.abs(v) > pin_tol * (1.0 + np.abs(r)))
-    fs.move_to(x)
     fs.pin(rows.M[pinned])
     keep = ~pinned
     fs.retain(rows.M[keep], np.minimum(rows.lo, r)[keep], np.maximum(rows.hi, r)[keep],
@@ -73,7 +76,8 @@ def solve_lexicographic(
             if remaining is not None and remaining <= 0:
                 status, message = Status.TIME_LIMIT, f"time limit reached before level {k + 1}"
                 break
-            out = solve_level(rows, fs, backend, slot=k, guess=active_set_guess, max_iter=max_iterations,
+            out = solve_level(rows, fs, backend, slot=k, z0=None if guess is None else np.zeros(fs.dof),
+                              guess=active_set_guess, max_iter=max_iterations,
                               time_limit=remaining if backend.supports_time_limit else None)
             iterations += out.iterations
             backend_time += out.backend_time_s
@@ -85,9 +89,9 @@ def solve_lexicographic(
             x, certified = out.x, certified + out.certified
             if out.message:
                 notes[k + 1] = out.message
-        adopt(fs, rows, x, pin_tol)
+        adopt(fs, rows, x, pin_tol, last=k == len(hierarchy.levels) - 1)
     return Solution.evaluate(
         hierarchy, fs.x, status, method="lexicographic", backend=backend.name,
         time_s=time.perf_counter() - t0, backend_time_s=backend_time, iterations=iterations,
-        message=message, extra={"certified_levels": certified, "dof_left": fs.dof, "notes": notes},
+        message=message, extra={"certified_levels": certified, "notes": notes},
     )

@@ -71,9 +71,19 @@ def diagnostics(exc: ValidationError, doc: Document, data: Any) -> list[Diagnost
             msg = err["msg"]
             if msg.startswith("Value error, "):
                 msg = msg[len("Value error, "):]
-            diag = doc.error(path, msg, prefer_key=kind not in ("float_type", "int_type", "string_type", "list_type"))
+            # a mapping is named by its key; a bad plain value is shown where it stands
+            diag = doc.error(path, msg, prefer_key=isinstance(_at(data, path), dict))
         out.append(diag)
     return out
+
+
+def _at(data: Any, path: tuple) -> Any:
+    for part in path:
+        try:
+            data = data[part]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return data
 
 
 def _show(value: Any) -> str:

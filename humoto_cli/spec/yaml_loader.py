@@ -144,7 +144,11 @@ def load_text(text: str, source: str) -> Document:
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = _mark(source, mark) if mark else Mark(source, 1, 1)
-        raise SpecError([Diagnostic(where, "", f"YAML syntax error: {exc.problem or exc.context}")]) from None
+        message = f"YAML syntax error: {exc.problem or exc.context}"
+        if exc.context and exc.context_mark and exc.problem_mark:
+            started = _mark(source, exc.context_mark)
+            message += f" ({exc.context} that starts at line {started.line}, column {started.column})"
+        raise SpecError([Diagnostic(where, "", message)]) from None
     except yaml.YAMLError as exc:
         raise SpecError([Diagnostic(Mark(source, 1, 1), "", f"YAML error: {exc}")]) from None
     finally:

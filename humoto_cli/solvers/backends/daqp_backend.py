@@ -30,6 +30,10 @@ class DaqpBackend(Backend):
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n, m = qp.n, qp.m
+        if m == 0:  # daqp 0.11 cannot update an empty A in place: keep one void row 0 y in R
+            qp = QP(qp.H, qp.g, np.zeros((1, n)), np.array([-np.inf]), np.array([np.inf]), qp.lb, qp.ub)
+            active = None if active is None else (np.zeros(1, dtype=np.int8), active[1])
+            m = 1
         bu = finite(np.concatenate([qp.ub, qp.u]), _DAQP_INF)
         bl = finite(np.concatenate([qp.lb, qp.l]), _DAQP_INF)
         eq = bl == bu
@@ -39,11 +43,11 @@ class DaqpBackend(Backend):
             codes = np.concatenate([active[1], active[0]])
             sense[(codes == LOWER) & ~eq] = _ACTIVE | _LOWER
             sense[(codes == UPPER) & ~eq] = _ACTIVE
-        C = np.ascontiguousarray(qp.C) if m else np.zeros((0, n))
+        C = np.ascontiguousarray(qp.C)
         settings = {"iter_limit": int(max_iter) if max_iter else 10000, "time_limit": float(time_limit or 0.0)}
         t0 = time.perf_counter()
         cached = self._models.get(slot)
-        if cached is not None and cached[1] == (n, m) and m > 0:  # daqp 0.11 cannot update an empty A
+        if cached is not None and cached[1] == (n, m):
             model = cached[0]
             model.settings = settings
             same_eq = np.array_equal(cached[2], eq)
