@@ -6,17 +6,18 @@ from random_hierarchies import random_hierarchy
 from reference import cascade_bounds, cascade_slacks
 
 
-@lru_cache(maxsize=None)
-def reference_b(seed: int) -> tuple[float, ...] | None:
-    try:
-        return tuple(cascade_slacks(random_hierarchy(seed)))
-    except AssertionError:
-        return None
+def _cached(cascade):
+    """``seed -> tuple of level objectives`` of ``cascade``, or ``None`` where it fails."""
+
+    @lru_cache(maxsize=None)
+    def values(seed: int) -> tuple[float, ...] | None:
+        try:
+            return tuple(cascade(random_hierarchy(seed)))
+        except AssertionError:
+            return None
+
+    return values
 
 
-@lru_cache(maxsize=None)
-def reference_a(seed: int) -> tuple[float, ...] | None:
-    try:
-        return tuple(cascade_bounds(random_hierarchy(seed)))
-    except AssertionError:
-        return None
+reference_a = _cached(cascade_bounds)
+reference_b = _cached(cascade_slacks)
