@@ -110,7 +110,8 @@ def _print_solution(solution, title: str) -> None:
 
 @app.command("list")
 def list_specs() -> None:
-    """List the shipped specs and scenarios (name, kind, title)."""
+    """List the shipped specs and scenarios (name, kind, title) and the installed backends."""
+    from .solvers import available_backends
     from .spec.yaml_loader import load_file
 
     table = Table(show_header=True, header_style="bold")
@@ -123,7 +124,9 @@ def list_specs() -> None:
         except SpecError:
             kind, title = "invalid", ""
         table.add_row(name, str(kind), str(title))
-    Console(highlight=False).print(table)
+    out = Console(highlight=False)
+    out.print(table)
+    out.print(f"backends installed: {', '.join(available_backends())}")
 
 
 @app.command()

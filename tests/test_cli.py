@@ -92,6 +92,7 @@ def test_shipped_spec_by_name_and_list():
     assert r.exit_code == 0, r.stderr
     r = hmt("list")
     assert r.exit_code == 0 and "problems/two_level" in r.stdout and "problem" in r.stdout
+    assert "backends installed: daqp, proxsuite, piqp, quadprog, clarabel" in r.stdout
 
 
 def test_usage_errors_exit_2(tmp_path):

@@ -76,9 +76,6 @@ class Hierarchy:
         """``chi`` as a dict of named variables."""
         return {name: chi[s] for name, s in self.slices().items()}
 
-    def objectives(self, chi: np.ndarray) -> list[float]:
-        return [lv.objective(chi) for lv in self.levels]
-
     def active_set(self, chi: np.ndarray, tol: float = 1e-9) -> ActiveSet:
         """The activation of every row at ``chi``, with a tolerance (not exact comparisons).
 
