@@ -83,15 +83,18 @@ class Hierarchy:
         lower bounds), ``upper`` likewise, ``equality`` when ``lower == upper``.
         """
         out: ActiveSet = {}
-        for e in self.tasks():
-            t = e.task
-            r = t.A @ chi
+        codes = (Activation.INACTIVE, Activation.LOWER, Activation.UPPER, Activation.EQUALITY)
+        for level in self.levels:
+            M, lo, hi, _ = level.stacked
+            r = M @ chi
             with np.errstate(invalid="ignore"):
-                at_lo = np.isfinite(t.lower) & (r <= t.lower + tol * (1 + np.abs(t.lower)))
-                at_hi = np.isfinite(t.upper) & (r >= t.upper - tol * (1 + np.abs(t.upper)))
-            acts = np.where(t.is_equality, 3, np.where(at_lo, 1, np.where(at_hi, 2, 0)))
-            codes = (Activation.INACTIVE, Activation.LOWER, Activation.UPPER, Activation.EQUALITY)
-            out[t.name] = [codes[a] for a in acts]
+                at_lo = np.isfinite(lo) & (r <= lo + tol * (1 + np.abs(lo)))
+                at_hi = np.isfinite(hi) & (r >= hi - tol * (1 + np.abs(hi)))
+            acts = np.where(lo == hi, 3, np.where(at_lo, 1, np.where(at_hi, 2, 0))).tolist()
+            start = 0
+            for e in level.entries:
+                out[e.task.name] = [codes[a] for a in acts[start:start + e.task.n_rows]]
+                start += e.task.n_rows
         return out
 
     @classmethod

@@ -87,25 +87,8 @@ class FeasibleSet:
         """Add inequality rows ``lo <= M x <= hi``; rows with one non-zero become bounds."""
         bounded = np.isfinite(lo) | np.isfinite(hi)
         M, lo, hi, origins = M[bounded], lo[bounded], hi[bounded], [o for o, b in zip(origins, bounded) if b]
+        simple = tighten_bounds(M, lo, hi, origins, self.lb, self.ub, self.lb_origin, self.ub_origin)
         nz = M != 0
-        simple = nz.sum(axis=1) == 1
-        rows = np.flatnonzero(simple)
-        if rows.size:
-            cols = np.argmax(nz[rows], axis=1)
-            g = M[rows, cols]
-            blo = np.where(g > 0, lo[rows], hi[rows]) / g
-            bhi = np.where(g > 0, hi[rows], lo[rows]) / g
-            orig = np.empty(rows.size, dtype=object)
-            orig[:] = [origins[i] for i in rows]
-            # fancy assignment applies in order: sorted, the tightest bound of a column wins
-            up = np.argsort(blo, kind="stable")
-            tighter = blo[up] > self.lb[cols[up]]
-            self.lb[cols[up][tighter]] = blo[up][tighter]
-            self.lb_origin[cols[up][tighter]] = orig[up][tighter]
-            down = np.argsort(-bhi, kind="stable")
-            tighter = bhi[down] < self.ub[cols[down]]
-            self.ub[cols[down][tighter]] = bhi[down][tighter]
-            self.ub_origin[cols[down][tighter]] = orig[down][tighter]
         keep = ~simple & nz.any(axis=1)
         if keep.any():
             self.R = np.vstack([self.R, M[keep]])
@@ -157,3 +140,30 @@ def _widen(b: np.ndarray, relax: float) -> np.ndarray:
         return b
     c = 1.0 + np.modf(0.6180339887498949 * np.arange(b.size))[0]
     return b + relax * (1.0 + np.abs(b)) * c
+
+
+def tighten_bounds(M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: list[Origin], lb: np.ndarray,
+                   ub: np.ndarray, lb_origin: np.ndarray, ub_origin: np.ndarray) -> np.ndarray:
+    """Intersect the bounds ``lb <= y <= ub`` (in place) with the rows of ``M`` that have a
+    single non-zero: ``lo <= g y_j <= hi`` is ``lo/g <= y_j <= hi/g`` (swapped for ``g < 0``).
+    The origin of each bound follows its tightest row.  Returns the mask of those rows."""
+    nz = M != 0
+    simple = nz.sum(axis=1) == 1
+    rows = np.flatnonzero(simple)
+    if rows.size:
+        cols = np.argmax(nz[rows], axis=1)
+        g = M[rows, cols]
+        blo = np.where(g > 0, lo[rows], hi[rows]) / g
+        bhi = np.where(g > 0, hi[rows], lo[rows]) / g
+        orig = np.empty(rows.size, dtype=object)
+        orig[:] = [origins[i] for i in rows]
+        # fancy assignment applies in order: sorted, the tightest bound of a column wins
+        up = np.argsort(blo, kind="stable")
+        tighter = blo[up] > lb[cols[up]]
+        lb[cols[up][tighter]] = blo[up][tighter]
+        lb_origin[cols[up][tighter]] = orig[up][tighter]
+        down = np.argsort(-bhi, kind="stable")
+        tighter = bhi[down] < ub[cols[down]]
+        ub[cols[down][tighter]] = bhi[down][tighter]
+        ub_origin[cols[down][tighter]] = orig[down][tighter]
+    return simple

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..core.hierarchy import Activation, ActiveSet, Status
 from .backends.base import Backend
-from .feasible_set import FeasibleSet, Origin
+from .feasible_set import FeasibleSet, Origin, tighten_bounds
 from .polish import polish
 from .qp import EQUALITY, LOWER, QP, QPResult, UPPER
 
@@ -95,20 +95,10 @@ def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> tuple[QP, list[Ori
     M, lo, hi = rows.M[bounded], rows.lo[bounded], rows.hi[bounded]
     origins = [o for o, b in zip(rows.origins, bounded) if b]
     r0 = M @ fs.x
-    lbz, ubz, lbo, ubo = lbz.copy(), ubz.copy(), list(lbo), list(ubo)
     general = np.ones(M.shape[0], dtype=bool)
-    if fs.Z is None:
-        nz = M != 0
-        for i in np.flatnonzero(nz.sum(axis=1) == 1):
-            j = int(np.argmax(nz[i]))
-            gain = M[i, j]
-            blo, bhi = (lo[i] - r0[i], hi[i] - r0[i]) if gain > 0 else (hi[i] - r0[i], lo[i] - r0[i])
-            blo, bhi = blo / gain, bhi / gain
-            if blo > lbz[j]:
-                lbz[j], lbo[j] = blo, origins[i]
-            if bhi < ubz[j]:
-                ubz[j], ubo[j] = bhi, origins[i]
-            general[i] = False
+    if fs.Z is None:  # rows with one non-zero are bounds on z = x - x*
+        lbz, ubz, lbo, ubo = lbz.copy(), ubz.copy(), lbo.copy(), ubo.copy()  # object arrays (Z is I)
+        general = ~tighten_bounds(M, lo - r0, hi - r0, origins, lbz, ubz, lbo, ubo)
     Mz = fs.reduce(M[general])
     C = np.vstack([Mz, Cr])
     l = np.concatenate([lo[general] - r0[general], lr])
