@@ -8,6 +8,7 @@ Timed, each as a median over repetitions, in the same run:
     raw daqp     daqp.solve on the QP of the 2-level problem (H, f, two-sided rows, bounds)
                  / DAQP's own hierarchical mode (break_points, soft weights) for 3 levels
     hmt qp       Solver("qp", "daqp").solve             (2 levels only)
+    hmt qp warm  the same Solver object again on the same problem (warm working set)
     hmt lex      Solver("lexicographic", "daqp").solve
     hmt lex warm the same Solver object again on the same problem (warm working set)
 Run: python benchmarks/bench_solve.py [--repeat 30]
@@ -118,6 +119,8 @@ def main() -> None:
             rows = [("raw daqp" if levels == 2 else "raw daqp hier", t_raw)]
             if levels == 2:
                 rows.append(("hmt qp", median_time(lambda: Solver("qp", "daqp").solve(h), args.repeat)))
+                reused_qp = Solver("qp", "daqp")
+                rows.append(("hmt qp warm", median_time(lambda: reused_qp.solve(h), args.repeat)))
             rows.append(("hmt lex", median_time(lambda: Solver("lexicographic", "daqp").solve(h), args.repeat)))
             reused = Solver("lexicographic", "daqp")
             rows.append(("hmt lex warm", median_time(lambda: reused.solve(h), args.repeat)))
