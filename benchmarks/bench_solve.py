@@ -44,7 +44,10 @@ def wpg_rows(n: int, seed: int = 0):
     I = np.eye(2)
     cop = np.kron(I, Z)
     vel = np.kron(I, V)
-    foot = np.concatenate([np.repeat(rng.uniform(-0.2, 0.2, 4), N // 4 + 1)[:N], np.repeat(rng.uniform(-0.1, 0.1, 4), N // 4 + 1)[:N]])
+    # feet: the first under the CoM at rest, then steps forward, alternating sideways
+    steps_x = np.concatenate([[0.0], np.cumsum(rng.uniform(0.02, 0.08, 3))])
+    steps_y = np.array([0.0, 0.05, -0.05, 0.05]) * rng.uniform(0.5, 1.0)
+    foot = np.concatenate([np.repeat(steps_x, N // 4 + 1)[:N], np.repeat(steps_y, N // 4 + 1)[:N]])
     return cop, vel, foot, N
 
 
@@ -52,7 +55,7 @@ def hierarchy(n: int, levels: int, seed: int = 0) -> Hierarchy:
     cop, vel, foot, N = wpg_rows(n, seed)
     jerk = Task.bounds("jerk_bounds", n, range(n), -6.0, 6.0)
     support = Task("cop_in_support", cop, foot - 0.07, foot + 0.07)
-    track = Task.equality("com_velocity", vel, np.concatenate([np.full(N, 0.3), np.zeros(N)]))
+    track = Task.equality("com_velocity", vel, np.concatenate([np.full(N, 0.1), np.zeros(N)]))
     centre = Task.equality("cop_centring", cop, foot)
     small = Task.equality("jerk_small", np.eye(n), 0.0)
     hard = Level((WeightedTask(jerk), WeightedTask(support)))

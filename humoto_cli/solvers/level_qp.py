@@ -153,8 +153,12 @@ def _needs_regularisation(H: np.ndarray, d: int) -> bool:
 
 
 #: (widening of the retained constraints, relative proximal weight) tried in turn when a
-#: backend fails on a level (a degenerate vertex, or an ill-conditioned regularised QP)
-ATTEMPTS = ((0.0, 1e-6), (0.0, 1e-3), (1e-10, 1e-1))
+#: backend fails on a level.  The proximal weight starts tiny: on flat (zero-curvature)
+#: levels the regularised optimum is eps |z|^2 away from the true one, proximal iterations
+#: converge only sublinearly there, and polishing needs a close start; larger weights are
+#: for the QPs on which a dual active-set code fails at a tiny weight (ill-conditioned), the
+#: widening for degenerate vertices.
+ATTEMPTS = ((0.0, 1e-10), (0.0, 1e-8), (0.0, 1e-6), (0.0, 1e-3), (1e-10, 1e-1))
 PROXIMAL_ITERATIONS = 6
 
 
@@ -169,6 +173,7 @@ def solve_level(
     max_iter: int | None = None,
     time_limit: float | None = None,
     attempts: tuple[tuple[float, float], ...] = ATTEMPTS,
+    retry_on: tuple[Status, ...] = (Status.INFEASIBLE, Status.FAILED),
 ) -> LevelOutcome:
     """Solve the level QP and return the new point ``x = x* + Z z`` (not yet adopted).
 
@@ -177,7 +182,7 @@ def solve_level(
     When the backend reports the (feasible by construction) QP infeasible or fails, the
     level is solved again with the retained constraints widened and a larger proximal weight
     (``attempts``): the answer then keeps the higher levels optimal up to that widening
-    (<= 2e-8 relative)."""
+    (<= 2e-8 relative).  ``retry_on``: the backend statuses that move to the next attempt."""
     iterations, backend_time = 0, 0.0
     if np.all(rows.lo < rows.hi) and fs.dof > 0:
         # inequality rows only: if they can all hold, the optimum (zero) is any point where
@@ -186,9 +191,13 @@ def solve_level(
         iterations, backend_time = iterations + it, backend_time + t
         if x is not None:
             return LevelOutcome(x, Status.OPTIMAL, iterations, backend_time, True)
+    tried = set()
     for relax, prox in attempts:
         qp, d, origins, lbo, ubo = build_qp(rows, fs, relax)
         regularise = backend.needs_pd and _needs_regularisation(qp.H, d)
+        if (relax, prox if regularise else None) in tried:
+            continue  # the same QP again (an unregularised backend ignores the proximal weight)
+        tried.add((relax, prox if regularise else None))
         eps = prox * max(1.0, float(np.max(np.diag(qp.H), initial=0.0)))
         centre = np.zeros(d)
         active = active_guess(origins, lbo, ubo, guess)
@@ -221,6 +230,6 @@ def solve_level(
             if relax:
                 note = f"retained constraints widened by {relax:g}" + (f"; {note}" if note else "")
             return LevelOutcome(fs.lift(best[:d]), Status.OPTIMAL, iterations, backend_time, certified, note)
-        if res.status not in (Status.INFEASIBLE, Status.FAILED):
+        if res.status not in retry_on:
             break
     return LevelOutcome(None, res.status, iterations, backend_time, False, res.message)

@@ -5,10 +5,11 @@ side, then a null-space basis, so dependent rows are harmless) and its inequalit
 constraints.  Level 2 is the objective (its inequality rows, if any, through slacks).
 
 The manual notes that this is only correct when level 1 is feasible.  hmt never approximates:
-an infeasible level 1 gives status ``infeasible``, decided by the backend or, when the backend
-cannot tell (an iteration limit, a failure, an answer that violates level 1), by solving
-level 1 alone as a least-violation problem.  The returned point is then that least-violation
-point of level 1.
+whenever the backend returns no optimum (an infeasibility report, an iteration limit, a
+failure, an answer that violates level 1), level 1 is solved alone as a least-violation
+problem, which decides: status ``infeasible`` with that least-violation point, or — for an
+infeasibility report on a feasible level 1 (an ill-conditioned regularised QP) — a retry
+with larger proximal weights.  Level 1 is never widened.
 """
 
 from __future__ import annotations
@@ -30,6 +31,19 @@ def _hard_violation(rows: LevelRows, x: np.ndarray) -> float:
     r = rows.M @ x
     v = np.abs(r - np.clip(r, rows.lo, rows.hi)) / (1.0 + np.abs(r))
     return float(np.max(v, initial=0.0))
+
+
+def level_1_feasible(hard: LevelRows, backend: Backend, info: dict) -> bool | None:
+    """Whether level 1 can hold, from its least-violation point (solved once and kept in
+    ``info['least_violation']``); ``None`` when that solve itself fails."""
+    if "least_violation" not in info:
+        out = solve_level(hard, FeasibleSet(np.zeros(hard.M.shape[1])), backend, slot=1)
+        info["iterations"] += out.iterations
+        info["backend_time_s"] += out.backend_time_s
+        if out.status != Status.OPTIMAL:
+            return None
+        info["least_violation"] = out.x
+    return _hard_violation(hard, info["least_violation"]) <= FEAS_TOL
 
 
 def solve_two_level_qp(
@@ -60,23 +74,28 @@ def solve_two_level_qp(
         fs.pin(E)
         fs.retain(hard.M[~eq], hard.lo[~eq], hard.hi[~eq], [o for o, k in zip(hard.origins, ~eq) if k])
         z0 = None if guess is None else (start - x0 if fs.Z is None else fs.Z.T @ (start - x0))
-        out = solve_level(objective, fs, backend, slot=0, z0=z0, guess=active_set_guess,
-                          max_iter=max_iterations, time_limit=time_limit, attempts=ATTEMPTS[:1])
-        info["iterations"] += out.iterations
-        info["backend_time_s"] += out.backend_time_s
+        rungs = tuple(a for a in ATTEMPTS if a[0] == 0.0)  # never widen level 1
+
+        def solve(retry_on):
+            out = solve_level(objective, fs, backend, slot=0, z0=z0, guess=active_set_guess, max_iter=max_iterations,
+                              time_limit=time_limit, attempts=rungs, retry_on=retry_on)
+            info["iterations"] += out.iterations
+            info["backend_time_s"] += out.backend_time_s
+            return out
+
+        out = solve((Status.FAILED,))
+        if out.status == Status.INFEASIBLE and level_1_feasible(hard, backend, info) is not False:
+            out = solve((Status.INFEASIBLE, Status.FAILED))  # a false report (ill-conditioning): retry
         status, message = out.status, out.message
         if out.status == Status.OPTIMAL:
             x = out.x
             if _hard_violation(hard, x) > FEAS_TOL:
                 status, message = Status.FAILED, "the backend's answer violates level 1"
     if status != Status.OPTIMAL:
-        # decide feasibility of level 1 independently: its least-violation point
-        fs1 = FeasibleSet(np.zeros(n))
-        out1 = solve_level(hard, fs1, backend, slot=1)
-        info["iterations"] += out1.iterations
-        info["backend_time_s"] += out1.backend_time_s
-        if out1.status == Status.OPTIMAL and _hard_violation(hard, out1.x) > FEAS_TOL:
-            status, message, x = Status.INFEASIBLE, "level 1 is infeasible", out1.x
+        feasible = level_1_feasible(hard, backend, info)
+        if feasible is False:
+            status, message, x = Status.INFEASIBLE, "level 1 is infeasible", info.pop("least_violation")
         elif status == Status.INFEASIBLE:
             status, message = Status.FAILED, f"backend reported infeasible, but level 1 is feasible ({message})"
+    info.pop("least_violation", None)
     return Solution.evaluate(hierarchy, x, status, time_s=time.perf_counter() - t0, message=message, **info)

@@ -79,6 +79,8 @@ class ProxsuiteBackend(Backend):
         s.eps_abs, s.eps_rel = self.eps, 0.0
         s.max_iter = 1000
         s.primal_infeasibility_solving = closest_feasible
+        if closest_feasible:  # on a truly infeasible QP this mode can grind for millions of inner steps
+            s.max_iter, s.max_iter_in = 200, 100
         solver.init(*data)
         self._solvers[slot] = (solver, key)
         return solver
