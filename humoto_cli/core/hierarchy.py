@@ -13,7 +13,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .task import Level, Task, WeightedTask
+from .task import Level, Task, WeightedTask, violation
 
 
 class Activation(str, enum.Enum):
@@ -152,9 +152,14 @@ class Solution:
     def evaluate(cls, hierarchy: Hierarchy, chi: np.ndarray, status: Status, **info) -> Solution:
         """Violations, objectives and the active set of ``hierarchy`` at ``chi``."""
         levels = []
-        for lv in hierarchy.levels:
-            tasks = {e.task.name: TaskResult(e.task.violation(chi), e.weight) for e in lv.entries}
-            levels.append(LevelResult(float(sum(t.weight * t.norm**2 for t in tasks.values())), tasks))
+        for lv in hierarchy.levels:  # one product per level, split into its tasks
+            M, lo, hi, w = lv.stacked
+            v = violation(M @ chi, lo, hi)
+            tasks, start = {}, 0
+            for e in lv.entries:
+                tasks[e.task.name] = TaskResult(v[start:start + e.task.n_rows], e.weight)
+                start += e.task.n_rows
+            levels.append(LevelResult(float(w @ (v * v)), tasks))
         return cls(
             chi=chi,
             status=status,
