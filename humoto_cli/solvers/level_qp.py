@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.hierarchy import Activation, ActiveSet, Status
+from ..core.task import violation
 from .backends.base import Backend
 from .feasible_set import FeasibleSet, Origin, tighten_bounds
 from .polish import polish
@@ -118,7 +119,7 @@ def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: in
         return None, res.iterations, res.time_s
     x = fs.lift(res.y)
     r = rows.M @ x
-    v = np.abs(r - np.clip(r, rows.lo, rows.hi))
+    v = np.abs(violation(r, rows.lo, rows.hi))
     exact = np.all(v <= 1e-12 * (1.0 + np.abs(r))) and qp.infeasibility(res.y) <= 1e-9 * (1.0 + np.max(np.abs(res.y), initial=0.0))
     return (x if exact else None), res.iterations, res.time_s
 

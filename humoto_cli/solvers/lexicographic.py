@@ -20,6 +20,7 @@ import time
 import numpy as np
 
 from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
+from ..core.task import violation
 from .backends.base import Backend
 from .feasible_set import FeasibleSet
 from .level_qp import LevelRows, solve_level
@@ -33,7 +34,7 @@ def level_rows(level: Level) -> LevelRows:
 def satisfied(rows: LevelRows, x: np.ndarray, tol: float = 1e-12) -> bool:
     """Whether every row holds at ``x`` (then the level's optimum, zero, is attained)."""
     r = rows.M @ x
-    return bool(np.all(np.abs(r - np.clip(r, rows.lo, rows.hi)) <= tol * (1.0 + np.abs(r))))
+    return bool(np.all(np.abs(violation(r, rows.lo, rows.hi)) <= tol * (1.0 + np.abs(r))))
 
 
 def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float, last: bool = False) -> None:
@@ -43,7 +44,7 @@ def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float, last:
     if last:
         return
     r = rows.M @ x
-    v = r - np.clip(r, rows.lo, rows.hi)
+    v = violation(r, rows.lo, rows.hi)
     pinned = (rows.lo == rows.hi) | (np.abs(v) > pin_tol * (1.0 + np.abs(r)))
     fs.pin(rows.M[pinned])
     keep = ~pinned

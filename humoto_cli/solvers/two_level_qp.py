@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from ..core.hierarchy import ActiveSet, Hierarchy, Solution, Status
+from ..core.task import violation
 from .backends.base import Backend
 from .feasible_set import FeasibleSet
 from .lexicographic import level_rows
@@ -29,7 +30,7 @@ FEAS_TOL = 1e-7
 
 def _hard_violation(rows: LevelRows, x: np.ndarray) -> float:
     r = rows.M @ x
-    v = np.abs(r - np.clip(r, rows.lo, rows.hi)) / (1.0 + np.abs(r))
+    v = np.abs(violation(r, rows.lo, rows.hi)) / (1.0 + np.abs(r))
     return float(np.max(v, initial=0.0))
 
 

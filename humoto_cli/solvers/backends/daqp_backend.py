@@ -10,7 +10,7 @@ import daqp
 import numpy as np
 
 from ...core.hierarchy import Status
-from ..qp import EQUALITY, LOWER, QP, QPResult, UPPER
+from ..qp import LOWER, QP, QPResult, UPPER
 from .base import Backend, finite
 
 # DAQP constraint-sense bits and exit flags (daqp/include/constants.h)
