@@ -142,7 +142,10 @@ def active_guess(origins: list[Origin], lb_origins: list, ub_origins: list, gues
 
 
 def _needs_regularisation(H: np.ndarray, d: int) -> bool:
-    """Whether the ``z`` block of ``H`` is not safely positive definite."""
+    """Whether the ``z`` block of ``H`` is singular to rounding (a Cholesky pivot below
+    1e-14 of the largest diagonal).  Ill-conditioned but regular blocks — a weight of 1e-6
+    beside one of 1e6 in a level — are solved as they are: regularising them would bias the
+    small-weight directions by far more than rounding does."""
     if d == 0:
         return False
     scale = max(1.0, float(np.max(np.diag(H), initial=0.0)))
@@ -150,7 +153,7 @@ def _needs_regularisation(H: np.ndarray, d: int) -> bool:
         L = np.linalg.cholesky(H[:d, :d])
     except np.linalg.LinAlgError:
         return True
-    return float(np.min(np.diag(L))) ** 2 < 1e-10 * scale
+    return float(np.min(np.diag(L))) ** 2 < 1e-14 * scale
 
 
 #: (widening of the retained constraints, relative proximal weight) tried in turn when a
@@ -174,7 +177,7 @@ def solve_level(
     max_iter: int | None = None,
     time_limit: float | None = None,
     attempts: tuple[tuple[float, float], ...] = ATTEMPTS,
-    retry_on: tuple[Status, ...] = (Status.INFEASIBLE, Status.FAILED),
+    retry_on: tuple[Status, ...] = (Status.INFEASIBLE, Status.FAILED, Status.MAX_ITERATIONS),
 ) -> LevelOutcome:
     """Solve the level QP and return the new point ``x = x* + Z z`` (not yet adopted).
 
@@ -183,7 +186,8 @@ def solve_level(
     When the backend reports the (feasible by construction) QP infeasible or fails, the
     level is solved again with the retained constraints widened and a larger proximal weight
     (``attempts``): the answer then keeps the higher levels optimal up to that widening
-    (<= 2e-8 relative).  ``retry_on``: the backend statuses that move to the next attempt."""
+    (<= 2e-8 relative).  ``retry_on``: the backend statuses that move to the next attempt
+    (``max_iterations`` only when the cap is the backend's own, not the caller's)."""
     iterations, backend_time = 0, 0.0
     if np.all(rows.lo < rows.hi) and fs.dof > 0:
         # inequality rows only: if they can all hold, the optimum (zero) is any point where
@@ -193,9 +197,11 @@ def solve_level(
         if x is not None:
             return LevelOutcome(x, Status.OPTIMAL, iterations, backend_time, True)
     tried = set()
-    for relax, prox in attempts:
+    for attempt, (relax, prox) in enumerate(attempts):
         qp, d, origins, lbo, ubo = build_qp(rows, fs, relax)
-        regularise = backend.needs_pd and _needs_regularisation(qp.H, d)
+        # singular blocks are regularised for backends that need a PD Hessian; after a
+        # failure, any block on any backend (ill-conditioning stalls interior-point codes too)
+        regularise = d > 0 and (attempt > 0 or (backend.needs_pd and _needs_regularisation(qp.H, d)))
         if (relax, prox if regularise else None) in tried:
             continue  # the same QP again (an unregularised backend ignores the proximal weight)
         tried.add((relax, prox if regularise else None))
@@ -231,6 +237,6 @@ def solve_level(
             if relax:
                 note = f"retained constraints widened by {relax:g}" + (f"; {note}" if note else "")
             return LevelOutcome(fs.lift(best[:d]), Status.OPTIMAL, iterations, backend_time, certified, note)
-        if res.status not in retry_on:
-            break
+        if res.status not in retry_on or (res.status == Status.MAX_ITERATIONS and max_iter is not None):
+            break  # a backend's own iteration cap is numerical trouble; the user's is a decision
     return LevelOutcome(None, res.status, iterations, backend_time, False, res.message)

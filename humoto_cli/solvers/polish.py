@@ -148,7 +148,7 @@ def _face_optimum_nullspace(H, g, Cw, bw, y0, stat_tol):
     flat = None
     if N.shape[1]:
         ev, Q = np.linalg.eigh(N.T @ H @ N)
-        curved = ev > 1e-10 * max(1.0, float(np.max(np.abs(ev), initial=0.0)))
+        curved = ev > 1e-13 * max(1.0, float(np.max(np.abs(ev), initial=0.0)))  # flat: zero to rounding
         rg = N.T @ (H @ (y0 + d) + g)  # reduced gradient
         Qc = Q[:, curved]
         d = d - N @ (Qc @ ((Qc.T @ rg) / ev[curved]))

@@ -85,8 +85,10 @@ def solve_two_level_qp(
             return out
 
         out = solve((Status.FAILED,))
-        if out.status == Status.INFEASIBLE and level_1_feasible(hard, backend, info) is not False:
-            out = solve((Status.INFEASIBLE, Status.FAILED))  # a false report (ill-conditioning): retry
+        if out.status in (Status.INFEASIBLE, Status.MAX_ITERATIONS) and max_iterations is None \
+                and level_1_feasible(hard, backend, info) is not False:
+            # level 1 can hold: the report came from an ill-conditioned QP, retry up the ladder
+            out = solve((Status.INFEASIBLE, Status.FAILED, Status.MAX_ITERATIONS))
         status, message = out.status, out.message
         if out.status == Status.OPTIMAL:
             x = out.x

@@ -44,7 +44,10 @@ class DaqpBackend(Backend):
             sense[(codes == LOWER) & ~eq] = _ACTIVE | _LOWER
             sense[(codes == UPPER) & ~eq] = _ACTIVE
         C = np.ascontiguousarray(qp.C)
-        settings = {"iter_limit": int(max_iter) if max_iter else 10000, "time_limit": float(time_limit or 0.0)}
+        # eps_prox = 0: no automatic proximal iterations.  They bias an ill-conditioned but
+        # regular H (a 1e-6 weight beside a 1e6 one); hmt regularises singular levels itself.
+        settings = {"iter_limit": int(max_iter) if max_iter else 10000, "time_limit": float(time_limit or 0.0),
+                    "eps_prox": 0.0}
         t0 = time.perf_counter()
         cached = self._models.get(slot)
         if cached is not None and cached[1] == (n, m):

@@ -5,7 +5,8 @@ place.  Its answer is polished by the cascade.
 ProxQP reports some feasible problems as primal infeasible, after ``update`` (measured,
 ../shared/reference/solvers.md 3b) and on inequality-only hierarchy levels even fresh.  Such a
 report is checked: the problem is solved again in a fresh workspace and then in ProxQP's
-closest-feasible mode, whose answer is accepted only if it satisfies every row and bound.
+closest-feasible mode, whose answer is accepted only if it (nearly) satisfies every row and
+bound; the cascade's polishing then puts it on the constraints exactly.
 (Tightening ``eps_primal_inf`` instead would stop it from detecting real infeasibility.)"""
 
 from __future__ import annotations
@@ -64,7 +65,9 @@ class ProxsuiteBackend(Backend):
         mapped = _STATUS.get(res.info.status, Status.FAILED)
         if res.info.status == _out.PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE:
             scale = 1.0 + float(np.max(np.abs(res.x), initial=0.0))
-            mapped = Status.OPTIMAL if qp.infeasibility(np.array(res.x)) <= 1e-7 * scale else Status.INFEASIBLE
+            # nearly feasible is enough: the cascade polishes it onto the constraints exactly
+            # (ProxQP's closest-feasible answers vary from run to run by ~1e-7)
+            mapped = Status.OPTIMAL if qp.infeasibility(np.array(res.x)) <= 1e-5 * scale else Status.INFEASIBLE
         if mapped != Status.OPTIMAL:
             return QPResult(None, mapped, int(res.info.iter), dt, f"proxsuite {res.info.status}")
         # z: one multiplier per inequality row then per bound; > 0 upper side, < 0 lower side
@@ -78,6 +81,7 @@ class ProxsuiteBackend(Backend):
         s = solver.settings
         s.eps_abs, s.eps_rel = self.eps, 0.0
         s.max_iter = 1000
+        s.max_iter_in = 100  # max_iter bounds only the outer loop (default inner cap: 1500 each)
         s.primal_infeasibility_solving = closest_feasible
         if closest_feasible:  # on a truly infeasible QP this mode can grind for millions of inner steps
             s.max_iter, s.max_iter_in = 200, 100
