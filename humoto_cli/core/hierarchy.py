@@ -91,10 +91,8 @@ class Hierarchy:
                 at_lo = np.isfinite(lo) & (r <= lo + tol * (1 + np.abs(lo)))
                 at_hi = np.isfinite(hi) & (r >= hi - tol * (1 + np.abs(hi)))
             acts = np.where(lo == hi, 3, np.where(at_lo, 1, np.where(at_hi, 2, 0))).tolist()
-            start = 0
-            for e in level.entries:
-                out[e.task.name] = [codes[a] for a in acts[start:start + e.task.n_rows]]
-                start += e.task.n_rows
+            for e, rows in level.task_slices:
+                out[e.task.name] = [codes[a] for a in acts[rows]]
         return out
 
     @classmethod
@@ -155,10 +153,7 @@ class Solution:
         for lv in hierarchy.levels:  # one product per level, split into its tasks
             M, lo, hi, w = lv.stacked
             v = violation(M @ chi, lo, hi)
-            tasks, start = {}, 0
-            for e in lv.entries:
-                tasks[e.task.name] = TaskResult(v[start:start + e.task.n_rows], e.weight)
-                start += e.task.n_rows
+            tasks = {e.task.name: TaskResult(v[rows], e.weight) for e, rows in lv.task_slices}
             levels.append(LevelResult(float(w @ (v * v)), tasks))
         return cls(
             chi=chi,

@@ -193,6 +193,15 @@ class Level:
         return M, lo, hi, w
 
     @cached_property
+    def task_slices(self) -> list[tuple[WeightedTask, slice]]:
+        """Each entry with the slice of its rows in :attr:`stacked`."""
+        out, start = [], 0
+        for e in self.entries:
+            out.append((e, slice(start, start + e.task.n_rows)))
+            start += e.task.n_rows
+        return out
+
+    @cached_property
     def row_origins(self) -> list[tuple[str, int]]:
         """``(task name, row)`` of every stacked row."""
         return [(e.task.name, i) for e in self.entries for i in range(e.task.n_rows)]

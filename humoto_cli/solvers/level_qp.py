@@ -202,9 +202,10 @@ def solve_level(
         # singular blocks are regularised for backends that need a PD Hessian; after a
         # failure, any block on any backend (ill-conditioning stalls interior-point codes too)
         regularise = d > 0 and (attempt > 0 or (backend.needs_pd and _needs_regularisation(qp.H, d)))
-        if (relax, prox if regularise else None) in tried:
-            continue  # the same QP again (an unregularised backend ignores the proximal weight)
-        tried.add((relax, prox if regularise else None))
+        key = (relax, prox if regularise else None)  # an unregularised QP ignores the proximal weight
+        if key in tried:
+            continue  # the same QP again
+        tried.add(key)
         eps = prox * max(1.0, float(np.max(np.diag(qp.H), initial=0.0)))
         centre = np.zeros(d)
         active = active_guess(origins, lbo, ubo, guess)

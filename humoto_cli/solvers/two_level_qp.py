@@ -34,19 +34,6 @@ def _hard_violation(rows: LevelRows, x: np.ndarray) -> float:
     return float(np.max(v, initial=0.0))
 
 
-def level_1_feasible(hard: LevelRows, backend: Backend, info: dict) -> bool | None:
-    """Whether level 1 can hold, from its least-violation point (solved once and kept in
-    ``info['least_violation']``); ``None`` when that solve itself fails."""
-    if "least_violation" not in info:
-        out = solve_level(hard, FeasibleSet(np.zeros(hard.M.shape[1])), backend, slot=1)
-        info["iterations"] += out.iterations
-        info["backend_time_s"] += out.backend_time_s
-        if out.status != Status.OPTIMAL:
-            return None
-        info["least_violation"] = out.x
-    return _hard_violation(hard, info["least_violation"]) <= FEAS_TOL
-
-
 def solve_two_level_qp(
     hierarchy: Hierarchy,
     backend: Backend,
@@ -66,6 +53,22 @@ def solve_two_level_qp(
     E, e = hard.M[eq], hard.lo[eq]
     x0 = start + (np.linalg.lstsq(E, e - E @ start, rcond=None)[0] if eq.any() else 0.0)
     info = dict(method="qp", backend=backend.name, iterations=0, backend_time_s=0.0)
+
+    def account(out):
+        info["iterations"] += out.iterations
+        info["backend_time_s"] += out.backend_time_s
+        return out
+
+    least_violation = []  # level 1 alone, solved at most once: [point or None]
+
+    def level_1_feasible() -> bool | None:
+        """Whether level 1 can hold, from its least-violation point (None: that solve failed)."""
+        if not least_violation:
+            out = account(solve_level(hard, FeasibleSet(np.zeros(n)), backend, slot=1))
+            least_violation.append(out.x if out.status == Status.OPTIMAL else None)
+        x1 = least_violation[0]
+        return None if x1 is None else _hard_violation(hard, x1) <= FEAS_TOL
+
     status, message = Status.OPTIMAL, ""
     x = x0
     if eq.any() and np.max(np.abs(E @ x0 - e) / (1.0 + np.abs(e))) > FEAS_TOL:
@@ -78,15 +81,13 @@ def solve_two_level_qp(
         rungs = tuple(a for a in ATTEMPTS if a[0] == 0.0)  # never widen level 1
 
         def solve(retry_on):
-            out = solve_level(objective, fs, backend, slot=0, z0=z0, guess=active_set_guess, max_iter=max_iterations,
-                              time_limit=time_limit, attempts=rungs, retry_on=retry_on)
-            info["iterations"] += out.iterations
-            info["backend_time_s"] += out.backend_time_s
-            return out
+            return account(solve_level(objective, fs, backend, slot=0, z0=z0, guess=active_set_guess,
+                                       max_iter=max_iterations, time_limit=time_limit, attempts=rungs,
+                                       retry_on=retry_on))
 
         out = solve((Status.FAILED,))
         if out.status in (Status.INFEASIBLE, Status.MAX_ITERATIONS) and max_iterations is None \
-                and level_1_feasible(hard, backend, info) is not False:
+                and level_1_feasible() is not False:
             # level 1 can hold: the report came from an ill-conditioned QP, retry up the ladder
             out = solve((Status.INFEASIBLE, Status.FAILED, Status.MAX_ITERATIONS))
         status, message = out.status, out.message
@@ -95,10 +96,9 @@ def solve_two_level_qp(
             if _hard_violation(hard, x) > FEAS_TOL:
                 status, message = Status.FAILED, "the backend's answer violates level 1"
     if status != Status.OPTIMAL:
-        feasible = level_1_feasible(hard, backend, info)
+        feasible = level_1_feasible()
         if feasible is False:
-            status, message, x = Status.INFEASIBLE, "level 1 is infeasible", info.pop("least_violation")
+            status, message, x = Status.INFEASIBLE, "level 1 is infeasible", least_violation[0]
         elif status == Status.INFEASIBLE:
             status, message = Status.FAILED, f"backend reported infeasible, but level 1 is feasible ({message})"
-    info.pop("least_violation", None)
     return Solution.evaluate(hierarchy, x, status, time_s=time.perf_counter() - t0, message=message, **info)

@@ -56,8 +56,8 @@ class ProxsuiteBackend(Backend):
             solver.solve()
         if solver.results.info.status == _out.PROXQP_PRIMAL_INFEASIBLE and not max_iter:
             # ProxQP calls some feasible QPs infeasible (seen on inequality-only hierarchy
-            # levels).  Its closest-feasible mode then returns the optimum itself, which is
-            # accepted only if it really satisfies every row and bound.
+            # levels).  Its closest-feasible mode then returns the optimum itself, accepted
+            # below when it (nearly) satisfies every row and bound.
             solver = self._fresh(slot, key, data, closest_feasible=True)
             solver.solve()
         dt = time.perf_counter() - t0
@@ -83,8 +83,8 @@ class ProxsuiteBackend(Backend):
         s.max_iter = 1000
         s.max_iter_in = 100  # max_iter bounds only the outer loop (default inner cap: 1500 each)
         s.primal_infeasibility_solving = closest_feasible
-        if closest_feasible:  # on a truly infeasible QP this mode can grind for millions of inner steps
-            s.max_iter, s.max_iter_in = 200, 100
+        if closest_feasible:  # on a truly infeasible QP this mode can grind for a long time
+            s.max_iter = 200
         solver.init(*data)
         self._solvers[slot] = (solver, key)
         return solver
