@@ -87,8 +87,18 @@ def cop_velocity_model(T: float, w: float) -> PointMassModel:
     return PointMassModel(two_axes(A), two_axes(B), cop_row(w))
 
 
-def cop_position_model(T: float, w: float) -> PointMassModel:
-    """(1.21)-(1.27): control = the CoP at the end of the interval."""
+def cop_position_axis(T: float, w: float, interval: float | None = None):
+    """One axis of (1.21)-(1.24): ``A, B (3x1), D (1x3), E``.  With ``interval`` (the length
+    of the interval, ``T <= interval``): the state after ``T`` of an interval whose CoP
+    velocity ``(z_{k+1} - D̃ ĉ_k) / interval`` is constant (1.19), used to sub-sample."""
+    Ti = T if interval is None else interval
     At, Bt = _cop_velocity_axis(T, w)
     Dt = np.array([[1.0, 0.0, -1.0 / w**2]])
-    return PointMassModel(two_axes(At - Bt @ Dt / T), two_axes(Bt / T), two_axes(-Dt / T), _I2 / T)
+    return At - Bt @ Dt / Ti, Bt / Ti, -Dt / Ti, 1.0 / Ti
+
+
+def cop_position_model(T: float, w: float, interval: float | None = None) -> PointMassModel:
+    """(1.21)-(1.27): control = the CoP at the end of the interval (see
+    :func:`cop_position_axis` for ``interval``)."""
+    A, B, D, E = cop_position_axis(T, w, interval)
+    return PointMassModel(two_axes(A), two_axes(B), two_axes(D), E * _I2)

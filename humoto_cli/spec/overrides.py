@@ -18,25 +18,29 @@ def apply_overrides(doc: Document, overrides: list[str]) -> Document:
         key, sep, raw = text.partition("=")
         if not sep or not key.strip():
             raise SpecError([Diagnostic(here, "", "expected dotted.key=value")])
-        parts = [int(p) if p.lstrip("-").isdigit() else p for p in key.strip().split(".")]
-        value = load_text(raw, here.source).data if raw.strip() else None
-        node = doc.data
-        for depth, part in enumerate(parts[:-1]):
-            node = _child(node, part, parts[: depth + 1], here, create=True)
-        last = parts[-1]
-        if isinstance(node, list):
-            if not isinstance(last, int) or not -len(node) <= last < len(node):
-                raise SpecError([Diagnostic(here, key, f"no element {last} in a list of {len(node)}")])
-        elif not isinstance(node, dict):
-            raise SpecError([Diagnostic(here, key, "cannot set a key inside a plain value")])
-        node[last] = value
-        path = tuple(parts)
-        # everything at or below the overridden path now comes from the override
-        for marks in (doc.key_marks, doc.value_marks):
-            for p in [p for p in marks if p[: len(path)] == path]:
-                del marks[p]
-            marks[path] = here
+        set_value(doc, key.strip(), load_text(raw, here.source).data if raw.strip() else None, here)
     return doc
+
+
+def set_value(doc: Document, key: str, value, here: Mark) -> None:
+    """Set the dotted ``key`` of ``doc`` to ``value``; errors about it will point at ``here``."""
+    parts = [int(p) if p.lstrip("-").isdigit() else p for p in key.split(".")]
+    node = doc.data
+    for depth, part in enumerate(parts[:-1]):
+        node = _child(node, part, parts[: depth + 1], here, create=True)
+    last = parts[-1]
+    if isinstance(node, list):
+        if not isinstance(last, int) or not -len(node) <= last < len(node):
+            raise SpecError([Diagnostic(here, key, f"no element {last} in a list of {len(node)}")])
+    elif not isinstance(node, dict):
+        raise SpecError([Diagnostic(here, key, "cannot set a key inside a plain value")])
+    node[last] = value
+    path = tuple(parts)
+    # everything at or below the overridden path now comes from the override
+    for marks in (doc.key_marks, doc.value_marks):
+        for p in [p for p in marks if p[: len(path)] == path]:
+            del marks[p]
+        marks[path] = here
 
 
 def _child(node, part, path, here: Mark, create: bool):

@@ -166,7 +166,7 @@ def check(spec: ProblemSpec, doc: Document) -> None:
                 errs.append(doc.error(base + ("equals",), msg))
         else:
             _check_bounds(doc, errs, base, t.lower, t.upper, rows[0], what)
-    _check_hierarchy(spec, doc, errs)
+    check_hierarchy(spec, doc, errs)
     if spec.solver.method == "qp" and len(spec.hierarchy) != 2:
         errs.append(doc.error(("solver", "method"), f"method 'qp' needs exactly two levels, the hierarchy has {len(spec.hierarchy)}", prefer_key=False))
     if errs:
@@ -190,7 +190,7 @@ def _check_bounds(doc, errs, base, lower, upper, size, what) -> None:
         errs.append(doc.error(base + ("upper",), "an upper bound of -inf can never hold", prefer_key=False))
 
 
-def _check_hierarchy(spec: ProblemSpec, doc: Document, errs: list[Diagnostic]) -> None:
+def check_hierarchy(spec: ProblemSpec, doc: Document, errs: list[Diagnostic]) -> None:
     if not spec.hierarchy:
         errs.append(doc.error(("hierarchy",), "the hierarchy needs at least one level", prefer_key=False))
     used: dict[str, str] = {}

@@ -1,0 +1,54 @@
+"""Affine expressions of the decision vector: ``value = M chi + m``.
+
+Every quantity a walking spec names (CoM velocity over the horizon, the CoP in the world,
+footsteps, ...) is one of these, formed anew at every control step.  ``rows`` groups tell how
+the rows shift from one control step to the next (for hot starting): ``interval`` rows come
+2 per sampling interval, ``step`` rows 2 per variable footstep, ``fixed`` rows do not shift.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Affine:
+    M: np.ndarray  # (rows, n)
+    m: np.ndarray  # (rows,)
+    rows: str = "fixed"  # "interval" | "step" | "fixed"
+
+    @property
+    def size(self) -> int:
+        return self.M.shape[0]
+
+    def value(self, chi: np.ndarray) -> np.ndarray:
+        return self.M @ chi + self.m
+
+    def __add__(self, other: Affine) -> Affine:
+        if self.size != other.size:
+            raise ValueError(f"cannot add expressions of {self.size} and {other.size} rows")
+        return Affine(self.M + other.M, self.m + other.m, self.rows if self.rows == other.rows else "fixed")
+
+    def __neg__(self) -> Affine:
+        return Affine(-self.M, -self.m, self.rows)
+
+    def __sub__(self, other: Affine) -> Affine:
+        return self + (-other)
+
+    def scale(self, k: float) -> Affine:
+        return Affine(k * self.M, k * self.m, self.rows)
+
+    def select(self, index) -> Affine:
+        """Rows ``index`` (an int, a slice or an index array); the grouping survives only
+        for selections of whole pairs (``.x``, ``.y`` keep one row per pair)."""
+        idx = np.arange(self.size)[index]
+        idx = np.atleast_1d(idx)
+        return Affine(self.M[idx], self.m[idx], "fixed")
+
+    def axis(self, a: int) -> Affine:
+        """The x (``a = 0``) or y (``a = 1``) rows of an expression made of [x, y] pairs."""
+        if self.size % 2:
+            raise ValueError("an axis selection needs an expression of [x, y] pairs")
+        return Affine(self.M[a::2], self.m[a::2], "fixed")

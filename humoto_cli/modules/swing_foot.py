@@ -1,0 +1,98 @@
+"""Swing foot trajectory (manual Part II 2.7), per axis, time in seconds.
+
+A cubic ``y(t) = a t³ + b t² + c t + d`` (2.50) from the current position and velocity
+(2.52: ``d = y_i``, ``c = ẏ_i``) to a target reached with zero velocity at ``t_f`` (2.53).
+Solving (2.58) for ``a, b``::
+
+    a = ẏ_i / t_f² - 2 (y_f - y_i) / t_f³        b = 3 (y_f - y_i) / t_f² - 2 ẏ_i / t_f
+
+so the acceleration now is ``2b = 6 (y_f - y_i) / t_f² - 4 ẏ_i / t_f`` (2.59) and the jerk
+``6a = -12 (y_f - y_i) / t_f³ + 6 ẏ_i / t_f²`` (2.61).  Manual typos: (2.51) writes the third
+derivative as ``ÿ``; (2.61) writes ``6 ẏ_i / t_f`` in its constant part (``6 / t_f²``, as in
+(2.62), is what the derivation gives); (2.53) writes ``t`` for ``t_f``.
+
+x and y target the landing position (2.55); z targets the step height until half of the
+single support and the ground after (2.54).  The trajectory is replanned at every control
+step from the current state (receding horizon), so a moving landing target is followed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Cubic:
+    """Coefficients per axis (arrays), time from the current instant."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+
+    @classmethod
+    def to_rest(cls, y_i, v_i, y_f, t_f) -> Cubic:
+        y_i, v_i, y_f = (np.asarray(v, dtype=float) for v in (y_i, v_i, y_f))
+        t_f = np.asarray(t_f, dtype=float)
+        delta = y_f - y_i
+        return cls(v_i / t_f**2 - 2 * delta / t_f**3, 3 * delta / t_f**2 - 2 * v_i / t_f, v_i, y_i)
+
+    def position(self, t):
+        return ((self.a * t + self.b) * t + self.c) * t + self.d
+
+    def velocity(self, t):
+        return (3 * self.a * t + 2 * self.b) * t + self.c
+
+    def acceleration(self, t):
+        return 6 * self.a * t + 2 * self.b
+
+    @property
+    def jerk(self) -> np.ndarray:
+        return 6 * self.a
+
+
+@dataclass(frozen=True)
+class SwingState:
+    position: np.ndarray  # [x, y, z] world (m)
+    velocity: np.ndarray
+    acceleration: np.ndarray  # desired acceleration now, 2b (2.59)-(2.60)
+    jerk: np.ndarray  # initial jerk of x, y (2.61)-(2.62); z is not penalised (0)
+
+
+def swing_plan(position, velocity, landing_xy, elapsed: float, remaining: float, ss_duration: float,
+               step_height: float, ground: float) -> Cubic:
+    """The cubic from the current swing state: x, y to ``landing_xy`` in ``remaining`` s;
+    z to ``ground + step_height`` at half of the single support, to ``ground`` after it."""
+    half = ss_duration / 2
+    if elapsed < half:
+        t_z, z_f = half - elapsed, ground + step_height
+    else:
+        t_z, z_f = remaining, ground
+    t_f = np.array([remaining, remaining, t_z])
+    y_f = np.array([landing_xy[0], landing_xy[1], z_f])
+    return Cubic.to_rest(position, velocity, y_f, t_f)
+
+
+def swing_step(position, velocity, landing_xy, elapsed: float, ss_duration: float, step_height: float,
+               ground: float, dt: float) -> tuple[SwingState, np.ndarray, np.ndarray]:
+    """The swing state now (with the desired acceleration and jerk of the plan) and the
+    position and velocity ``dt`` later.  A step across the apex switches the z target at
+    half of the single support, as (2.54) prescribes."""
+    remaining = ss_duration - elapsed
+    plan = swing_plan(position, velocity, landing_xy, elapsed, remaining, ss_duration, step_height, ground)
+    now = swing_state(plan, position, velocity)
+    dt = min(dt, remaining)
+    p, v = plan.position(dt), plan.velocity(dt)
+    to_apex = ss_duration / 2 - elapsed
+    if 0 < to_apex < dt:
+        descent = Cubic.to_rest(ground + step_height, 0.0, ground, remaining - to_apex)
+        p[2], v[2] = descent.position(dt - to_apex), descent.velocity(dt - to_apex)
+    return now, p, v
+
+
+def swing_state(plan: Cubic, position, velocity) -> SwingState:
+    jerk = plan.jerk.copy()
+    jerk[2] = 0.0
+    return SwingState(np.asarray(position, float), np.asarray(velocity, float), plan.acceleration(0.0), jerk)

@@ -1,0 +1,1 @@
+"""Receding-horizon simulation: form -> solve (hot started) -> advance the state -> log."""

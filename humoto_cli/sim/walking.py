@@ -1,0 +1,240 @@
+"""Closed-loop simulation of a walking controller (WPG v.04), as Humoto's wpg04 loop runs it.
+
+Every control period ``T_s``:
+
+1. preview the stances over ``N`` intervals (:mod:`humoto_cli.modules.preview_horizon`);
+   when the final double support can no longer fill the horizon the run is over;
+2. condense the model (:mod:`humoto_cli.models.walking_mpc`), form the spec's hierarchy and
+   solve it, hot started from the shifted previous solution and active set;
+3. advance the stance state machine by ``T_s`` and the CoM by ``T_s`` of the first interval
+   under its planned CoP (1.19); at the start of a TDS the swinging foot lands where the
+   plan put it; during a single support the swing foot follows the cubic of 2.7.
+
+Frames: world (x forward, y left, z up), metres, yaw in rad, time in seconds (integer
+milliseconds inside, as the state machine counts).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from ..core.hierarchy import ActiveSet, Solution, Status
+from ..models.point_mass import cop_position_model, omega
+from ..models.walking_mpc import WalkingStep, form_step
+from ..modules.feet import FootParameters
+from ..modules.preview_horizon import PreviewHorizon, WalkReferences, preview_horizon
+from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
+from ..modules.swing_foot import SwingState, swing_step
+from ..solvers import Solver
+from .walking_program import WalkingProgram, shift_active_set, shift_guess
+
+SIDES = ("left", "right")
+_SS = (StanceType.LSS, StanceType.RSS)
+
+
+@dataclass(frozen=True)
+class Foot:
+    position: np.ndarray  # [x, y, z] world
+    yaw: float
+
+
+@dataclass(frozen=True)
+class WalkingState:
+    """CoM state ``[x ẋ ẍ y ẏ ÿ]`` at the constant height, the feet, the stance."""
+
+    cstate: np.ndarray
+    com_height: float
+    feet: dict[str, Foot]
+    stance: StanceType
+    next_stance: StanceType | None = None
+
+    def support_position(self) -> np.ndarray:
+        """The support foot (SS), midway between the feet (DS), the coming support (TDS)."""
+        s = self.next_stance if self.stance is StanceType.TDS else self.stance
+        if s is StanceType.LSS:
+            return self.feet["left"].position[:2].copy()
+        if s is StanceType.RSS:
+            return self.feet["right"].position[:2].copy()
+        return (self.feet["left"].position[:2] + self.feet["right"].position[:2]) / 2
+
+
+@dataclass(frozen=True)
+class WalkingConfig:
+    feet: FootParameters
+    timing: GaitTiming
+    N: int
+    T_ms: int
+    Ts_ms: int
+    Ttds_ms: int
+    yaw_increment: float
+    step_height: float
+    gravity: float
+    program: WalkingProgram
+    method: str = "lexicographic"
+    backend: str = "daqp"
+    max_iterations: int | None = None
+    time_limit: float | None = None
+
+
+@dataclass(frozen=True)
+class Support:
+    """The support region holding the CoP at an instant: its frame and the CoP bounds in it."""
+
+    phase: StanceType
+    position: np.ndarray
+    yaw: float
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+@dataclass
+class StepRecord:
+    """One control step: the state at ``t`` and what the controller decided from it."""
+
+    step: int
+    t: float
+    state: WalkingState
+    cop: np.ndarray  # the CoP at t (world), the end point of the previous interval's plan
+    support: Support
+    swing: tuple[str, SwingState] | None
+    solution: Solution
+    preview: PreviewHorizon
+    program_step: WalkingStep
+    form_s: float
+    step_s: float = 0.0
+
+    def feet(self) -> dict[str, Foot]:
+        feet = dict(self.state.feet)
+        if self.swing is not None:  # the swinging foot where the swing trajectory has it
+            side, sw = self.swing
+            feet[side] = Foot(sw.position, feet[side].yaw)
+        return feet
+
+    def plan(self) -> dict[str, np.ndarray]:
+        chi, e = self.solution.chi, self.program_step.expressions
+        return {"cop": e["cop"].value(chi).reshape(-1, 2), "footsteps": e["footsteps"].value(chi).reshape(-1, 2),
+                "com": e["com_position"].value(chi).reshape(-1, 2)}
+
+
+class WalkingSimulation:
+    def __init__(self, config: WalkingConfig, initial: WalkingState,
+                 references: Callable[[float], WalkReferences]) -> None:
+        if initial.stance is not config.timing.first_stance:
+            raise ValueError(f"the initial stance {initial.stance.value} is not the gait's first stance "
+                             f"{config.timing.first_stance.value}")
+        self.config = config
+        self.state = initial
+        self.references = references
+        self.fsm = StanceFSM(config.timing)
+        self.solver = Solver(config.method, config.backend)
+        self.t_ms = 0
+        self.k = 0
+        w = omega(initial.com_height, config.gravity)
+        c = initial.cstate
+        self.cop = np.array([c[0] - c[2] / w**2, c[3] - c[5] / w**2])  # z = c - c̈/ω² (1.11)
+        self.support: Support | None = None
+        self._old: tuple[np.ndarray, int, ActiveSet] | None = None
+        self._swing: tuple[tuple, str, np.ndarray, np.ndarray] | None = None
+
+    # -- one control step ----------------------------------------------------------------
+    def step(self) -> StepRecord | None:
+        """Solve and advance one control period; ``None`` when the walk is over.  A record
+        whose solution is not optimal leaves the state where it was."""
+        cfg, st = self.config, self.state
+        t0 = time.perf_counter()
+        preview = preview_horizon(self.fsm, cfg.feet, st.feet["left"].yaw, st.feet["right"].yaw,
+                                  self.references(self.t_ms / 1000), cfg.yaw_increment, cfg.N, cfg.T_ms, cfg.Ttds_ms)
+        if preview is None:
+            return None
+        ws = form_step(preview, st.cstate, st.com_height, st.support_position(), cfg.gravity)
+        hierarchy, groups = cfg.program.hierarchy(ws)
+        guess = active = None
+        if self._old is not None:
+            chi_old, M_old, as_old = self._old
+            guess = shift_guess(chi_old, ws.N, M_old, ws.M)
+            active = shift_active_set(as_old, groups, {t.task.name: t.task.n_rows for t in hierarchy.tasks()})
+        form_s = time.perf_counter() - t0
+        sol = self.solver.solve(hierarchy, guess=guess, active_set_guess=active,
+                                max_iterations=cfg.max_iterations, time_limit=cfg.time_limit)
+        here = self._support_now(preview, ws)
+        record = StepRecord(self.k, self.t_ms / 1000, st, self.cop.copy(), here, None, sol, preview, ws, form_s)
+        if sol.status is not Status.OPTIMAL:
+            record.step_s = time.perf_counter() - t0
+            return record
+        self._old = (sol.chi.copy(), ws.M, sol.active_set)
+        self._advance(record)
+        record.step_s = time.perf_counter() - t0
+        return record
+
+    def _support_now(self, preview: PreviewHorizon, ws: WalkingStep) -> Support:
+        """The support of the CoP at t: the one of the previous step's first interval (its
+        end is now), at the first step the current one."""
+        if self.support is None:
+            self.support = self._first_interval_support(preview, ws)
+        return replace(self.support, phase=self.fsm.type)
+
+    def _first_interval_support(self, preview: PreviewHorizon, ws: WalkingStep) -> Support:
+        s0 = preview.interval_state(0)
+        lo, hi = s0.cop_bounds
+        return Support(s0.type, self.state.support_position(), s0.yaw, lo, hi)
+
+    def _advance(self, record: StepRecord) -> None:
+        cfg, st, fsm = self.config, self.state, self.fsm
+        plan = record.plan()
+        # the swing foot during a single support (2.7), towards the planned landing
+        if fsm.type in _SS:
+            side = "right" if fsm.type is StanceType.LSS else "left"
+            key = (fsm.steps_left, fsm.type)
+            if self._swing is None or self._swing[0] != key:
+                self._swing = (key, side, st.feet[side].position.copy(), np.zeros(3))
+            _, _, pos, vel = self._swing
+            landing = self._landing(record.preview, plan["footsteps"][0], side == "left")
+            ground = st.feet["left" if side == "right" else "right"].position[2]
+            now, pos, vel = swing_step(pos, vel, landing, fsm.time_ms / 1000, fsm.duration_ms / 1000,
+                                       cfg.step_height, ground, cfg.Ts_ms / 1000)
+            record.swing = (side, now)
+            self._swing = (key, side, pos, vel)
+        self.support = self._first_interval_support(record.preview, record.program_step)
+        previous = fsm.type
+        fsm.shift_time(cfg.Ts_ms)
+        interval = record.preview.intervals[0].T
+        model = cop_position_model(cfg.Ts_ms / 1000, record.program_step.omega, interval=interval)
+        z1 = plan["cop"][0]
+        cstate = model.A @ st.cstate + model.B @ z1
+        feet = dict(st.feet)
+        if fsm.type is StanceType.TDS and fsm.tds_started and previous in _SS:
+            landing_left = previous is StanceType.RSS
+            side, support = ("left", "right") if landing_left else ("right", "left")
+            s = record.preview.step_state(0)
+            xy = self._landing(record.preview, plan["footsteps"][0], landing_left)
+            feet[side] = Foot(np.array([xy[0], xy[1], feet[support].position[2]]), s.yaw)
+            self._swing = None
+        self.state = WalkingState(cstate, st.com_height, feet, fsm.type, fsm.next_stance())
+        self.cop = z1.copy()
+        self.t_ms += cfg.Ts_ms
+        self.k += 1
+
+    def _landing(self, preview: PreviewHorizon, first_step: np.ndarray, left: bool) -> np.ndarray:
+        """Where a foot lands: the first variable footstep, or for the final aligned double
+        support (whose variable "footstep" is its centre) the foot's place in it."""
+        s = preview.step_state(0)
+        if s.type is StanceType.DS:
+            return self.config.feet.foot_from_ads(left, s.yaw, first_step)
+        return first_step
+
+    def run(self, max_steps: int | None = None, on_step: Callable[[StepRecord], None] | None = None) -> tuple[list[StepRecord], Status]:
+        records: list[StepRecord] = []
+        while max_steps is None or len(records) < max_steps:
+            rec = self.step()
+            if rec is None:
+                break
+            records.append(rec)
+            if on_step is not None:
+                on_step(rec)
+            if rec.solution.status is not Status.OPTIMAL:
+                return records, rec.solution.status
+        return records, Status.OPTIMAL

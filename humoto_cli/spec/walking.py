@@ -1,0 +1,210 @@
+"""``kind: robot``, ``kind: mpc`` (a walking controller) and ``kind: scenario``.
+
+Units: metres, seconds, radians.  Durations are given in seconds and must be whole
+milliseconds (the stance state machine runs on integer milliseconds so that the preview's
+remainders are exact).  A controller names its robot by a path relative to its own file; a
+scenario names its controller the same way (or by a shipped name, ``wpg04/controller``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PositiveInt, field_validator, model_validator
+
+from .problem import Entry, SolverSpec, Strict
+
+Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Seconds = Annotated[float, Field(gt=0, allow_inf_nan=False, description="seconds (whole milliseconds)")]
+
+
+def milliseconds(seconds: float) -> int:
+    ms = round(seconds * 1000)
+    if abs(ms - seconds * 1000) > 1e-6:
+        raise ValueError(f"{seconds} s is not a whole number of milliseconds")
+    return ms
+
+
+def _whole_ms(v):
+    if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0:
+        milliseconds(v)
+    return v
+
+
+Duration = Annotated[Seconds, BeforeValidator(_whole_ms)]
+
+
+# -- robot -----------------------------------------------------------------------------------
+class FeetSpec(Strict):
+    """Foot geometry (m); footstep bounds are in the frame of the preceding support foot."""
+
+    max_step_length: float = Field(gt=0)
+    min_feet_distance: float = Field(gt=0)
+    max_feet_distance: float = Field(gt=0)
+    default_feet_distance: float = Field(gt=0, description="distance of the feet in an aligned double support")
+    foot_length: float = Field(gt=0)
+    foot_width: float = Field(gt=0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> FeetSpec:
+        if self.min_feet_distance > self.max_feet_distance:
+            raise ValueError("min_feet_distance > max_feet_distance")
+        return self
+
+
+class PointMassStateSpec(Strict):
+    position: Vec3
+    velocity: Vec3 = [0.0, 0.0, 0.0]
+    acceleration: Vec3 = [0.0, 0.0, 0.0]
+
+
+class FootStateSpec(Strict):
+    position: Vec3
+    yaw: float = 0.0
+
+
+class FeetStateSpec(Strict):
+    left: FootStateSpec
+    right: FootStateSpec
+
+
+class InitialStateSpec(Strict):
+    """The state at t = 0: CoM (world frame; z is the constant CoM height) and feet."""
+
+    stance: Literal["ds", "lss", "rss"] = "ds"
+    com: PointMassStateSpec
+    feet: FeetStateSpec
+
+
+class RobotSpec(Strict):
+    model_config = ConfigDict(title="hmt robot", json_schema_extra={"$id": "https://hmt.dev/schemas/robot.schema.json"})
+    kind: Literal["robot"]
+    name: str
+    feet: FeetSpec
+    initial_state: InitialStateSpec
+
+
+# -- controller ------------------------------------------------------------------------------
+class HorizonSpec(Strict):
+    N: PositiveInt = Field(16, description="number of sampling intervals")
+    T: Duration = Field(0.1, description="sampling interval (s)")
+    T_s: Duration | None = Field(None, description="control (sub-sampling) period (s); default T; T must be a multiple of it")
+    T_tds: Duration | None = Field(None, description="length of a transitional double support interval (s); default T")
+
+
+class PointMassModelSpec(Strict):
+    type: Literal["point_mass"]
+    control: Literal["cop_position"] = Field(description="the CoP at the end of each interval (1.17-1.27)")
+    gravity: float = Field(9.8, gt=0)
+
+
+Stance = Literal["ds", "lss", "rss"]
+
+
+class GaitSpec(Strict):
+    """Stance state machine: first stance -> TDS -> SS -> TDS -> ... -> last stance."""
+
+    single_support: Duration = 0.7
+    transitional_double_support: Duration = 0.1
+    first_stance: Stance = "ds"
+    first_stance_duration: Duration = 0.3
+    first_single_support: Literal["lss", "rss", "none"] = Field("rss", description="rss: the left foot steps first; none: no steps")
+    steps: int = Field(7, ge=0, description="number of single supports (1 is not supported)")
+    last_stance: Literal["ds"] = "ds"
+    last_stance_duration: Duration = 2.9
+    yaw_increment: float = Field(0.0, description="rad added to the stepping foot's yaw at every step")
+    step_height: float = Field(0.07, ge=0, description="apex of the swing foot above the ground (m)")
+
+    @field_validator("steps")
+    @classmethod
+    def _not_one(cls, v: int) -> int:
+        if v == 1:
+            raise ValueError("exactly one step is not supported by the stance state machine (use 0 or >= 2)")
+        return v
+
+
+class VariablesSpec(Strict):
+    """The decision variables and their names (2.1): the CoP of every interval in the frame
+    of its support, the variable footsteps each in the frame of the preceding footstep."""
+
+    cop: Literal["support_frames"] = "support_frames"
+    footsteps: Literal["previous_footstep_frames"] = "previous_footstep_frames"
+
+
+Target = Union[float, list[float], str]
+
+
+class MpcTaskSpec(Strict):
+    """Rows on an expression: ``within`` a region the model provides (or ``lower`` /
+    ``upper`` numbers), or ``equals`` / ``track`` a target (a number, a list, or a reference
+    the model provides such as ``walk_velocity``).  A task's rows are scaled by ``gain``: the
+    squared norm of its violation is weighted by gain²."""
+
+    expression: str
+    within: str | None = Field(None, description="a region: cop_support, footstep_region, footstep_fixed")
+    lower: float | list[float] | None = None
+    upper: float | list[float] | None = None
+    equals: Target | None = None
+    track: Target | None = None
+    gain: float = Field(1.0, gt=0, allow_inf_nan=False)
+
+    @model_validator(mode="after")
+    def _one_form(self) -> MpcTaskSpec:
+        forms = [self.within is not None, self.lower is not None or self.upper is not None,
+                 self.equals is not None, self.track is not None]
+        if sum(forms) != 1:
+            raise ValueError("a task has exactly one of 'within', 'lower'/'upper', 'equals', 'track'")
+        return self
+
+
+class MpcSpec(Strict):
+    model_config = ConfigDict(title="hmt mpc", json_schema_extra={"$id": "https://hmt.dev/schemas/mpc.schema.json"})
+    kind: Literal["mpc"]
+    name: str | None = None
+    robot: str = Field(description="a kind: robot file, relative to this file")
+    horizon: HorizonSpec = HorizonSpec()
+    model: PointMassModelSpec
+    gait: GaitSpec = GaitSpec()
+    variables: VariablesSpec = VariablesSpec()
+    expressions: dict[str, str] = Field({}, description="name -> affine expression of the model's expressions")
+    tasks: dict[str, MpcTaskSpec]
+    hierarchy: list[list[Entry]] = Field(description="levels, highest priority first")
+    solver: SolverSpec = SolverSpec()
+
+
+# -- scenario --------------------------------------------------------------------------------
+class ScheduledValue(Strict):
+    at: float = Field(ge=0, description="from this time on (s)")
+    value: Vec2
+
+
+Reference = Union[Vec2, Annotated[list[ScheduledValue], Field(min_length=1)]]
+
+
+class ReferencesSpec(Strict):
+    """CoM velocity references (m/s) in the frame of each stance: a constant [x, y] or a
+    schedule ``[{at: 0, value: [..]}, {at: 2.0, value: [..]}]`` (piece-wise constant)."""
+
+    com_velocity: Reference
+    first_stance_com_velocity: Reference | None = Field(None, description="default: com_velocity")
+    last_stance_com_velocity: Reference = [0.0, 0.0]
+
+
+class OutputSpec(Strict):
+    preview: bool = Field(True, description="write the horizon's plan on /hmt/preview")
+
+
+class ScenarioSpec(Strict):
+    model_config = ConfigDict(title="hmt scenario", json_schema_extra={"$id": "https://hmt.dev/schemas/scenario.schema.json"})
+    kind: Literal["scenario"]
+    name: str | None = None
+    description: str | None = None
+    controller: str = Field(description="a kind: mpc file relative to this file, or a shipped name")
+    robot: str | None = Field(None, description="replaces the controller's robot (relative to this file)")
+    overrides: dict[str, Any] = Field({}, description="dotted.key: value, applied to the controller")
+    initial_state: InitialStateSpec | None = Field(None, description="default: the robot's")
+    references: ReferencesSpec
+    duration: Union[Seconds, Literal["until_plan_ends"]] = "until_plan_ends"
+    output: OutputSpec = OutputSpec()
