@@ -108,6 +108,56 @@ def _print_solution(solution, title: str) -> None:
         out.print(solution.message, markup=False)
 
 
+@app.command()
+def simulate(
+    scenario: Annotated[str, typer.Argument(help="A scenario file, or a shipped scenario by name (wpg04/walk_forward).")],
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Write the MCAP log here (atomically).")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    method: Annotated[Optional[str], typer.Option(help="lexicographic or qp (default: the controller's).")] = None,
+    backend: Annotated[Optional[str], typer.Option(help="daqp, proxsuite, piqp, quadprog or clarabel.")] = None,
+    set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a value: key=value (scenario), controller.key=value, robot.key=value.")] = None,
+) -> None:
+    """Run a scenario in closed loop; log every control step to MCAP; print a summary."""
+    from .sim.run import simulate as run_scenario
+    from .spec.walking_compile import load_scenario
+
+    path = resolve_spec(scenario)
+    if path is None:
+        raise _fail(ExitCode.INVALID_INPUT, f"{scenario}: no such file or shipped scenario (see `hmt list`)")
+    overrides = list(set_ or [])
+    overrides += [f"controller.solver.method={method}"] if method else []
+    overrides += [f"controller.solver.backend={backend}"] if backend else []
+    try:
+        loaded = load_scenario(path, overrides)
+        result = run_scenario(loaded, output)
+    except SpecError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+    except ImportError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, f"backend not installed: {exc}") from None
+    except KeyboardInterrupt:
+        raise _fail(ExitCode.INTERRUPTED, "interrupted: no log written") from None
+    except OSError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, f"cannot write {output}: {exc.strerror}") from None
+    summary = result.summary(loaded.spec.name or path.stem)
+    if json_out:
+        typer.echo(json.dumps(summary))
+    else:
+        t = summary["timing"]
+        final = summary["final"] or {}
+        typer.echo(f"{summary['scenario']}: {summary['status']}, {summary['steps']} steps, "
+                   f"t = {final.get('t', 0.0):g} s; step median {t['step_median_s'] * 1e3:.3f} ms "
+                   f"(max {t['step_max_s'] * 1e3:.3f} ms), solve median {t['solve_median_s'] * 1e3:.3f} ms")
+        if final:
+            c = final["com"]["position"]
+            typer.echo(f"final CoM [{c[0]:.6f}, {c[1]:.6f}, {c[2]:.6f}] m; phase {final['support']['phase']}")
+        if result.output is not None:
+            typer.echo(f"wrote {result.output}")
+    if result.status.value != "optimal":
+        if result.message:
+            typer.echo(result.message, err=True)
+        raise typer.Exit(int(ExitCode.NOT_SOLVED))
+
+
 @app.command("list")
 def list_specs() -> None:
     """List the shipped specs and scenarios (name, kind, title) and the installed backends."""

@@ -35,8 +35,14 @@ def test_schema_is_valid_draft_2020_12():
 
 @pytest.mark.parametrize("path", sorted((ROOT / "examples").glob("*.yaml")) + sorted(specs_dir().rglob("*.yaml")), ids=str)
 def test_examples_and_specs_validate_against_the_schema(path):
-    schema = json.loads(schema_documents()["problem.schema.json"])
-    jsonschema.Draft202012Validator(schema).validate(load_file(path).data)
+    data = load_file(path).data
+    schema = json.loads(schema_documents()[f"{data['kind']}.schema.json"])
+    jsonschema.Draft202012Validator(schema).validate(data)
+
+
+def test_all_schemas_are_valid_draft_2020_12():
+    for name, text in schema_documents().items():
+        jsonschema.Draft202012Validator.check_schema(json.loads(text))
 
 
 def test_schema_rejects_what_the_models_reject():

@@ -64,19 +64,27 @@ class Task:
     upper: np.ndarray
 
     def __post_init__(self) -> None:
-        A = np.atleast_2d(np.asarray(self.A, dtype=float))
+        A = np.asarray(self.A, dtype=float)
+        if A.ndim != 2:
+            A = np.atleast_2d(A)
         m = A.shape[0]
-        lower = np.broadcast_to(np.asarray(self.lower, dtype=float), (m,)).copy()
-        upper = np.broadcast_to(np.asarray(self.upper, dtype=float), (m,)).copy()
-        if not np.all(np.isfinite(A)):
+        lower = np.array(np.broadcast_to(np.asarray(self.lower, dtype=float), (m,)))
+        upper = np.array(np.broadcast_to(np.asarray(self.upper, dtype=float), (m,)))
+        if not np.isfinite(A.sum()) and not np.all(np.isfinite(A)):  # one reduction when all is well
             raise ValueError(f"task {self.name!r}: A has non-finite entries")
-        if np.any(np.isnan(lower)) or np.any(np.isnan(upper)):
-            raise ValueError(f"task {self.name!r}: bounds contain NaN")
-        if np.any(lower > upper):
-            i = int(np.argmax(lower > upper))
-            raise ValueError(f"task {self.name!r}: row {i}: lower {lower[i]} > upper {upper[i]}")
-        if np.any(lower == np.inf) or np.any(upper == -np.inf):
-            raise ValueError(f"task {self.name!r}: a lower bound of +inf or an upper bound of -inf")
+        with np.errstate(invalid="ignore"):
+            bad = np.isnan(lower.sum() + upper.sum()) or bool(np.any(lower > upper)) or \
+                lower.max(initial=-np.inf) == np.inf or upper.min(initial=np.inf) == -np.inf
+        if bad:
+            if np.any(np.isnan(lower)) or np.any(np.isnan(upper)):
+                raise ValueError(f"task {self.name!r}: bounds contain NaN")
+            if np.any(lower > upper):
+                i = int(np.argmax(lower > upper))
+                raise ValueError(f"task {self.name!r}: row {i}: lower {lower[i]} > upper {upper[i]}")
+            if np.any(lower == np.inf) or np.any(upper == -np.inf):
+                raise ValueError(f"task {self.name!r}: a lower bound of +inf or an upper bound of -inf")
+        if A is self.A:
+            A = A.copy()
         for arr in (A, lower, upper):
             arr.setflags(write=False)
         object.__setattr__(self, "A", A)

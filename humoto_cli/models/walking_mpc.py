@@ -23,6 +23,7 @@ labels its selection matrix ``I_fps`` twice; (2.5) names ``I_R ⊗ I`` as ``I_p 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -30,7 +31,7 @@ from ..modules.preview_horizon import PreviewHorizon
 from ..mpc.condensing import condense, condense_output
 from ..mpc.kronecker import block_diag
 from .affine import Affine
-from .point_mass import G, cop_position_axis, omega
+from .point_mass import G, cop_position_axis, omega, two_axes
 
 Bounds2 = tuple[np.ndarray, np.ndarray]
 
@@ -67,62 +68,88 @@ class WalkingStep:
         return 2 * (self.N + self.M)
 
 
+@dataclass(frozen=True)
+class _Condensed:
+    """The condensed matrices of one pattern of interval lengths, both axes (2.21)-(2.29)."""
+
+    Uu: np.ndarray  # one axis (3N x N), for U_u I_R
+    Ou: np.ndarray  # one axis (N x N)
+    Uu2: np.ndarray  # I ⊠ U_u (6N x 2N)
+    Ux2: np.ndarray  # I ⊠ U_x (6N x 6)
+    Uu1: np.ndarray  # I ⊠ (U_u 1_N) (6N x 2)
+    Ou2: np.ndarray
+    Ox2: np.ndarray
+    Ou1: np.ndarray
+
+
+@lru_cache(maxsize=256)
+def _condensed(T_ms: tuple[int, ...], w: float) -> _Condensed:
+    """Cached: the interval pattern repeats from one control step to the next (and between
+    runs), so condensing is paid once per pattern."""
+    parts = [cop_position_axis(T / 1000.0, w) for T in T_ms]
+    Ux, Uu = condense([p[0] for p in parts], [p[1] for p in parts])  # (3N, 3), (3N, N)
+    Ox, Ou = condense_output([p[2] for p in parts], [np.array([[p[3]]]) for p in parts], Ux, Uu)
+    out = _Condensed(Uu, Ou, _two_axes(Uu, 3, 1), _two_axes(Ux, 3, 3), _two_axes(Uu.sum(axis=1, keepdims=True), 3, 1),
+                     _two_axes(Ou, 1, 1), _two_axes(Ox, 1, 3), _two_axes(Ou.sum(axis=1, keepdims=True), 1, 1))
+    for a in vars(out).values():
+        a.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=64)
+def _selections(N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rows of ``Ĉ`` holding the positions, velocities and accelerations of both axes."""
+    k = 6 * np.arange(N)[:, None]
+    return tuple(np.ravel(k + [i, 3 + i]) for i in range(3))
+
+
 def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
               support_position: np.ndarray, g: float = G) -> WalkingStep:
     """Condense the model over ``preview`` from the CoM state ``cstate`` (6,) and the current
     support position ``p_0`` (world, m)."""
     N, M = len(preview.intervals), preview.M
     w = omega(com_height, g)
-    parts = [cop_position_axis(iv.T, w) for iv in preview.intervals]
-    Ux, Uu = condense([p[0] for p in parts], [p[1] for p in parts])  # (3N, 3), (3N, N)
-    Ox, Ou = condense_output([p[2] for p in parts], [np.array([[p[3]]]) for p in parts], Ux, Uu)
+    C = _condensed(tuple(iv.T_ms for iv in preview.intervals), w)
     Ir = np.zeros((N, M))
     for j, k in enumerate(preview.variable_steps):
         Ir[k:, j] = 1.0
     Rh = _rotations([preview.interval_state(k).yaw for k in range(N)])
-    Rp = _rotations(preview.step_frames()) if M else np.zeros((0, 2, 2))
-    Rh_d, Rp_d = block_diag(Rh), (block_diag(Rp) if M else np.zeros((0, 0)))
+    Rh_d = block_diag(Rh)
+    Rp_d = block_diag(_rotations(preview.step_frames())) if M else np.zeros((0, 0))
     p0 = np.asarray(support_position, dtype=float)
     c0 = np.asarray(cstate, dtype=float)
-
-    def lifted(U, Ucx, rows):  # [U Rh, (U Ir) R] and (U 1) p0 + Ucx c0, both axes
-        U2 = _two_axes(U, rows, 1)
-        A = np.hstack([U2 @ Rh_d, _two_axes(U @ Ir, rows, 1) @ Rp_d if M else np.zeros((U2.shape[0], 0))])
-        b = _two_axes(U.sum(axis=1, keepdims=True), rows, 1) @ p0 + _two_axes(Ucx, rows, 3) @ c0
-        return A, b
-
-    S, s = lifted(Uu, Ux, 3)
-    Sdz, sdz = lifted(Ou, Ox, 1)
+    S = np.hstack([C.Uu2 @ Rh_d, _two_axes(C.Uu @ Ir, 3, 1) @ Rp_d])  # (2.18)
+    s = C.Uu1 @ p0 + C.Ux2 @ c0
+    Sdz = np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d])  # (2.19)
+    sdz = C.Ou1 @ p0 + C.Ox2 @ c0
     n = 2 * (N + M)
-    V = np.kron(Ir, np.eye(2)) @ Rp_d if M else np.zeros((2 * N, 0))
-    L = np.kron(np.tril(np.ones((M, M))), np.eye(2))
-    sel = lambda i: np.concatenate([[6 * k + i, 6 * k + 3 + i] for k in range(N)])  # noqa: E731
-    cop_id = np.eye(n)[: 2 * N]
-    foot_id = np.eye(n)[2 * N:]
-    Dcpv = np.kron(np.eye(2), [[0.0, 1.0, 1.0 / w]])  # capture-point velocity ċ + c̈/ω
+    V = _two_axes(Ir, 1, 1) @ Rp_d  # (2.5)
+    L = _two_axes(np.tril(np.ones((M, M))), 1, 1)
+    pos, vel, acc = _selections(N)
+    eye = np.eye(n)
+    Dcpv = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))  # capture-point velocity ċ + c̈/ω
     last = slice(6 * (N - 1), 6 * N)
     expressions = {
         "com_state": Affine(S, s, "interval"),
-        "com_position": Affine(S[sel(0)], s[sel(0)], "interval"),
-        "com_velocity": Affine(S[sel(1)], s[sel(1)], "interval"),
-        "com_acceleration": Affine(S[sel(2)], s[sel(2)], "interval"),
-        "cop_local": Affine(cop_id, np.zeros(2 * N), "interval"),
-        "cop": Affine(np.hstack([Rh_d, V]), np.tile(p0, N), "interval"),
+        "com_position": Affine(S[pos], s[pos], "interval"),
+        "com_velocity": Affine(S[vel], s[vel], "interval"),
+        "com_acceleration": Affine(S[acc], s[acc], "interval"),
+        "cop_local": Affine(eye[: 2 * N], np.zeros(2 * N), "interval"),
+        "cop": Affine(np.hstack([Rh_d, V]), np.tile(p0, N), "interval"),  # (2.9)
         "cop_velocity": Affine(Sdz, sdz, "interval"),
-        "footsteps_local": Affine(foot_id, np.zeros(2 * M), "step"),
-        "footsteps": Affine(np.hstack([np.zeros((2 * M, 2 * N)), L @ Rp_d]), np.tile(p0, M), "step"),
+        "footsteps_local": Affine(eye[2 * N:], np.zeros(2 * M), "step"),
+        "footsteps": Affine(np.hstack([np.zeros((2 * M, 2 * N)), L @ Rp_d]), np.tile(p0, M), "step"),  # (2.3)
         "capture_point_velocity_end": Affine(Dcpv @ S[last], Dcpv @ s[last], "fixed"),
     }
-    cop_lo = np.concatenate([preview.interval_state(k).cop_bounds[0] for k in range(N)])
-    cop_hi = np.concatenate([preview.interval_state(k).cop_bounds[1] for k in range(N)])
+    cop_b = [preview.interval_state(k).cop_bounds for k in range(N)]
     step_b = [preview.step_state(j).step_bounds for j in range(M)]
     st_lo = np.concatenate([b[0] for b in step_b]) if M else np.zeros(0)
     st_hi = np.concatenate([b[1] for b in step_b]) if M else np.zeros(0)
     # fixed footsteps (the original's Hierarchy01): x at the longest step, y at the inner bound
-    fixed = np.concatenate([[hi[0], lo[1] if abs(lo[1]) <= abs(hi[1]) else hi[1]] for lo, hi in step_b]) if M else np.zeros(0)
+    fixed = np.array([[hi[0], lo[1] if abs(lo[1]) <= abs(hi[1]) else hi[1]] for lo, hi in step_b]).ravel() if M else np.zeros(0)
     return WalkingStep(
         N, M, expressions,
         references={"walk_velocity": np.concatenate([iv.velocity for iv in preview.intervals])},
-        regions={"cop_support": (cop_lo, cop_hi), "footstep_region": (st_lo, st_hi),
-                 "footstep_fixed": (fixed, fixed.copy())},
+        regions={"cop_support": (np.concatenate([b[0] for b in cop_b]), np.concatenate([b[1] for b in cop_b])),
+                 "footstep_region": (st_lo, st_hi), "footstep_fixed": (fixed, fixed.copy())},
         Rh=Rh, omega=w)

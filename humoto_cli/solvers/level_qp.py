@@ -128,15 +128,18 @@ def active_guess(origins: list[Origin], lb_origins: list, ub_origins: list, gues
     """Activation codes of a level QP's rows and bounds from a per-task active-set guess."""
     if guess is None:
         return None
+    table = {name: [_CODES.get(a, 0) for a in acts] for name, acts in guess.items()}  # str or Activation
 
-    def code(o: Origin) -> int:
-        if o is None or o[0] not in guess or o[1] >= len(guess[o[0]]):
-            return 0
-        return _CODES.get(Activation(guess[o[0]][o[1]]), 0)
+    def codes(origs) -> list[int]:
+        out = []
+        for o in origs:
+            t = None if o is None else table.get(o[0])
+            out.append(t[o[1]] if t is not None and o[1] < len(t) else 0)
+        return out
 
-    rows = np.array([code(o) for o in origins], dtype=np.int8)
-    lo = np.array([code(o) == LOWER for o in lb_origins])
-    hi = np.array([code(o) == UPPER for o in ub_origins])
+    rows = np.array(codes(origins), dtype=np.int8)
+    lo = np.array(codes(lb_origins)) == LOWER
+    hi = np.array(codes(ub_origins)) == UPPER
     bnds = np.where(lo, LOWER, np.where(hi, UPPER, 0)).astype(np.int8)
     return rows, bnds
 

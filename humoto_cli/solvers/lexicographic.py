@@ -22,7 +22,7 @@ import numpy as np
 from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
 from ..core.task import violation
 from .backends.base import Backend
-from .feasible_set import FeasibleSet
+from .feasible_set import FeasibleSet, tighten_bounds
 from .level_qp import LevelRows, solve_level
 
 
@@ -35,6 +35,23 @@ def satisfied(rows: LevelRows, x: np.ndarray, tol: float = 1e-12) -> bool:
     """Whether every row holds at ``x`` (then the level's optimum, zero, is attained)."""
     r = rows.M @ x
     return bool(np.all(np.abs(violation(r, rows.lo, rows.hi)) <= tol * (1.0 + np.abs(r))))
+
+
+def box_projection(rows: LevelRows, fs: FeasibleSet) -> np.ndarray | None:
+    """The exact answer of a level of simple bounds over the whole space (nothing pinned or
+    retained yet), when they intersect: the projection of ``x`` onto their box (what the
+    feasibility-first level QP with ``H = I`` returns).  ``None`` otherwise."""
+    if fs.Z is not None or fs.R.shape[0] or rows.M.shape[0] == 0:
+        return None
+    nz = rows.M != 0
+    if not np.all(nz.sum(axis=1) == 1):
+        return None
+    lb, ub = fs.lb.copy(), fs.ub.copy()
+    none = np.full(fs.n, None, dtype=object)
+    tighten_bounds(rows.M, rows.lo, rows.hi, [None] * rows.M.shape[0], lb, ub, none, none.copy())
+    if np.any(lb > ub):
+        return None
+    return np.clip(fs.x, lb, ub)
 
 
 def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float, last: bool = False) -> None:
@@ -77,6 +94,10 @@ def solve_lexicographic(
             if remaining is not None and remaining <= 0:
                 status, message = Status.TIME_LIMIT, f"time limit reached before level {k + 1}"
                 break
+            x = box_projection(rows, fs)
+            if x is not None:
+                adopt(fs, rows, x, pin_tol, last=k == len(hierarchy.levels) - 1)
+                continue
             out = solve_level(rows, fs, backend, slot=k, z0=None if guess is None else np.zeros(fs.dof),
                               guess=active_set_guess, max_iter=max_iterations,
                               time_limit=remaining if backend.supports_time_limit else None)

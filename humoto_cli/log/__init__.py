@@ -1,0 +1,1 @@
+"""Simulation logs: MCAP files with JSON channels (schemas from the message models)."""

@@ -1,0 +1,141 @@
+"""Messages of a walking run (design.md "Simulation output"), world frame, SI units.
+
+``/hmt/state`` one per control step at its time ``t``: the CoM state, the CoP (the end
+point of the previous interval's plan, where the dynamics put it), the feet (the swinging
+foot where its trajectory is), the support that holds the CoP now (frame and CoP bounds in
+it), the swing foot, and the solve of this step.  ``/hmt/preview``: the plan of the step
+(CoP and CoM at the end of every interval, the variable footsteps).  ``/hmt/run``: how the
+run ended.  The pydantic models give the JSON Schemas (in the file and in ``schemas/``);
+messages are written from plain dicts built by the functions below.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, Optional
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..sim.walking import StepRecord
+
+Vec2 = list[float]
+Vec3 = list[float]
+
+
+class _M(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class PointMass(_M):
+    position: Vec3
+    velocity: Vec3
+    acceleration: Vec3
+
+
+class FootPose(_M):
+    position: Vec3
+    yaw: float = Field(description="rad")
+
+
+class Feet(_M):
+    left: FootPose
+    right: FootPose
+
+
+class Frame(_M):
+    position: Vec2
+    yaw: float
+
+
+class Support(_M):
+    phase: Literal["ds", "lss", "rss", "tds"]
+    frame: Frame
+    cop_lower: Vec2 = Field(description="CoP bounds in the support frame (m)")
+    cop_upper: Vec2
+
+
+class Swing(_M):
+    foot: Literal["left", "right"]
+    position: Vec3
+    velocity: Vec3
+    acceleration: Vec3 = Field(description="desired acceleration of the cubic now (2.59-2.60)")
+    jerk: Vec3 = Field(description="initial jerk of x, y (2.61-2.62); z is 0")
+
+
+class SolverInfo(_M):
+    status: str
+    time_s: float = Field(description="the whole solve")
+    backend_time_s: float = Field(description="the backend calls alone")
+    iterations: int
+    objectives: list[float] = Field(description="per level: sum of weight * ||violation||²")
+
+
+class WalkingState(_M):
+    model_config = ConfigDict(title="hmt.walking.State", extra="forbid")
+    t: float = Field(description="s")
+    step: int
+    com: PointMass
+    cop: Vec2
+    feet: Feet
+    support: Support
+    swing: Optional[Swing] = None
+    solver: SolverInfo
+
+
+class WalkingPreview(_M):
+    model_config = ConfigDict(title="hmt.walking.Preview", extra="forbid")
+    t: float
+    step: int
+    intervals: list[float] = Field(description="interval lengths (s)")
+    phases: list[str] = Field(description="support of each interval's end")
+    cop: list[Vec2] = Field(description="planned CoP at the end of each interval (world)")
+    com: list[Vec2] = Field(description="planned CoM at the end of each interval (world)")
+    footsteps: list[Vec2] = Field(description="planned variable footsteps (world)")
+
+
+class RunStatus(_M):
+    model_config = ConfigDict(title="hmt.Run", extra="forbid")
+    t: float
+    step: int
+    status: str = Field(description="optimal (the run completed) or the status of the failed solve")
+    message: str = ""
+
+
+CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview, "/hmt/run": RunStatus}
+
+
+def _l(a) -> list[float]:
+    return [float(v) for v in a]
+
+
+def state_message(r: StepRecord) -> dict:
+    c, h = r.state.cstate, r.state.com_height
+    sol = r.solution
+    msg = {
+        "t": r.t, "step": r.step,
+        "com": {"position": [float(c[0]), float(c[3]), h], "velocity": [float(c[1]), float(c[4]), 0.0],
+                "acceleration": [float(c[2]), float(c[5]), 0.0]},
+        "cop": _l(r.cop),
+        "feet": {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in r.feet().items()},
+        "support": {"phase": r.support.phase.value,
+                    "frame": {"position": _l(r.support.position), "yaw": float(r.support.yaw)},
+                    "cop_lower": _l(r.support.lower), "cop_upper": _l(r.support.upper)},
+        "solver": {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
+                   "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives]},
+    }
+    if r.swing is not None:
+        side, sw = r.swing
+        msg["swing"] = {"foot": side, "position": _l(sw.position), "velocity": _l(sw.velocity),
+                        "acceleration": _l(sw.acceleration), "jerk": _l(sw.jerk)}
+    return msg
+
+
+def preview_message(r: StepRecord) -> dict:
+    plan = r.plan()
+    p = r.preview
+    return {"t": r.t, "step": r.step, "intervals": [iv.T for iv in p.intervals],
+            "phases": [p.interval_state(k).type.value for k in range(len(p.intervals))],
+            "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
+
+
+def schemas() -> dict[str, dict]:
+    return {topic: model.model_json_schema() for topic, model in CHANNELS.items()}

@@ -1,0 +1,84 @@
+"""Running a scenario end to end: simulate, log to MCAP, summarise.
+
+Timing per step (seconds, wall clock): ``step`` = preview + condensing + forming the
+hierarchy + solving + advancing the state; ``solve`` = the backend calls alone.
+"""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from ..core.hierarchy import Status
+from ..log.mcap_log import McapLog
+from ..log.walking_messages import preview_message, schemas, state_message
+from ..spec.walking_compile import Scenario
+from .walking import StepRecord, WalkingSimulation
+
+
+@dataclass
+class RunResult:
+    status: Status
+    steps: int
+    final: dict | None
+    step_s: list[float] = field(default_factory=list)
+    solve_s: list[float] = field(default_factory=list)
+    message: str = ""
+    output: Path | None = None
+
+    def summary(self, name: str) -> dict:
+        med = lambda v: statistics.median(v) if v else 0.0  # noqa: E731
+        return {"status": self.status.value, "scenario": name, "steps": self.steps, "final": self.final,
+                "timing": {"step_median_s": med(self.step_s), "step_max_s": max(self.step_s, default=0.0),
+                           "solve_median_s": med(self.solve_s)},
+                "message": self.message, "output": None if self.output is None else str(self.output)}
+
+
+def max_steps(s: Scenario) -> int | None:
+    if s.spec.duration == "until_plan_ends":
+        return None
+    return int(round(s.spec.duration * 1000)) // s.config.Ts_ms
+
+
+def simulate(s: Scenario, output: str | Path | None = None,
+             on_step: Callable[[StepRecord], None] | None = None) -> RunResult:
+    """Run ``s``; with ``output`` write the MCAP log (complete even when a solve fails: the
+    failure is its last ``/hmt/run`` message).  Interrupting leaves no file behind."""
+    sim = WalkingSimulation(s.config, s.initial, s.references)
+    result = RunResult(Status.OPTIMAL, 0, None)
+    log = None
+    if output is not None:
+        docs = s.documents
+        log = McapLog(output, schemas(),
+                      metadata={"scenario": s.spec.name or Path(docs["scenario"].source).stem,
+                                "method": s.config.method, "backend": s.config.backend},
+                      attachments={f"{key}.yaml": Path(d.source).read_bytes() for key, d in docs.items()})
+    try:
+        def record(rec: StepRecord) -> None:
+            msg = state_message(rec)
+            result.steps += 1
+            result.final = msg
+            result.step_s.append(rec.step_s)
+            result.solve_s.append(rec.solution.backend_time_s)
+            if log is not None:
+                log.write("/hmt/state", rec.t, msg)
+                if s.spec.output.preview:
+                    log.write("/hmt/preview", rec.t, preview_message(rec))
+            if on_step is not None:
+                on_step(rec)
+
+        records, status = sim.run(max_steps(s), on_step=record)
+        result.status = status
+        if status is not Status.OPTIMAL:
+            result.message = f"step {records[-1].step} (t = {records[-1].t:g} s): {records[-1].solution.message or status.value}"
+        if log is not None:
+            log.write("/hmt/run", sim.t_ms / 1000, {"t": sim.t_ms / 1000, "step": result.steps,
+                                                     "status": status.value, "message": result.message})
+            result.output = log.close()
+    except BaseException:
+        if log is not None:
+            log.abort()
+        raise
+    return result
