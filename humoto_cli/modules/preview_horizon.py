@@ -139,6 +139,11 @@ def preview_horizon(fsm: StanceFSM, feet: FootParameters, left_yaw: float, right
     stances = fsm.preview(N * T_ms)
     if stances is None:
         return None
+    for st in stances:
+        if (st.type is StanceType.TDS and st.total_ms not in (0, tds_sampling_ms)) or \
+                (st.type is not StanceType.TDS and st.total_ms % T_ms):
+            raise ValueError(f"preview horizon: a {st.type.value} of {st.total_ms} ms is not a multiple of the "
+                             f"sampling interval {T_ms} ms (a TDS must last one TDS interval, {tds_sampling_ms} ms)")
     states = walk_states(stances, feet, left_yaw, right_yaw, refs, yaw_increment)
     intervals: list[Interval] = []
     variable: list[int] = []

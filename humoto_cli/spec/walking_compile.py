@@ -164,9 +164,11 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: WalkingProgram
     if Ttds != tds:
         errs.append(doc.error(("horizon", "T_tds"), f"the TDS interval ({Ttds / 1000} s) must equal the TDS duration "
                               f"gait.transitional_double_support ({tds / 1000} s)"))
-    for key in ("single_support", "transitional_double_support", "first_stance_duration", "last_stance_duration"):
-        if milliseconds(getattr(g, key)) % Ts:
-            errs.append(doc.error(("gait", key), f"{getattr(g, key)} s is not a multiple of the control period {Ts / 1000} s", prefer_key=False))
+    for key in ("single_support", "first_stance_duration", "last_stance_duration"):
+        if milliseconds(getattr(g, key)) % T:
+            errs.append(doc.error(("gait", key), f"{getattr(g, key)} s is not a multiple of the sampling interval T = {T / 1000} s", prefer_key=False))
+    if Ttds % Ts:
+        errs.append(doc.error(("horizon", "T_tds"), f"the TDS interval ({Ttds / 1000} s) is not a multiple of T_s = {Ts / 1000} s"))
     if c.solver.method == "qp" and len(c.hierarchy) != 2:
         errs.append(doc.error(("solver", "method"), f"method 'qp' needs exactly two levels, the hierarchy has {len(c.hierarchy)}", prefer_key=False))
     if errs:
