@@ -87,8 +87,8 @@ def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Sce
     apply_overrides(sdoc, per_doc["scenario"])
     scenario = validate(ScenarioSpec, sdoc)
     cdoc = load_controller(_referenced(sdoc, ("controller",), scenario.controller, shipped=True))
-    for key, value in scenario.overrides.items():
-        set_value(cdoc, key, value, sdoc.mark(("overrides", key)))
+    for path, value in _leaves(sdoc.data.get("overrides") or {}, ("overrides",)):
+        set_value(cdoc, ".".join(str(p) for p in path[1:]), value, sdoc.mark(path, prefer_key=False))
     apply_overrides(cdoc, per_doc["controller"])
     controller = validate(MpcSpec, cdoc)
     if scenario.robot is not None:
@@ -112,6 +112,16 @@ def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Sce
     out = Scenario(scenario, controller, robot, config, initial, {"scenario": sdoc, "controller": cdoc, "robot": rdoc})
     _probe(out)
     return out
+
+
+def _leaves(node, path: tuple):
+    """``(path, value)`` of every non-mapping value below ``node`` (``{gait: {steps: 2}}``
+    and ``{gait.steps: 2}`` both set ``gait.steps`` only)."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            yield from _leaves(value, path + (key,))
+    else:
+        yield path, node
 
 
 def load_controller(path: Path, _seen: tuple = ()) -> Document:

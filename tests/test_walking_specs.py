@@ -1,0 +1,158 @@
+"""Controllers are YAML: gains, levels and tasks change behaviour without Python; bad specs
+are reported at their file:line:column."""
+
+import shutil
+
+import numpy as np
+import pytest
+
+from cli_helpers import hmt
+from humoto_cli.core.hierarchy import Status
+from humoto_cli.errors import SpecError
+from humoto_cli.paths import specs_dir
+from humoto_cli.sim.walking import WalkingSimulation
+from humoto_cli.spec.walking_compile import load_scenario
+from walking_helpers import run, trajectory
+
+
+@pytest.fixture
+def copied(tmp_path):
+    """The shipped wpg04 specs and robots copied, to be edited."""
+    shutil.copytree(specs_dir() / "wpg04", tmp_path / "wpg04")
+    shutil.copytree(specs_dir() / "robots", tmp_path / "robots")
+    return tmp_path / "wpg04"
+
+
+def simulate(path, *overrides):
+    s = load_scenario(path, list(overrides))
+    sim = WalkingSimulation(s.config, s.initial, s.references)
+    records, status = sim.run()
+    assert status is Status.OPTIMAL
+    return trajectory(records), records
+
+
+def test_editing_a_gain_in_the_yaml_changes_the_walk(copied):
+    base, _ = simulate(copied / "walk_forward.yaml")
+    ctrl = copied / "controller.yaml"
+    ctrl.write_text(ctrl.read_text().replace("gain: 0.707106781186548", "gain: 3.0"))
+    faster, _ = simulate(copied / "walk_forward.yaml")
+    # a stronger velocity task tracks 0.1 m/s better: the walk covers more ground
+    assert faster[-1, 0] > base[-1, 0] + 0.05
+
+
+def test_moving_a_task_to_its_own_level_changes_the_walk(copied):
+    base, _ = simulate(copied / "walk_forward.yaml")
+    ctrl = copied / "controller.yaml"
+    text = ctrl.read_text().replace("  - [com_velocity, cop_position, cop_velocity]",
+                                    "  - [com_velocity]\n  - [cop_position, cop_velocity]")
+    ctrl.write_text(text)
+    prioritised, records = simulate(copied / "walk_forward.yaml")
+    assert len(records[0].solution.levels) == 3
+    assert np.max(np.abs(prioritised - base)) > 1e-2
+
+
+def test_set_overrides_reach_the_controller_and_robot():
+    base = trajectory(run("walk_forward")[2])
+    heavy = trajectory(run("walk_forward", "controller.tasks.cop_position.gain=1.0")[2])
+    assert np.max(np.abs(heavy - base)) > 1e-2
+    wide = run("walk_forward", "robot.feet.foot_length=0.3")
+    assert wide[0].config.feet.foot_length == 0.3
+
+
+def test_a_custom_expression_and_a_bounds_task(copied):
+    ctrl = copied / "controller.yaml"
+    text = ctrl.read_text().replace("tasks:\n", "expressions:\n  lateral_speed: com_velocity.y\ntasks:\n"
+                                    "  lateral_limit: {expression: lateral_speed, lower: -0.01, upper: 0.01}\n")
+    text = text.replace("  - [footstep_bounds, cop_bounds]", "  - [footstep_bounds, cop_bounds]\n  - [lateral_limit]")
+    ctrl.write_text(text)
+    x, records = simulate(copied / "walk_forward.yaml")
+    for r in records:
+        vy = r.program_step.expressions["com_velocity"].value(r.solution.chi)[1::2]
+        # a soft level of its own: satisfied when possible, least violated otherwise
+        assert r.solution.levels[1].objective == pytest.approx(
+            float(np.sum(np.maximum(np.abs(vy) - 0.01, 0.0) ** 2)), abs=1e-12)
+
+
+def test_hot_start_gives_the_same_walk_with_fewer_iterations():
+    _, sim, records, _ = run("walk_forward")
+    s = load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml")
+    cold = WalkingSimulation(s.config, s.initial, s.references)
+    cold_records = []
+    while True:
+        cold._old = None  # forget the previous solution and active set before every step
+        r = cold.step()
+        if r is None:
+            break
+        cold_records.append(r)
+    assert np.max(np.abs(trajectory(cold_records) - trajectory(records))) <= 1e-9
+    assert sum(r.solution.iterations for r in records) < sum(r.solution.iterations for r in cold_records)
+
+
+def test_a_subsampled_control_period():
+    s, sim, records, status = run("walk_forward", "controller.horizon.T_s=0.05")
+    assert status is Status.OPTIMAL and len(records) == 2 * 73 + 1
+    assert [r.t for r in records[:3]] == [0.0, 0.05, 0.1]
+    assert records[1].preview.intervals[0].T_ms == 50  # the rest of the current interval
+    full = trajectory(run("walk_forward")[2])
+    half = trajectory(records)[::2]
+    assert np.max(np.abs(half[:, 0] - full[:, 0])) < 0.01  # the same walk, re-planned twice as often
+
+
+@pytest.mark.parametrize("edit, where, message", [
+    ("expression: com_velocity, track", "expression: com_speed, track", "unknown expression 'com_speed'"),
+    ("within: cop_support", "within: support", "unknown region 'support'"),
+    ("track: walk_velocity", "track: walk_speed", "unknown reference 'walk_speed'"),
+    ("horizon: {N: 16, T: 0.1}", "horizon: {N: 16, T: 0.1, T_s: 0.03}", "not a multiple"),
+    ("single_support: 0.7", "single_support: 0.75", "not a multiple of the sampling interval"),
+    ("  - [com_velocity, cop_position, cop_velocity]", "  - [com_velocity, cop_position, cop_velocity, nothing]", "unknown task 'nothing'"),
+    ("steps: 7", "steps: 1", "exactly one step"),
+    ("gain: 0.223606797749979", "gain: -1", "greater than 0"),
+    ("expression: cop_velocity, track", "expression: cop_velocity * cop, track", "only a number may multiply"),
+])
+def test_bad_controllers_are_located(copied, edit, where, message):
+    ctrl = copied / "controller.yaml"
+    text = ctrl.read_text()
+    assert edit in text
+    text = text.replace(edit, where, 1)
+    ctrl.write_text(text)
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if where.split("\n")[-1].strip() in l)
+    r = hmt("simulate", str(copied / "walk_forward.yaml"))
+    assert r.exit_code == 1, r.output
+    assert message in r.stderr and f"controller.yaml:{line}:" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_an_expression_error_points_at_its_column(copied):
+    ctrl = copied / "controller.yaml"
+    text = ctrl.read_text().replace("expression: cop_velocity, track", "expression: cop_velocity + $, track")
+    ctrl.write_text(text)
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if "$" in l)
+    col = text.splitlines()[line - 1].index("$") + 1
+    r = hmt("simulate", str(copied / "walk_forward.yaml"))
+    assert r.exit_code == 1 and f"controller.yaml:{line}:{col}: tasks.cop_velocity.expression: unexpected character '$'" in r.stderr
+
+
+def test_scenario_errors_are_located(copied):
+    sc = copied / "walk_forward.yaml"
+    sc.write_text(sc.read_text().replace("com_velocity: [0.1, 0.0]", "com_velocity: [0.1]", 1))
+    r = hmt("simulate", str(sc))
+    assert r.exit_code == 1 and "walk_forward.yaml:6:" in r.stderr and "references.com_velocity" in r.stderr
+    sc.write_text("kind: scenario\ncontroller: missing.yaml\nreferences: {com_velocity: [0, 0]}\n")
+    r = hmt("simulate", str(sc))
+    assert r.exit_code == 1 and "walk_forward.yaml:2:13: controller: no such file: missing.yaml" in r.stderr
+    r = hmt("simulate", "wpg04/walk_forward", "--set", "overrides.gait.steps=1")
+    assert r.exit_code == 1 and "--set overrides.gait.steps=1:1:1" in r.stderr
+
+
+def test_a_scenario_override_error_points_at_the_override(copied):
+    sc = copied / "rotating_feet.yaml"
+    text = sc.read_text().replace("gait.yaw_increment: 0.1", "gait.yaw_increment: fast")
+    sc.write_text(text)
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if "fast" in l)
+    r = hmt("simulate", str(sc))
+    assert r.exit_code == 1 and f"rotating_feet.yaml:{line}:" in r.stderr and "gait.yaw_increment" in r.stderr
+
+
+def test_the_initial_stance_must_be_the_gaits_first(copied):
+    with pytest.raises(SpecError, match="initial stance 'lss'"):
+        load_scenario(copied / "walk_forward.yaml", ["robot.initial_state.stance=lss"])
