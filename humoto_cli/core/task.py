@@ -50,6 +50,14 @@ def violation(r: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray
     return r - np.clip(r, lower, upper)
 
 
+def _rows(value, m: int) -> np.ndarray:
+    """A bound as a fresh float vector of ``m`` rows (a scalar broadcasts)."""
+    v = np.array(value, dtype=float)
+    if v.ndim == 0:
+        return np.full(m, float(v))
+    return v if v.shape == (m,) else np.array(np.broadcast_to(v, (m,)))
+
+
 @dataclass(frozen=True, eq=False)
 class Task:
     """Rows ``lower <= A chi <= upper`` over a decision vector of length ``n``.
@@ -68,8 +76,7 @@ class Task:
         if A.ndim != 2:
             A = np.atleast_2d(A)
         m = A.shape[0]
-        lower = np.array(np.broadcast_to(np.asarray(self.lower, dtype=float), (m,)))
-        upper = np.array(np.broadcast_to(np.asarray(self.upper, dtype=float), (m,)))
+        lower, upper = _rows(self.lower, m), _rows(self.upper, m)
         if not np.isfinite(A.sum()) and not np.all(np.isfinite(A)):  # one reduction when all is well
             raise ValueError(f"task {self.name!r}: A has non-finite entries")
         with np.errstate(invalid="ignore"):

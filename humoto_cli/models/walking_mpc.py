@@ -24,6 +24,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from collections.abc import Mapping
+from typing import Callable
 
 import numpy as np
 
@@ -47,8 +49,35 @@ def _two_axes(U: np.ndarray, p: int, q: int) -> np.ndarray:
 
 
 def _rotations(yaws) -> np.ndarray:
+    """``R(θ_k)`` stacked, shape ``(K, 2, 2)``."""
+    yaws = np.asarray(yaws, dtype=float)
     c, s = np.cos(yaws), np.sin(yaws)
-    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (K, 2, 2)
+    R = np.empty((yaws.size, 2, 2))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1] = c, -s, s, c
+    return R
+
+
+class Expressions(Mapping):
+    """The named expressions of a step, each formed when first asked for (a step's tasks use
+    a few of them; logging the plan asks for the world CoP and footsteps)."""
+
+    def __init__(self, factories: dict[str, Callable[[Expressions], Affine]]) -> None:
+        self._factories = factories
+        self._made: dict[str, Affine] = {}
+
+    def __getitem__(self, name: str) -> Affine:
+        if name not in self._made:
+            self._made[name] = self._factories[name](self)
+        return self._made[name]
+
+    def __contains__(self, name) -> bool:
+        return name in self._factories
+
+    def __iter__(self):
+        return iter(self._factories)
+
+    def __len__(self) -> int:
+        return len(self._factories)
 
 
 @dataclass
@@ -57,7 +86,7 @@ class WalkingStep:
 
     N: int
     M: int
-    expressions: dict[str, Affine]
+    expressions: Expressions
     references: dict[str, np.ndarray]  # name -> per-row values
     regions: dict[str, Bounds2]  # name -> (lower, upper) per row
     Rh: np.ndarray  # (N, 2, 2) support rotations of the intervals
@@ -116,31 +145,43 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     Rh = _rotations([preview.interval_state(k).yaw for k in range(N)])
     Rh_d = block_diag(Rh)
     Rp_d = block_diag(_rotations(preview.step_frames())) if M else np.zeros((0, 0))
+
     p0 = np.asarray(support_position, dtype=float)
     c0 = np.asarray(cstate, dtype=float)
-    S = np.hstack([C.Uu2 @ Rh_d, _two_axes(C.Uu @ Ir, 3, 1) @ Rp_d])  # (2.18)
-    s = C.Uu1 @ p0 + C.Ux2 @ c0
-    Sdz = np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d])  # (2.19)
-    sdz = C.Ou1 @ p0 + C.Ox2 @ c0
     n = 2 * (N + M)
-    V = _two_axes(Ir, 1, 1) @ Rp_d  # (2.5)
-    L = _two_axes(np.tril(np.ones((M, M))), 1, 1)
     pos, vel, acc = _selections(N)
-    eye = np.eye(n)
-    Dcpv = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))  # capture-point velocity ċ + c̈/ω
     last = slice(6 * (N - 1), 6 * N)
-    expressions = {
-        "com_state": Affine(S, s, "interval"),
-        "com_position": Affine(S[pos], s[pos], "interval"),
-        "com_velocity": Affine(S[vel], s[vel], "interval"),
-        "com_acceleration": Affine(S[acc], s[acc], "interval"),
-        "cop_local": Affine(eye[: 2 * N], np.zeros(2 * N), "interval"),
-        "cop": Affine(np.hstack([Rh_d, V]), np.tile(p0, N), "interval"),  # (2.9)
-        "cop_velocity": Affine(Sdz, sdz, "interval"),
-        "footsteps_local": Affine(eye[2 * N:], np.zeros(2 * M), "step"),
-        "footsteps": Affine(np.hstack([np.zeros((2 * M, 2 * N)), L @ Rp_d]), np.tile(p0, M), "step"),  # (2.3)
-        "capture_point_velocity_end": Affine(Dcpv @ S[last], Dcpv @ s[last], "fixed"),
-    }
+
+    def state():  # (2.18)
+        return Affine(np.hstack([C.Uu2 @ Rh_d, _two_axes(C.Uu @ Ir, 3, 1) @ Rp_d]), C.Uu1 @ p0 + C.Ux2 @ c0, "interval")
+
+    def rows(sel, group="interval"):
+        return lambda e: Affine(e["com_state"].M[sel], e["com_state"].m[sel], group)
+
+    def cop():  # (2.9), V = (I_R ⊗ I) diag(R_{p_j}) (2.5)
+        return Affine(np.hstack([Rh_d, _two_axes(Ir, 1, 1) @ Rp_d]), np.tile(p0, N), "interval")
+
+    def cop_velocity():  # (2.19)
+        return Affine(np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d]), C.Ou1 @ p0 + C.Ox2 @ c0, "interval")
+
+    def footsteps():  # (2.3)
+        L = _two_axes(np.tril(np.ones((M, M))), 1, 1)
+        return Affine(np.hstack([np.zeros((2 * M, 2 * N)), L @ Rp_d]), np.tile(p0, M), "step")
+
+    def capture_point_velocity(e):  # ċ + c̈/ω at the horizon's end
+        D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
+        return Affine(D @ e["com_state"].M[last], D @ e["com_state"].m[last], "fixed")
+
+    expressions = Expressions({
+        "com_state": lambda e: state(),
+        "com_position": rows(pos), "com_velocity": rows(vel), "com_acceleration": rows(acc),
+        "cop_local": lambda e: Affine(np.eye(2 * N, n), np.zeros(2 * N), "interval"),
+        "cop": lambda e: cop(),
+        "cop_velocity": lambda e: cop_velocity(),
+        "footsteps_local": lambda e: Affine(np.eye(2 * M, n, 2 * N), np.zeros(2 * M), "step"),
+        "footsteps": lambda e: footsteps(),
+        "capture_point_velocity_end": capture_point_velocity,
+    })
     cop_b = [preview.interval_state(k).cop_bounds for k in range(N)]
     step_b = [preview.step_state(j).step_bounds for j in range(M)]
     st_lo = np.concatenate([b[0] for b in step_b]) if M else np.zeros(0)

@@ -154,8 +154,8 @@ class StanceFSM:
         out: list[Stance] = []
         left = duration_ms
         while left > 0:
-            s = fsm.stance
-            s = replace(s, duration_ms=min(s.duration_ms, left))
+            s = Stance(fsm.type, fsm.subtype, min(fsm.duration_ms - fsm.time_ms, left), fsm.duration_ms,
+                       fsm.previous_non_ds, fsm.previous_non_tds)
             if fsm.time_ms + left <= fsm.duration_ms:
                 left = 0
             else:

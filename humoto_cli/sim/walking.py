@@ -16,8 +16,10 @@ milliseconds inside, as the state machine counts).
 
 from __future__ import annotations
 
+import gc
 import time
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -33,6 +35,12 @@ from ..solvers import Solver
 from .walking_program import WalkingProgram, shift_active_set, shift_guess
 
 SIDES = ("left", "right")
+
+
+@lru_cache(maxsize=64)
+def _transition(Ts: float, w: float, interval: float):
+    """The CoM over ``Ts`` of an interval of length ``interval`` (1.19), cached per pattern."""
+    return cop_position_model(Ts, w, interval=interval)
 _SS = (StanceType.LSS, StanceType.RSS)
 
 
@@ -202,7 +210,7 @@ class WalkingSimulation:
         previous = fsm.type
         fsm.shift_time(cfg.Ts_ms)
         interval = record.preview.intervals[0].T
-        model = cop_position_model(cfg.Ts_ms / 1000, record.program_step.omega, interval=interval)
+        model = _transition(cfg.Ts_ms / 1000, record.program_step.omega, interval)
         z1 = plan["cop"][0]
         cstate = model.A @ st.cstate + model.B @ z1
         feet = dict(st.feet)
@@ -227,14 +235,24 @@ class WalkingSimulation:
         return first_step
 
     def run(self, max_steps: int | None = None, on_step: Callable[[StepRecord], None] | None = None) -> tuple[list[StepRecord], Status]:
+        """Step until the walk is over, ``max_steps`` or a failed solve.  Python's cyclic
+        garbage collector is paused meanwhile, as real-time loops do (a full collection
+        costs tens of milliseconds; the loop's objects are freed by reference counting)."""
         records: list[StepRecord] = []
-        while max_steps is None or len(records) < max_steps:
-            rec = self.step()
-            if rec is None:
-                break
-            records.append(rec)
-            if on_step is not None:
-                on_step(rec)
-            if rec.solution.status is not Status.OPTIMAL:
-                return records, rec.solution.status
-        return records, Status.OPTIMAL
+        collecting = gc.isenabled()
+        gc.collect()
+        gc.disable()
+        try:
+            while max_steps is None or len(records) < max_steps:
+                rec = self.step()
+                if rec is None:
+                    break
+                records.append(rec)
+                if on_step is not None:
+                    on_step(rec)
+                if rec.solution.status is not Status.OPTIMAL:
+                    return records, rec.solution.status
+            return records, Status.OPTIMAL
+        finally:
+            if collecting:
+                gc.enable()

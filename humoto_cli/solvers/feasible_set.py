@@ -157,6 +157,12 @@ def tighten_bounds(M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: list[
         bhi = np.where(g > 0, hi[rows], lo[rows]) / g
         orig = np.empty(rows.size, dtype=object)
         orig[:] = [origins[i] for i in rows]
+        if np.unique(cols).size == cols.size:  # one row per column: no order to respect
+            tighter = blo > lb[cols]
+            lb[cols[tighter]], lb_origin[cols[tighter]] = blo[tighter], orig[tighter]
+            tighter = bhi < ub[cols]
+            ub[cols[tighter]], ub_origin[cols[tighter]] = bhi[tighter], orig[tighter]
+            return simple
         # fancy assignment applies in order: sorted, the tightest bound of a column wins
         up = np.argsort(blo, kind="stable")
         tighter = blo[up] > lb[cols[up]]

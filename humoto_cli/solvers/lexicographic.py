@@ -41,10 +41,10 @@ def box_projection(rows: LevelRows, fs: FeasibleSet) -> np.ndarray | None:
     """The exact answer of a level of simple bounds over the whole space (nothing pinned or
     retained yet), when they intersect: the projection of ``x`` onto their box (what the
     feasibility-first level QP with ``H = I`` returns).  ``None`` otherwise."""
-    if fs.Z is not None or fs.R.shape[0] or rows.M.shape[0] == 0:
+    m = rows.M.shape[0]
+    if fs.Z is not None or fs.R.shape[0] or m == 0 or np.count_nonzero(rows.M) != m:
         return None
-    nz = rows.M != 0
-    if not np.all(nz.sum(axis=1) == 1):
+    if not np.all(np.count_nonzero(rows.M, axis=1) == 1):
         return None
     lb, ub = fs.lb.copy(), fs.ub.copy()
     none = np.full(fs.n, None, dtype=object)
