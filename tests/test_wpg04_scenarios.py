@@ -83,7 +83,7 @@ def test_reproduces_the_original_implementation(name):
     state = sim.state
     got = np.concatenate([state.cstate, state.feet["left"].position[:2], state.feet["right"].position[:2]])
     ref = np.concatenate([com, left, right])
-    assert np.linalg.norm(got - ref) <= 1e-8 * np.linalg.norm(ref)
+    assert np.linalg.norm(got - ref) <= 1e-10 * np.linalg.norm(ref)  # measured: 2e-15 .. 3e-12
     assert state.feet["left"].yaw == pytest.approx(yaw) and state.feet["right"].yaw == pytest.approx(yaw)
     assert state.stance is StanceType.DS and len(records) == 74
     assert records[-1].solution.chi[:2] == pytest.approx(ORIGINAL_FIRST_COP[name], rel=1e-6, abs=1e-12)

@@ -22,6 +22,9 @@ def load_problem(source: str | Path | Document, overrides: list[str] | None = No
     if not isinstance(doc.data, dict):
         raise SpecError([doc.error((), "expected a mapping with 'kind: problem'")])
     kind = doc.data.get("kind")
+    if kind in ("mpc", "scenario", "robot"):
+        raise SpecError([doc.error(("kind",), f"a kind: {kind} spec is not a one-shot problem: run a scenario with "
+                                   "`hmt simulate` (see `hmt list`)", prefer_key=False)])
     if kind != "problem":
         known = ", ".join(KINDS)
         raise SpecError([doc.error(("kind",), f"unknown or missing kind {kind!r} (known: {known})", prefer_key=False)])
