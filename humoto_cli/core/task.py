@@ -47,7 +47,7 @@ class BoundType(str, enum.Enum):
 
 def violation(r: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     """The violation (2.2) of rows with values ``r``: ``r - clip(r, lower, upper)``."""
-    return r - np.clip(r, lower, upper)
+    return r - np.minimum(np.maximum(r, lower), upper)  # np.clip's wrapper costs more than the work
 
 
 def _rows(value, m: int) -> np.ndarray:
@@ -79,9 +79,8 @@ class Task:
         lower, upper = _rows(self.lower, m), _rows(self.upper, m)
         if not np.isfinite(A.sum()) and not np.all(np.isfinite(A)):  # one reduction when all is well
             raise ValueError(f"task {self.name!r}: A has non-finite entries")
-        with np.errstate(invalid="ignore"):
-            bad = np.isnan(lower.sum() + upper.sum()) or bool(np.any(lower > upper)) or \
-                lower.max(initial=-np.inf) == np.inf or upper.min(initial=np.inf) == -np.inf
+        # NaN fails lower <= upper; one pass each for the common case
+        bad = not (lower <= upper).all() or np.inf in lower or -np.inf in upper
         if bad:
             if np.any(np.isnan(lower)) or np.any(np.isnan(upper)):
                 raise ValueError(f"task {self.name!r}: bounds contain NaN")
@@ -215,11 +214,6 @@ class Level:
             out.append((e, slice(start, start + e.task.n_rows)))
             start += e.task.n_rows
         return out
-
-    @cached_property
-    def row_origins(self) -> list[tuple[str, int]]:
-        """``(task name, row)`` of every stacked row."""
-        return [(e.task.name, i) for e in self.entries for i in range(e.task.n_rows)]
 
     def objective(self, chi: np.ndarray) -> float:
         """``sum_t w_t ||v_t(chi)||^2``."""

@@ -14,8 +14,15 @@ the feet.  Bounds are ``(lower, upper)`` pairs of 2-vectors ``[x, y]``:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
+
+
+def _frozen(*arrays: np.ndarray):
+    for a in arrays:
+        a.setflags(write=False)
+    return arrays if len(arrays) > 1 else arrays[0]
 
 
 def rotation(yaw: float) -> np.ndarray:
@@ -24,7 +31,7 @@ def rotation(yaw: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-Bounds = tuple[np.ndarray, np.ndarray]
+Bounds = tuple[np.ndarray, np.ndarray]  # read-only (cached per foot geometry)
 
 
 @dataclass(frozen=True)
@@ -39,24 +46,28 @@ class FootParameters:
     def side(self, left: bool) -> float:
         return 1.0 if left else -1.0
 
+    @cache
     def cop_bounds(self, double_support: bool) -> Bounds:
         half_y = (self.foot_width + self.default_feet_distance) / 2 if double_support else self.foot_width / 2
         ub = np.array([self.foot_length / 2, half_y])
-        return -ub, ub
+        return _frozen(-ub, ub)
 
+    @cache
     def step_bounds(self, left: bool) -> Bounds:
         """Position of the ``left`` (or right) foot in the frame of the preceding support foot."""
         s = self.side(left)
         y = sorted((s * self.min_feet_distance, s * self.max_feet_distance))
-        return np.array([-self.max_step_length, y[0]]), np.array([self.max_step_length, y[1]])
+        return _frozen(np.array([-self.max_step_length, y[0]]), np.array([self.max_step_length, y[1]]))
 
+    @cache
     def fixed_offset(self, left: bool) -> np.ndarray:
         """The ``left`` foot in its ADS frame, or an ADS seen from the *other* foot."""
-        return np.array([0.0, self.side(left) * self.default_feet_distance / 2])
+        return _frozen(np.array([0.0, self.side(left) * self.default_feet_distance / 2]))
 
+    @cache
     def fixed_bounds(self, left: bool) -> Bounds:
         p = self.fixed_offset(left)
-        return p, p.copy()
+        return p, p
 
     def foot_from_ads(self, left: bool, yaw: float, ads_position: np.ndarray) -> np.ndarray:
         return ads_position + rotation(yaw) @ self.fixed_offset(left)

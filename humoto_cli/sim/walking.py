@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import gc
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Callable
 
@@ -114,6 +114,7 @@ class StepRecord:
     program_step: WalkingStep
     form_s: float
     step_s: float = 0.0
+    _plan: dict | None = field(default=None, repr=False)
 
     def feet(self) -> dict[str, Foot]:
         feet = dict(self.state.feet)
@@ -123,9 +124,12 @@ class StepRecord:
         return feet
 
     def plan(self) -> dict[str, np.ndarray]:
-        chi, e = self.solution.chi, self.program_step.expressions
-        return {"cop": e["cop"].value(chi).reshape(-1, 2), "footsteps": e["footsteps"].value(chi).reshape(-1, 2),
-                "com": e["com_position"].value(chi).reshape(-1, 2)}
+        """The solution in the world frame: CoP and CoM at each interval's end, footsteps."""
+        if self._plan is None:
+            chi, e = self.solution.chi, self.program_step.expressions
+            self._plan = {"cop": e["cop"].value(chi).reshape(-1, 2), "footsteps": e["footsteps"].value(chi).reshape(-1, 2),
+                          "com": e["com_position"].value(chi).reshape(-1, 2)}
+        return self._plan
 
 
 class WalkingSimulation:
@@ -183,7 +187,8 @@ class WalkingSimulation:
         end is now), at the first step the current one."""
         if self.support is None:
             self.support = self._first_interval_support(preview, ws)
-        return replace(self.support, phase=self.fsm.type)
+        s = self.support
+        return Support(self.fsm.type, s.position, s.yaw, s.lower, s.upper)
 
     def _first_interval_support(self, preview: PreviewHorizon, ws: WalkingStep) -> Support:
         s0 = preview.interval_state(0)

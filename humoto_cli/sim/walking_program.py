@@ -150,5 +150,5 @@ def shift_active_set(old: ActiveSet | None, groups: dict[str, str], sizes: dict[
             acts = prev + [Activation.INACTIVE] * (rows - len(prev))
         else:
             continue
-        out[name] = [a if a is not Activation.EQUALITY else Activation.INACTIVE for a in acts]
+        out[name] = acts  # equality rows are always active: their guess is not used
     return out

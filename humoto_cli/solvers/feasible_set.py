@@ -23,8 +23,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: origin of a row: (task name, row index in the task), or None
-Origin = tuple[str, int] | None
+#: origins of rows and bounds: the index of the row in the hierarchy's stacked rows (levels
+#: in order, tasks in order inside a level), -1 for none; an integer array
+Origins = np.ndarray
+NO_ORIGIN = -1
 
 
 @dataclass
@@ -34,19 +36,20 @@ class FeasibleSet:
     R: np.ndarray = field(default=None)  # retained general rows (x-space)
     R_lo: np.ndarray = field(default=None)
     R_hi: np.ndarray = field(default=None)
-    R_origin: list[Origin] = field(default_factory=list)
+    R_origin: Origins = field(default=None)
     lb: np.ndarray = field(default=None)  # retained bounds on x
     ub: np.ndarray = field(default=None)
-    lb_origin: np.ndarray = field(default=None)  # object arrays of Origin
-    ub_origin: np.ndarray = field(default=None)
+    lb_origin: Origins = field(default=None)  # the row each bound comes from
+    ub_origin: Origins = field(default=None)
 
     def __post_init__(self) -> None:
         n = self.x.size
         if self.R is None:
             self.R, self.R_lo, self.R_hi = np.zeros((0, n)), np.zeros(0), np.zeros(0)
+            self.R_origin = np.zeros(0, dtype=int)
         if self.lb is None:
             self.lb, self.ub = np.full(n, -np.inf), np.full(n, np.inf)
-            self.lb_origin, self.ub_origin = np.full(n, None, dtype=object), np.full(n, None, dtype=object)
+            self.lb_origin, self.ub_origin = np.full(n, NO_ORIGIN), np.full(n, NO_ORIGIN)
 
     @property
     def n(self) -> int:
@@ -83,10 +86,10 @@ class FeasibleSet:
         basis = vt[rank:].T
         self.Z = basis if self.Z is None else self.Z @ basis
 
-    def retain(self, M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: list[Origin]) -> None:
+    def retain(self, M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: Origins) -> None:
         """Add inequality rows ``lo <= M x <= hi``; rows with one non-zero become bounds."""
         bounded = np.isfinite(lo) | np.isfinite(hi)
-        M, lo, hi, origins = M[bounded], lo[bounded], hi[bounded], [o for o, b in zip(origins, bounded) if b]
+        M, lo, hi, origins = M[bounded], lo[bounded], hi[bounded], origins[bounded]
         simple = tighten_bounds(M, lo, hi, origins, self.lb, self.ub, self.lb_origin, self.ub_origin)
         nz = M != 0
         keep = ~simple & nz.any(axis=1)
@@ -94,7 +97,7 @@ class FeasibleSet:
             self.R = np.vstack([self.R, M[keep]])
             self.R_lo = np.concatenate([self.R_lo, lo[keep]])
             self.R_hi = np.concatenate([self.R_hi, hi[keep]])
-            self.R_origin += [o for o, k in zip(origins, keep) if k]
+            self.R_origin = np.concatenate([self.R_origin, origins[keep]])
 
     def move_to(self, x: np.ndarray) -> None:
         """Make ``x`` the current point and relax the retained rows and bounds to contain it
@@ -107,7 +110,7 @@ class FeasibleSet:
         np.maximum(self.ub, x, out=self.ub)
 
     # -- the retained set in reduced coordinates ------------------------------------------
-    def constraints(self, relax: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[Origin], np.ndarray, np.ndarray, list, list]:
+    def constraints(self, relax: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, Origins, np.ndarray, np.ndarray, Origins, Origins]:
         """The retained set as constraints on ``z``: general rows ``(C, l, u, origins)`` and
         bounds ``(lb, ub, lb_origins, ub_origins)``.  With ``Z`` the identity the bounds on
         ``x`` stay bounds; otherwise they become rows ``Z_j z``.  Rows that ``Z`` makes
@@ -119,7 +122,7 @@ class FeasibleSet:
         active-set codes report feasible problems as infeasible."""
         d = self.dof
         r = self.R @ self.x
-        C, lo, hi, orig = self.reduce(self.R), _widen(self.R_lo, -relax) - r, _widen(self.R_hi, relax) - r, list(self.R_origin)
+        C, lo, hi, orig = self.reduce(self.R), _widen(self.R_lo, -relax) - r, _widen(self.R_hi, relax) - r, self.R_origin
         lb, ub = _widen(self.lb, -relax), _widen(self.ub, relax)
         if self.Z is None:
             return C, lo, hi, orig, lb - self.x, ub - self.x, self.lb_origin, self.ub_origin
@@ -127,11 +130,11 @@ class FeasibleSet:
         C = np.vstack([C, self.Z[bounded]])
         lo = np.concatenate([lo, lb[bounded] - self.x[bounded]])
         hi = np.concatenate([hi, ub[bounded] - self.x[bounded]])
-        orig += [self.lb_origin[j] or self.ub_origin[j] for j in bounded]
+        orig = np.concatenate([orig, np.where(self.lb_origin[bounded] >= 0, self.lb_origin[bounded], self.ub_origin[bounded])])
         norms = np.linalg.norm(C, axis=1) if C.shape[0] else np.zeros(0)
         live = norms > 1e-12 * max(1.0, float(np.max(norms, initial=0.0)))
-        none = [None] * d
-        return C[live], lo[live], hi[live], [o for o, k in zip(orig, live) if k], np.full(d, -np.inf), np.full(d, np.inf), none, none
+        none = np.full(d, NO_ORIGIN)
+        return C[live], lo[live], hi[live], orig[live], np.full(d, -np.inf), np.full(d, np.inf), none, none
 
 
 def _widen(b: np.ndarray, relax: float) -> np.ndarray:
@@ -142,8 +145,8 @@ def _widen(b: np.ndarray, relax: float) -> np.ndarray:
     return b + relax * (1.0 + np.abs(b)) * c
 
 
-def tighten_bounds(M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: list[Origin], lb: np.ndarray,
-                   ub: np.ndarray, lb_origin: np.ndarray, ub_origin: np.ndarray) -> np.ndarray:
+def tighten_bounds(M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: Origins, lb: np.ndarray,
+                   ub: np.ndarray, lb_origin: Origins, ub_origin: Origins) -> np.ndarray:
     """Intersect the bounds ``lb <= y <= ub`` (in place) with the rows of ``M`` that have a
     single non-zero: ``lo <= g y_j <= hi`` is ``lo/g <= y_j <= hi/g`` (swapped for ``g < 0``).
     The origin of each bound follows its tightest row.  Returns the mask of those rows."""
@@ -155,8 +158,7 @@ def tighten_bounds(M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: list[
         g = M[rows, cols]
         blo = np.where(g > 0, lo[rows], hi[rows]) / g
         bhi = np.where(g > 0, hi[rows], lo[rows]) / g
-        orig = np.empty(rows.size, dtype=object)
-        orig[:] = [origins[i] for i in rows]
+        orig = origins[rows]
         if np.unique(cols).size == cols.size:  # one row per column: no order to respect
             tighter = blo > lb[cols]
             lb[cols[tighter]], lb_origin[cols[tighter]] = blo[tighter], orig[tighter]

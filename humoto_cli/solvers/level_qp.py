@@ -26,10 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.hierarchy import Activation, ActiveSet, Status
+from ..core.hierarchy import Activation, ActiveSet, Hierarchy, Status
 from ..core.task import violation
 from .backends.base import Backend
-from .feasible_set import FeasibleSet, Origin, tighten_bounds
+from .feasible_set import NO_ORIGIN, FeasibleSet, Origins, tighten_bounds
 from .polish import polish
 from .qp import EQUALITY, LOWER, QP, QPResult, UPPER
 
@@ -42,7 +42,7 @@ class LevelRows:
     lo: np.ndarray
     hi: np.ndarray
     w: np.ndarray
-    origins: list[Origin]
+    origins: Origins  # index of each row in the hierarchy's stacked rows
 
 
 @dataclass
@@ -55,7 +55,7 @@ class LevelOutcome:
     message: str = ""
 
 
-def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, int, list[Origin], list, list]:
+def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, int, Origins, Origins, Origins]:
     """The QP of ``rows`` over ``fs`` (retained constraints widened by ``relax``, see
     :meth:`FeasibleSet.constraints`)."""
     d = fs.dof
@@ -81,11 +81,12 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, 
     u = np.concatenate([rows.hi[ineq] - r0[ineq], ur])
     lb = np.concatenate([lbz, np.full(mi, -np.inf)])
     ub = np.concatenate([ubz, np.full(mi, np.inf)])
-    origins = [o for o, k in zip(rows.origins, ineq) if k] + orig_r
-    return QP(H, g, C, l, u, lb, ub), d, origins, list(lbo) + [None] * mi, list(ubo) + [None] * mi
+    origins = np.concatenate([rows.origins[ineq], orig_r])
+    none = np.full(mi, NO_ORIGIN)
+    return QP(H, g, C, l, u, lb, ub), d, origins, np.concatenate([lbo, none]), np.concatenate([ubo, none])
 
 
-def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> tuple[QP, list[Origin], list, list]:
+def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> tuple[QP, Origins, Origins, Origins]:
     """For a level of inequality rows only: the projection of ``x*`` onto the points where
     every row holds, ``min 1/2 |z|^2`` subject to the rows and the retained constraints.
     ``H = I``: well conditioned for every backend, and no slack variables.  With ``Z`` the
@@ -94,17 +95,17 @@ def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> tuple[QP, list[Ori
     Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints()
     bounded = np.isfinite(rows.lo) | np.isfinite(rows.hi)
     M, lo, hi = rows.M[bounded], rows.lo[bounded], rows.hi[bounded]
-    origins = [o for o, b in zip(rows.origins, bounded) if b]
+    origins = rows.origins[bounded]
     r0 = M @ fs.x
     general = np.ones(M.shape[0], dtype=bool)
     if fs.Z is None:  # rows with one non-zero are bounds on z = x - x*
-        lbz, ubz, lbo, ubo = lbz.copy(), ubz.copy(), lbo.copy(), ubo.copy()  # object arrays (Z is I)
+        lbz, ubz, lbo, ubo = lbz.copy(), ubz.copy(), lbo.copy(), ubo.copy()  # (Z is I: the retained bounds)
         general = ~tighten_bounds(M, lo - r0, hi - r0, origins, lbz, ubz, lbo, ubo)
     Mz = fs.reduce(M[general])
     C = np.vstack([Mz, Cr])
     l = np.concatenate([lo[general] - r0[general], lr])
     u = np.concatenate([hi[general] - r0[general], ur])
-    orig = [o for o, g in zip(origins, general) if g] + orig_r
+    orig = np.concatenate([origins[general], orig_r])
     return QP(np.eye(d), np.zeros(d), C, l, u, lbz, ubz), orig, lbo, ubo
 
 
@@ -124,24 +125,33 @@ def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: in
     return (x if exact else None), res.iterations, res.time_s
 
 
-def active_guess(origins: list[Origin], lb_origins: list, ub_origins: list, guess: ActiveSet | None):
-    """Activation codes of a level QP's rows and bounds from a per-task active-set guess."""
+def guess_codes(hierarchy: Hierarchy, guess: ActiveSet | None) -> np.ndarray | None:
+    """A per-task active-set guess as activation codes of the hierarchy's stacked rows (rows
+    a task's guess does not cover are inactive)."""
     if guess is None:
         return None
-    table = {name: [_CODES.get(a, 0) for a in acts] for name, acts in guess.items()}  # str or Activation
+    parts = []
+    for level in hierarchy.levels:
+        for e, rows in level.task_slices:
+            m = rows.stop - rows.start
+            acts = guess.get(e.task.name, ())[:m]
+            codes = np.zeros(m, dtype=np.int8)
+            codes[: len(acts)] = [_CODES.get(a, 0) for a in acts]  # str or Activation
+            parts.append(codes)
+    return np.concatenate(parts) if parts else np.zeros(0, dtype=np.int8)
 
-    def codes(origs) -> list[int]:
-        out = []
-        for o in origs:
-            t = None if o is None else table.get(o[0])
-            out.append(t[o[1]] if t is not None and o[1] < len(t) else 0)
-        return out
 
-    rows = np.array(codes(origins), dtype=np.int8)
-    lo = np.array(codes(lb_origins)) == LOWER
-    hi = np.array(codes(ub_origins)) == UPPER
-    bnds = np.where(lo, LOWER, np.where(hi, UPPER, 0)).astype(np.int8)
-    return rows, bnds
+def active_guess(origins: Origins, lb_origins: Origins, ub_origins: Origins, guess: np.ndarray | None):
+    """Activation codes of a level QP's rows and bounds from the guessed codes of the rows
+    they come from (see :func:`guess_codes`)."""
+    if guess is None:
+        return None
+
+    def codes(o: Origins) -> np.ndarray:
+        return np.where(o >= 0, guess[np.maximum(o, 0)], 0).astype(np.int8) if o.size else np.zeros(0, dtype=np.int8)
+
+    lo, hi = codes(lb_origins) == LOWER, codes(ub_origins) == UPPER
+    return codes(origins), np.where(lo, LOWER, np.where(hi, UPPER, 0)).astype(np.int8)
 
 
 def _needs_regularisation(H: np.ndarray, d: int) -> bool:
@@ -176,7 +186,7 @@ def solve_level(
     *,
     slot: int,
     z0: np.ndarray | None = None,
-    guess: ActiveSet | None = None,
+    guess: np.ndarray | None = None,
     max_iter: int | None = None,
     time_limit: float | None = None,
     attempts: tuple[tuple[float, float], ...] = ATTEMPTS,

@@ -22,13 +22,14 @@ import numpy as np
 from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
 from ..core.task import violation
 from .backends.base import Backend
-from .feasible_set import FeasibleSet, tighten_bounds
-from .level_qp import LevelRows, solve_level
+from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds
+from .level_qp import LevelRows, guess_codes, solve_level
 
 
-def level_rows(level: Level) -> LevelRows:
+def level_rows(level: Level, offset: int) -> LevelRows:
+    """The stacked rows of ``level``, whose first row is row ``offset`` of the hierarchy."""
     M, lo, hi, w = level.stacked
-    return LevelRows(M, lo, hi, w, level.row_origins)
+    return LevelRows(M, lo, hi, w, np.arange(offset, offset + M.shape[0]))
 
 
 def satisfied(rows: LevelRows, x: np.ndarray, tol: float = 1e-12) -> bool:
@@ -47,8 +48,8 @@ def box_projection(rows: LevelRows, fs: FeasibleSet) -> np.ndarray | None:
     if not np.all(np.count_nonzero(rows.M, axis=1) == 1):
         return None
     lb, ub = fs.lb.copy(), fs.ub.copy()
-    none = np.full(fs.n, None, dtype=object)
-    tighten_bounds(rows.M, rows.lo, rows.hi, [None] * rows.M.shape[0], lb, ub, none, none.copy())
+    none = np.full(fs.n, NO_ORIGIN)
+    tighten_bounds(rows.M, rows.lo, rows.hi, rows.origins, lb, ub, none, none.copy())
     if np.any(lb > ub):
         return None
     return np.clip(fs.x, lb, ub)
@@ -66,7 +67,7 @@ def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float, last:
     fs.pin(rows.M[pinned])
     keep = ~pinned
     fs.retain(rows.M[keep], np.minimum(rows.lo, r)[keep], np.maximum(rows.hi, r)[keep],
-              [o for o, k in zip(rows.origins, keep) if k])
+              rows.origins[keep])
 
 
 def solve_lexicographic(
@@ -86,8 +87,11 @@ def solve_lexicographic(
     t0 = time.perf_counter()
     fs = FeasibleSet(np.zeros(hierarchy.n) if guess is None else np.array(guess, dtype=float))
     iterations, backend_time, status, message, certified, notes = 0, 0.0, Status.OPTIMAL, "", 0, {}
+    codes = guess_codes(hierarchy, active_set_guess)
+    offset = 0
     for k, level in enumerate(hierarchy.levels):
-        rows = level_rows(level)
+        rows = level_rows(level, offset)
+        offset += rows.M.shape[0]
         x = fs.x
         if fs.dof > 0 and not satisfied(rows, fs.x):
             remaining = None if time_limit is None else time_limit - (time.perf_counter() - t0)
@@ -99,7 +103,7 @@ def solve_lexicographic(
                 adopt(fs, rows, x, pin_tol, last=k == len(hierarchy.levels) - 1)
                 continue
             out = solve_level(rows, fs, backend, slot=k, z0=None if guess is None else np.zeros(fs.dof),
-                              guess=active_set_guess, max_iter=max_iterations,
+                              guess=codes, max_iter=max_iterations,
                               time_limit=remaining if backend.supports_time_limit else None)
             iterations += out.iterations
             backend_time += out.backend_time_s

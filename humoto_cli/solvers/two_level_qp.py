@@ -23,7 +23,7 @@ from ..core.task import violation
 from .backends.base import Backend
 from .feasible_set import FeasibleSet
 from .lexicographic import level_rows
-from .level_qp import ATTEMPTS, LevelRows, solve_level
+from .level_qp import ATTEMPTS, LevelRows, guess_codes, solve_level
 
 FEAS_TOL = 1e-7
 
@@ -47,7 +47,9 @@ def solve_two_level_qp(
         raise ValueError(f"method 'qp' needs exactly two levels, the hierarchy has {len(hierarchy.levels)}")
     t0 = time.perf_counter()
     n = hierarchy.n
-    hard, objective = level_rows(hierarchy.levels[0]), level_rows(hierarchy.levels[1])
+    hard = level_rows(hierarchy.levels[0], 0)
+    objective = level_rows(hierarchy.levels[1], hard.M.shape[0])
+    codes = guess_codes(hierarchy, active_set_guess)
     start = np.zeros(n) if guess is None else np.array(guess, dtype=float)
     eq = hard.lo == hard.hi
     E, e = hard.M[eq], hard.lo[eq]
@@ -76,12 +78,12 @@ def solve_two_level_qp(
     else:
         fs = FeasibleSet(x0)
         fs.pin(E)
-        fs.retain(hard.M[~eq], hard.lo[~eq], hard.hi[~eq], [o for o, k in zip(hard.origins, ~eq) if k])
+        fs.retain(hard.M[~eq], hard.lo[~eq], hard.hi[~eq], hard.origins[~eq])
         z0 = None if guess is None else (start - x0 if fs.Z is None else fs.Z.T @ (start - x0))
         rungs = tuple(a for a in ATTEMPTS if a[0] == 0.0)  # never widen level 1
 
         def solve(retry_on):
-            return account(solve_level(objective, fs, backend, slot=0, z0=z0, guess=active_set_guess,
+            return account(solve_level(objective, fs, backend, slot=0, z0=z0, guess=codes,
                                        max_iter=max_iterations, time_limit=time_limit, attempts=rungs,
                                        retry_on=retry_on))
 

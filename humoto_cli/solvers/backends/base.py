@@ -19,7 +19,7 @@ BIG = 1e20
 
 def finite(b: np.ndarray, big: float = BIG) -> np.ndarray:
     """``b`` with ``+-inf`` replaced by ``+-big``."""
-    return np.clip(b, -big, big)
+    return np.minimum(np.maximum(b, -big), big)
 
 
 class Backend(ABC):
