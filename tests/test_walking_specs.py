@@ -156,3 +156,15 @@ def test_a_scenario_override_error_points_at_the_override(copied):
 def test_the_initial_stance_must_be_the_gaits_first(copied):
     with pytest.raises(SpecError, match="initial stance 'lss'"):
         load_scenario(copied / "walk_forward.yaml", ["robot.initial_state.stance=lss"])
+
+
+def test_the_compiler_detects_sparsity_and_bound_types():
+    from humoto_cli.core.task import BoundType, Sparsity
+
+    r = run("walk_forward")[2][20]  # a single support, with two variable footsteps
+    h, _ = run("walk_forward")[0].config.program.hierarchy(r.program_step)
+    tasks = {e.task.name: e.task for lv in h.levels for e in lv.entries}
+    assert tasks["cop_bounds"].sparsity is Sparsity.SELECTION and tasks["cop_bounds"].bound_type is BoundType.BOTH
+    assert tasks["footstep_bounds"].sparsity is Sparsity.SELECTION and tasks["footstep_bounds"].is_simple
+    assert tasks["cop_position"].sparsity is Sparsity.WEIGHTED and tasks["cop_position"].bound_type is BoundType.ZERO
+    assert tasks["com_velocity"].sparsity is Sparsity.DENSE and tasks["com_velocity"].bound_type is BoundType.EQUAL

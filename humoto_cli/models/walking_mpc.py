@@ -15,9 +15,12 @@ Condensed (2.12)-(2.14) for one axis and lifted to both by ``I ⊠ ·`` (2.21)-(
     footsteps (world) = (L ⊗ I) diag(R_{p_j}) P + 1_M ⊗ p_0                      (2.3)
 
 ``R_h = diag_k R(θ of interval k's support)``, ``R = diag_j R(θ of the frame of footstep
-j)``, ``I_R`` the 0/1 matrix of (2.6), ``L`` lower triangular ones.  Manual typos: (2.27) and
-(2.29) write ``U_x`` for ``O_x`` (the CoP velocity depends on ``ĉ_0`` through ``O_x``); (2.4)
-labels its selection matrix ``I_fps`` twice; (2.5) names ``I_R ⊗ I`` as ``I_p ⊗ I``.
+j)``, ``I_R`` the 0/1 matrix of (2.6), ``L`` lower triangular ones.  Manual typos: (2.2) sums
+``R_{p_{i-1}} p_j`` (the summand is footstep ``i``: ``R_{p_{i-1}} p_i``); (2.27) and (2.29) write
+``U_x`` for ``O_x`` (the CoP velocity depends on ``ĉ_0`` through ``O_x``); (2.4) labels its
+selection matrix ``I_fps`` twice; (2.5) names ``I_R ⊗ I`` as ``I_p ⊗ I``; (2.46) gives the CoP
+term three blocks for the two of ``X = [Z; P]`` (it is ``diag(I, 0)``).  The weights of (2.39)
+``α/2, β/2, γ/2`` are the original's gains ``g`` with ``α = 2 g²`` (gain 0.7071 ≙ α = 1).
 """
 
 from __future__ import annotations
