@@ -128,3 +128,29 @@ def test_an_unwritable_output_is_a_clear_error(tmp_path):
 def test_unknown_scenario():
     r = hmt("simulate", "wpg04/nowhere")
     assert r.exit_code == 1 and "no such file or shipped scenario" in r.stderr
+
+
+def test_non_finite_data_stops_the_run_with_exit_3(tmp_path, monkeypatch):
+    from humoto_cli.sim.walking import WalkingSimulation, WalkingState
+
+    advance = WalkingSimulation._advance
+
+    def diverging(self, record):
+        advance(self, record)
+        if self.k == 12:  # the model blows up after step 11
+            st = self.state
+            self.state = WalkingState(st.cstate * np.inf, st.com_height, st.feet, st.stance, st.next_stance)
+
+    monkeypatch.setattr(WalkingSimulation, "_advance", diverging)
+    out = tmp_path / "run.mcap"
+    r = hmt("simulate", "wpg04/walk_forward", "-o", str(out), "--json")
+    assert r.exit_code == 3 and "step 12 (t = 1.2 s): the CoM state is not finite" in r.stderr
+    assert json.loads(r.stdout)["steps"] == 12
+    _, messages, _, _ = read(out)
+    assert len(messages["/hmt/state"]) == 12 and messages["/hmt/run"][-1][1]["status"] == "failed"
+
+
+def test_a_gain_that_overflows_is_reported_at_the_task():
+    r = hmt("simulate", "wpg04/walk_forward", "--set", "controller.tasks.com_velocity.gain=1e308")
+    assert r.exit_code == 1 and "tasks.com_velocity: task 'com_velocity': A has non-finite entries" in r.stderr
+    assert "Warning" not in r.stderr

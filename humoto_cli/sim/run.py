@@ -15,7 +15,7 @@ from ..core.hierarchy import Status
 from ..log.mcap_log import McapLog
 from ..log.walking_messages import preview_message, schemas, state_message
 from ..spec.walking_compile import Scenario
-from .walking import StepRecord, WalkingSimulation
+from .walking import NonFiniteData, StepRecord, WalkingSimulation
 
 
 @dataclass
@@ -69,10 +69,13 @@ def simulate(s: Scenario, output: str | Path | None = None,
             if on_step is not None:
                 on_step(rec)
 
-        records, status = sim.run(max_steps(s), on_step=record)
+        try:
+            records, status = sim.run(max_steps(s), on_step=record)
+            if status is not Status.OPTIMAL:
+                result.message = f"step {records[-1].step} (t = {records[-1].t:g} s): {records[-1].solution.message or status.value}"
+        except NonFiniteData as exc:
+            status, result.message = Status.FAILED, str(exc)
         result.status = status
-        if status is not Status.OPTIMAL:
-            result.message = f"step {records[-1].step} (t = {records[-1].t:g} s): {records[-1].solution.message or status.value}"
         if log is not None:
             log.write("/hmt/run", sim.t_ms / 1000, {"t": sim.t_ms / 1000, "step": result.steps,
                                                      "status": status.value, "message": result.message})

@@ -44,6 +44,10 @@ def _transition(Ts: float, w: float, interval: float):
 _SS = (StanceType.LSS, StanceType.RSS)
 
 
+class NonFiniteData(RuntimeError):
+    """The state or a task of a step is not finite (a diverging model, an absurd gain)."""
+
+
 @dataclass(frozen=True)
 class Foot:
     position: np.ndarray  # [x, y, z] world
@@ -162,8 +166,13 @@ class WalkingSimulation:
                                   self.references(self.t_ms / 1000), cfg.yaw_increment, cfg.N, cfg.T_ms, cfg.Ttds_ms)
         if preview is None:
             return None
+        if not np.all(np.isfinite(st.cstate)):
+            raise NonFiniteData(f"step {self.k} (t = {self.t_ms / 1000:g} s): the CoM state is not finite")
         ws = form_step(preview, st.cstate, st.com_height, st.support_position(), cfg.gravity)
-        hierarchy, groups = cfg.program.hierarchy(ws)
+        try:
+            hierarchy, groups = cfg.program.hierarchy(ws)
+        except ValueError as exc:  # a task with non-finite rows
+            raise NonFiniteData(f"step {self.k} (t = {self.t_ms / 1000:g} s): {exc}") from None
         guess = active = None
         if self._old is not None:
             chi_old, M_old, as_old = self._old
