@@ -41,8 +41,8 @@ class Affine:
         return Affine(k * self.M, k * self.m, self.rows)
 
     def select(self, index) -> Affine:
-        """Rows ``index`` (an int, a slice or an index array); the grouping survives only
-        for selections of whole pairs (``.x``, ``.y`` keep one row per pair)."""
+        """Rows ``index`` (an int, a slice or an index array).  A selection has no row
+        grouping any more (its hot-start guess is kept, not shifted)."""
         idx = np.arange(self.size)[index]
         idx = np.atleast_1d(idx)
         return Affine(self.M[idx], self.m[idx], "fixed")

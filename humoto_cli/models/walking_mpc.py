@@ -92,7 +92,6 @@ class WalkingStep:
     expressions: Expressions
     references: dict[str, np.ndarray]  # name -> per-row values
     regions: dict[str, Bounds2]  # name -> (lower, upper) per row
-    Rh: np.ndarray  # (N, 2, 2) support rotations of the intervals
     omega: float
 
     @property
@@ -196,4 +195,4 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
         references={"walk_velocity": np.concatenate([iv.velocity for iv in preview.intervals])},
         regions={"cop_support": (np.concatenate([b[0] for b in cop_b]), np.concatenate([b[1] for b in cop_b])),
                  "footstep_region": (st_lo, st_hi), "footstep_fixed": (fixed, fixed.copy())},
-        Rh=Rh, omega=w)
+        omega=w)

@@ -181,7 +181,7 @@ class WalkingSimulation:
         form_s = time.perf_counter() - t0
         sol = self.solver.solve(hierarchy, guess=guess, active_set_guess=active,
                                 max_iterations=cfg.max_iterations, time_limit=cfg.time_limit)
-        here = self._support_now(preview, ws)
+        here = self._support_now(preview)
         record = StepRecord(self.k, self.t_ms / 1000, st, self.cop.copy(), here, None, sol, preview, ws, form_s)
         if sol.status is not Status.OPTIMAL:
             record.step_s = time.perf_counter() - t0
@@ -191,15 +191,15 @@ class WalkingSimulation:
         record.step_s = time.perf_counter() - t0
         return record
 
-    def _support_now(self, preview: PreviewHorizon, ws: WalkingStep) -> Support:
+    def _support_now(self, preview: PreviewHorizon) -> Support:
         """The support of the CoP at t: the one of the previous step's first interval (its
         end is now), at the first step the current one."""
         if self.support is None:
-            self.support = self._first_interval_support(preview, ws)
+            self.support = self._first_interval_support(preview)
         s = self.support
         return Support(self.fsm.type, s.position, s.yaw, s.lower, s.upper)
 
-    def _first_interval_support(self, preview: PreviewHorizon, ws: WalkingStep) -> Support:
+    def _first_interval_support(self, preview: PreviewHorizon) -> Support:
         s0 = preview.interval_state(0)
         lo, hi = s0.cop_bounds
         return Support(s0.type, self.state.support_position(), s0.yaw, lo, hi)
@@ -220,7 +220,7 @@ class WalkingSimulation:
                                        cfg.step_height, ground, cfg.Ts_ms / 1000)
             record.swing = (side, now)
             self._swing = (key, side, pos, vel)
-        self.support = self._first_interval_support(record.preview, record.program_step)
+        self.support = self._first_interval_support(record.preview)
         previous = fsm.type
         fsm.shift_time(cfg.Ts_ms)
         interval = record.preview.intervals[0].T

@@ -15,9 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Diagnostic, SpecError
+from ..models.walking_mpc import form_step
 from ..modules.feet import FootParameters
-from ..modules.preview_horizon import WalkReferences
-from ..modules.stance_fsm import GaitTiming, StanceType
+from ..modules.preview_horizon import WalkReferences, preview_horizon
+from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
 from ..paths import resolve_spec
 from ..sim.walking import Foot, WalkingConfig, WalkingState
 from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS, TaskProgram, WalkingProgram
@@ -277,10 +278,6 @@ def _check_cycles(definitions: dict[str, Node], doc: Document, errs: list[Diagno
 def _probe(s: Scenario) -> None:
     """Form the first control step once, so that size mismatches of targets, bounds and
     regions are reported at their tasks before anything runs."""
-    from ..models.walking_mpc import form_step
-    from ..modules.preview_horizon import preview_horizon
-    from ..modules.stance_fsm import StanceFSM
-
     cfg, st, doc = s.config, s.initial, s.documents["controller"]
     preview = preview_horizon(StanceFSM(cfg.timing), cfg.feet, st.feet["left"].yaw, st.feet["right"].yaw,
                               s.references(0.0), cfg.yaw_increment, cfg.N, cfg.T_ms, cfg.Ttds_ms)
@@ -291,7 +288,8 @@ def _probe(s: Scenario) -> None:
     errs = []
     for name, t in cfg.program.tasks.items():
         try:
-            t.rows(step, lookup)
+            with np.errstate(all="ignore"):
+                t.rows(step, lookup)
         except ValueError as exc:
             errs.append(doc.error(("tasks", name), str(exc)))
     if errs:
