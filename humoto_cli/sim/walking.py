@@ -34,14 +34,13 @@ from ..modules.swing_foot import SwingState, swing_step
 from ..solvers import Solver
 from .walking_program import WalkingProgram, shift_active_set, shift_guess
 
-SIDES = ("left", "right")
+_SS = (StanceType.LSS, StanceType.RSS)
 
 
 @lru_cache(maxsize=64)
 def _transition(Ts: float, w: float, interval: float):
     """The CoM over ``Ts`` of an interval of length ``interval`` (1.19), cached per pattern."""
     return cop_position_model(Ts, w, interval=interval)
-_SS = (StanceType.LSS, StanceType.RSS)
 
 
 class NonFiniteData(RuntimeError):
