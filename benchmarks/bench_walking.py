@@ -20,7 +20,7 @@ from humoto_cli.spec.walking_compile import load_scenario
 
 def measure(name: str, repeat: int, overrides: list[str]) -> dict:
     s = load_scenario(specs_dir() / "wpg04" / f"{name}.yaml", overrides)
-    step, solve, form, wall = [], [], [], []
+    step, solve, form, wall, iterations = [], [], [], [], []
     for _ in range(repeat):
         sim = WalkingSimulation(s.config, s.initial, s.references)
         t0 = time.perf_counter()
@@ -29,9 +29,10 @@ def measure(name: str, repeat: int, overrides: list[str]) -> dict:
         step += [r.step_s for r in records]
         solve += [r.solution.backend_time_s for r in records]
         form += [r.form_s for r in records]
+        iterations += [r.solution.iterations for r in records]
     return {"steps": len(records), "step_median": statistics.median(step), "step_max": max(step),
             "solve_median": statistics.median(solve), "form_median": statistics.median(form),
-            "run": statistics.median(wall)}
+            "run": statistics.median(wall), "iterations": statistics.mean(iterations)}
 
 
 def main() -> None:
@@ -44,13 +45,19 @@ def main() -> None:
     overrides += [f"controller.solver.method={args.method}"] if args.method else []
     measure("walk_forward", 1, overrides)  # warm-up (imports, caches of the interval patterns)
     print(f"backend {args.backend}, {args.repeat} runs each; times per control step")
-    print(f"{'scenario':14s} {'steps':>5s} {'step median':>12s} {'step max':>10s} {'form median':>12s} "
-          f"{'solve median':>13s} {'step/solve':>10s} {'run':>8s}")
+    print(f"{'scenario':24s} {'steps':>5s} {'step median':>12s} {'step max':>10s} {'form median':>12s} "
+          f"{'solve median':>13s} {'step/solve':>10s} {'iter/step':>7s} {'run':>8s}")
     for name in ("walk_forward", "long_walk"):
-        m = measure(name, args.repeat, overrides)
-        print(f"{name:14s} {m['steps']:5d} {m['step_median'] * 1e3:9.3f} ms {m['step_max'] * 1e3:7.3f} ms "
-              f"{m['form_median'] * 1e3:9.3f} ms {m['solve_median'] * 1e3:10.3f} ms {m['step_median'] / m['solve_median']:9.1f}x "
-              f"{m['run']:6.3f} s")
+        row(name, measure(name, args.repeat, overrides))
+    print("\nhot start (walk_forward): what each step starts from")
+    for mode in ("solution_and_active_set", "solution", "active_set", "none"):
+        row(mode, measure("walk_forward", args.repeat, overrides + [f"controller.solver.hot_start={mode}"]))
+
+
+def row(name: str, m: dict) -> None:
+    print(f"{name:24s} {m['steps']:5d} {m['step_median'] * 1e3:9.3f} ms {m['step_max'] * 1e3:7.3f} ms "
+          f"{m['form_median'] * 1e3:9.3f} ms {m['solve_median'] * 1e3:10.3f} ms {m['step_median'] / m['solve_median']:9.1f}x "
+          f"{m['iterations']:7.2f} {m['run']:6.3f} s")
 
 
 if __name__ == "__main__":

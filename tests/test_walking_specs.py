@@ -73,19 +73,14 @@ def test_a_custom_expression_and_a_bounds_task(copied):
             float(np.sum(np.maximum(np.abs(vy) - 0.01, 0.0) ** 2)), abs=1e-12)
 
 
-def test_hot_start_gives_the_same_walk_with_fewer_iterations():
-    _, sim, records, _ = run("walk_forward")
-    s = load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml")
-    cold = WalkingSimulation(s.config, s.initial, s.references)
-    cold_records = []
-    while True:
-        cold._old = None  # forget the previous solution and active set before every step
-        r = cold.step()
-        if r is None:
-            break
-        cold_records.append(r)
-    assert np.max(np.abs(trajectory(cold_records) - trajectory(records))) <= 1e-9
-    assert sum(r.solution.iterations for r in records) < sum(r.solution.iterations for r in cold_records)
+@pytest.mark.parametrize("mode", ["solution", "active_set", "none"])
+def test_every_hot_start_gives_the_same_walk(mode):
+    """As the original's regression test does for its hot-start variants: the same walk."""
+    both = run("walk_forward")[2]
+    other = run("walk_forward", f"controller.solver.hot_start={mode}")[2]
+    assert np.max(np.abs(trajectory(other) - trajectory(both))) <= 1e-9
+    if mode == "none":
+        assert sum(r.solution.iterations for r in both) < sum(r.solution.iterations for r in other)
 
 
 def test_a_subsampled_control_period():

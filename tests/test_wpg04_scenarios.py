@@ -54,9 +54,13 @@ def test_invariants_at_every_step(name):
             assert np.all(zk >= lo - 1e-9) and np.all(zk <= hi + 1e-9)
 
 
-# The original's regression references (bip-team/humoto, modules/wpg04/tests/regression_test_000.ref and
-# regression_test_001.ref, Apache-2.0): the model state after the last control step, compared there
-# at a relative tolerance of 1e-8.  x: CoM [x ẋ ẍ y ẏ ÿ], feet: left and right [x, y], yaw.
+# The original's regression references (bip-team/humoto, modules/wpg04/tests/regression_test_000.ref,
+# regression_test_001.ref and regression_test_007.ref (terminal constraint on the first level and on a
+# level of its own, both against one reference), Apache-2.0): the model state after the last control
+# step, compared there at a relative tolerance of 1e-8.  CoM [x ẋ ẍ y ẏ ÿ], feet left and right [x, y], yaw.
+TERMINAL = ([0.27365037596705, 1.28994716546982e-05, -5.9187446461717e-05,
+             -0.000312267493227869, 0.00103221375474392, -0.00344220738007947],
+            [0.273652907706908, 0.0949999999999999], [0.273652907706908, -0.0950000000000001], 0.0)
 ORIGINAL = {
     "walk_forward": ([0.262999265093656, 8.82425200629533e-06, -4.76982938524273e-05,
                       -0.000323456047035443, 0.00105874708409678, -0.00350181010745319],
@@ -69,11 +73,15 @@ ORIGINAL = {
                       [0.196487446001621, 0.139583539452405], [0.303769515946678, -0.0172302273804343], 0.6),
     "hrp4_walk_in_place": ([0.0, 0.0, 0.0, -0.000222245614842924, 0.000755931851467738, -0.00259779218711291],
                            [0.0, 0.0784499999998061], [0.0, -0.0784500000001939], 0.0),
+    "terminal_constraint": TERMINAL,
+    "terminal_constraint_3_levels": TERMINAL,
 }
 ORIGINAL_FIRST_COP = {"walk_forward": [2.86938617838471e-06, -3.25914115793369e-05],
                       "fixed_footsteps": [-4.263662676488889e-06, -3.259141157964852e-05],
                       "rotating_feet": [3.55815085220999e-06, -3.23910400261461e-05],
-                      "hrp4_walk_in_place": [0.0, -2.34349880842839e-05]}
+                      "hrp4_walk_in_place": [0.0, -2.34349880842839e-05],
+                      "terminal_constraint": [2.38444191925549e-06, -2.635353329052481e-05],
+                      "terminal_constraint_3_levels": [2.38444191925549e-06, -2.635353329052481e-05]}
 
 
 @pytest.mark.parametrize("name", sorted(ORIGINAL))

@@ -89,6 +89,7 @@ class WalkingConfig:
     backend: str = "daqp"
     max_iterations: int | None = None
     time_limit: float | None = None
+    hot_start: str = "solution_and_active_set"  # | "solution" | "active_set" | "none"
 
 
 @dataclass(frozen=True)
@@ -175,8 +176,10 @@ class WalkingSimulation:
         guess = active = None
         if self._old is not None:
             chi_old, M_old, as_old = self._old
-            guess = shift_guess(chi_old, ws.N, M_old, ws.M)
-            active = shift_active_set(as_old, groups, {t.task.name: t.task.n_rows for t in hierarchy.tasks()})
+            if cfg.hot_start in ("solution_and_active_set", "solution"):
+                guess = shift_guess(chi_old, ws.N, M_old, ws.M)
+            if cfg.hot_start in ("solution_and_active_set", "active_set"):
+                active = shift_active_set(as_old, groups, {t.task.name: t.task.n_rows for t in hierarchy.tasks()})
         form_s = time.perf_counter() - t0
         sol = self.solver.solve(hierarchy, guess=guess, active_set_guess=active,
                                 max_iterations=cfg.max_iterations, time_limit=cfg.time_limit)

@@ -159,6 +159,12 @@ class MpcTaskSpec(Strict):
         return self
 
 
+class MpcSolverSpec(SolverSpec):
+    hot_start: Literal["solution_and_active_set", "solution", "active_set", "none"] = Field(
+        "solution_and_active_set", description="what each step starts from: the previous step's solution and/or "
+        "active set, shifted by one interval")
+
+
 class MpcSpec(Strict):
     model_config = ConfigDict(title="hmt mpc", json_schema_extra={"$id": "https://hmt.dev/schemas/mpc.schema.json"})
     kind: Literal["mpc"]
@@ -171,7 +177,7 @@ class MpcSpec(Strict):
     expressions: dict[str, str] = Field({}, description="name -> affine expression of the model's expressions")
     tasks: dict[str, MpcTaskSpec]
     hierarchy: list[list[Entry]] = Field(description="levels, highest priority first")
-    solver: SolverSpec = SolverSpec()
+    solver: MpcSolverSpec = MpcSolverSpec()
 
 
 # -- scenario --------------------------------------------------------------------------------

@@ -195,7 +195,8 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: WalkingProgram
                             f.foot_length, f.foot_width),
         timing=timing, N=h.N, T_ms=T, Ts_ms=Ts, Ttds_ms=Ttds, yaw_increment=g.yaw_increment,
         step_height=g.step_height, gravity=c.model.gravity, program=program, method=c.solver.method,
-        backend=c.solver.backend, max_iterations=c.solver.max_iterations, time_limit=c.solver.time_limit)
+        backend=c.solver.backend, max_iterations=c.solver.max_iterations, time_limit=c.solver.time_limit,
+        hot_start=c.solver.hot_start)
 
 
 def _parse(doc: Document, path: tuple, text: str, errs: list[Diagnostic]) -> Node | None:
