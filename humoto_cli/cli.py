@@ -7,6 +7,8 @@ Results go to stdout, diagnostics and progress to stderr.  Exit codes: see
 from __future__ import annotations
 
 import json
+import sys
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -129,7 +131,8 @@ def simulate(
     overrides += [f"controller.solver.backend={backend}"] if backend else []
     try:
         loaded = load_scenario(path, overrides)
-        result = run_scenario(loaded, output)
+        with _progress() as on_step:
+            result = run_scenario(loaded, output, on_step=on_step)
     except SpecError as exc:
         raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
     except ImportError as exc:
@@ -156,6 +159,20 @@ def simulate(
         if result.message:
             typer.echo(result.message, err=True)
         raise typer.Exit(int(ExitCode.NOT_SOLVED))
+
+
+@contextmanager
+def _progress():
+    """A one-line progress display on stderr when it is a terminal (nothing otherwise)."""
+    if not sys.stderr.isatty():
+        yield None
+        return
+    console = Console(stderr=True)
+    with console.status("simulating") as status:
+        def update(rec) -> None:
+            if rec.step % 10 == 0:
+                status.update(f"simulating: t = {rec.t:.1f} s, step {rec.step}, {rec.support.phase.value}")
+        yield update
 
 
 @app.command("list")

@@ -63,3 +63,30 @@ def test_python_api_example_runs(monkeypatch, capsys):
     monkeypatch.chdir(EXAMPLES.parent)
     runpy.run_path(str(EXAMPLES / "python_api.py"), run_name="__main__")
     assert "chi = [1. 1. 1.]" in capsys.readouterr().out
+
+
+def test_walking_api_example(tmp_path, monkeypatch, capsys):
+    import shutil
+
+    shutil.copytree(EXAMPLES.parent / "specs", tmp_path / "specs")
+    monkeypatch.chdir(tmp_path)
+    runpy.run_path(str(EXAMPLES / "walking_api.py"), run_name="__main__")
+    out = capsys.readouterr().out
+    assert out.startswith("optimal: ")
+    at_2s, at_end = (float(v.split()[0]) for v in out.split("CoM x at 2 s: ")[1].split(", at the end: "))
+    assert abs(at_2s) < 0.01 and at_end > 0.2  # in place first, then forward
+    assert (tmp_path / "walking_api.mcap").is_file()
+
+
+def test_a_controller_variant_in_yaml_only():
+    from humoto_cli.sim.walking import WalkingSimulation
+    from humoto_cli.spec.walking_compile import load_scenario
+
+    s = load_scenario(EXAMPLES / "wpg04_smooth_walk.yaml")
+    records, status = WalkingSimulation(s.config, s.initial, s.references).run()
+    assert status.value == "optimal" and len(records[0].solution.levels) == 3
+    for r in records:  # the lateral limit holds wherever the higher level leaves room, else least violated
+        vy = r.program_step.expressions["com_velocity"].value(r.solution.chi)[1::2]
+        assert r.solution.levels[1].objective == pytest.approx(float(np.sum(np.maximum(np.abs(vy) - 0.05, 0) ** 2)), abs=1e-12)
+    r = hmt("simulate", str(EXAMPLES / "wpg04_smooth_walk.yaml"), "--json")
+    assert r.exit_code == 0 and json.loads(r.stdout)["steps"] == 74
