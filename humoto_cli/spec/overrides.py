@@ -12,13 +12,18 @@ from ..errors import Diagnostic, SpecError
 from .yaml_loader import Document, Mark, load_text
 
 
+def parse_override(text: str) -> tuple[str, object, Mark]:
+    """``dotted.key=value`` -> the key, the value read as YAML, and the mark of the override."""
+    here = Mark(f"--set {text}", 1, 1)
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip():
+        raise SpecError([Diagnostic(here, "", "expected dotted.key=value")])
+    return key.strip(), (load_text(raw, here.source).data if raw.strip() else None), here
+
+
 def apply_overrides(doc: Document, overrides: list[str]) -> Document:
     for text in overrides:
-        here = Mark(f"--set {text}", 1, 1)
-        key, sep, raw = text.partition("=")
-        if not sep or not key.strip():
-            raise SpecError([Diagnostic(here, "", "expected dotted.key=value")])
-        set_value(doc, key.strip(), load_text(raw, here.source).data if raw.strip() else None, here)
+        set_value(doc, *parse_override(text))
     return doc
 
 

@@ -23,7 +23,7 @@ from ..paths import resolve_spec
 from ..sim.walking import Foot, WalkingConfig, WalkingState
 from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS, TaskProgram, WalkingProgram
 from .expressions import ExpressionError, Node, names, parse
-from .overrides import apply_overrides, set_value
+from .overrides import parse_override, set_value
 from .problem import check_hierarchy
 from .validation import validate
 from .walking import InitialStateSpec, MpcSpec, RobotSpec, ScenarioSpec, milliseconds
@@ -78,26 +78,30 @@ def _referenced(doc: Document, path: tuple, name: str, shipped: bool) -> Path:
 
 def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Scenario:
     """Load, override, validate, check and compile a scenario (raises :class:`SpecError`)."""
-    per_doc: dict[str, list[str]] = {"scenario": [], "controller": [], "robot": []}
+    per_doc: dict[str, list[tuple[str, object, Mark]]] = {"scenario": [], "controller": [], "robot": []}
     for text in overrides or []:
-        head, _, rest = text.partition(".")
-        target = head if head in ("controller", "robot") and "=" in rest else "scenario"
-        per_doc[target].append(rest if target != "scenario" else text)
+        key, value, here = parse_override(text)
+        head, _, rest = key.partition(".")
+        target = head if head in ("controller", "robot") and rest else "scenario"
+        per_doc[target].append((rest if target != "scenario" else key, value, here))
     sdoc = load_file(source)
     _kind(sdoc, "scenario")
-    apply_overrides(sdoc, per_doc["scenario"])
+    for override in per_doc["scenario"]:
+        set_value(sdoc, *override)
     scenario = validate(ScenarioSpec, sdoc)
     cdoc = load_controller(_referenced(sdoc, ("controller",), scenario.controller, shipped=True))
     for path, value in _leaves(sdoc.data.get("overrides") or {}, ("overrides",)):
         set_value(cdoc, ".".join(str(p) for p in path[1:]), value, sdoc.mark(path, prefer_key=False))
-    apply_overrides(cdoc, per_doc["controller"])
+    for override in per_doc["controller"]:
+        set_value(cdoc, *override)
     controller = validate(MpcSpec, cdoc)
     if scenario.robot is not None:
         rdoc = load_file(_referenced(sdoc, ("robot",), scenario.robot, shipped=False))
     else:
         rdoc = load_file(_referenced(cdoc, ("robot",), controller.robot, shipped=False))
     _kind(rdoc, "robot")
-    apply_overrides(rdoc, per_doc["robot"])
+    for override in per_doc["robot"]:
+        set_value(rdoc, *override)
     robot = validate(RobotSpec, rdoc)
     program = compile_program(controller, cdoc)
     initial_spec = scenario.initial_state or robot.initial_state
