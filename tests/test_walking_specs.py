@@ -167,3 +167,14 @@ def test_the_compiler_detects_sparsity_and_bound_types():
     assert tasks["footstep_bounds"].sparsity is Sparsity.SELECTION and tasks["footstep_bounds"].is_simple
     assert tasks["cop_position"].sparsity is Sparsity.WEIGHTED and tasks["cop_position"].bound_type is BoundType.ZERO
     assert tasks["com_velocity"].sparsity is Sparsity.DENSE and tasks["com_velocity"].bound_type is BoundType.EQUAL
+
+
+def test_variants_record_every_file_and_refuse_cycles(copied):
+    s = load_scenario(copied / "terminal_constraint.yaml")
+    assert {k: v.name for k, v in s.files.items()} == {
+        "scenario.yaml": "terminal_constraint.yaml", "robot.yaml": "hrp2.yaml",
+        "controller.yaml": "controller_terminal.yaml", "controller.extends.yaml": "controller.yaml"}
+    ctrl = copied / "controller.yaml"
+    ctrl.write_text(ctrl.read_text().replace("kind: mpc\n", "kind: mpc\nextends: controller_terminal.yaml\n"))
+    with pytest.raises(SpecError, match="extends itself"):
+        load_scenario(copied / "terminal_constraint.yaml")

@@ -54,7 +54,7 @@ def simulate(s: Scenario, output: str | Path | None = None,
         log = McapLog(output, schemas(),
                       metadata={"scenario": s.spec.name or Path(docs["scenario"].source).stem,
                                 "method": s.config.method, "backend": s.config.backend},
-                      attachments={f"{key}.yaml": Path(d.source).read_bytes() for key, d in docs.items()})
+                      attachments={name: path.read_bytes() for name, path in s.files.items()})
     try:
         def record(rec: StepRecord) -> None:
             msg = state_message(rec)

@@ -38,6 +38,7 @@ class Scenario:
     config: WalkingConfig
     initial: WalkingState
     documents: dict[str, Document]  # "scenario", "controller", "robot"
+    files: dict[str, Path]  # every file read: scenario.yaml, controller.yaml (.extends.yaml ...), robot.yaml
 
     def references(self, t: float) -> WalkReferences:
         r = self.spec.references
@@ -89,7 +90,8 @@ def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Sce
     for override in per_doc["scenario"]:
         set_value(sdoc, *override)
     scenario = validate(ScenarioSpec, sdoc)
-    cdoc = load_controller(_referenced(sdoc, ("controller",), scenario.controller, shipped=True))
+    chain: list[Path] = []
+    cdoc = load_controller(_referenced(sdoc, ("controller",), scenario.controller, shipped=True), chain)
     for path, value in _leaves(sdoc.data.get("overrides") or {}, ("overrides",)):
         set_value(cdoc, ".".join(str(p) for p in path[1:]), value, sdoc.mark(path, prefer_key=False))
     for override in per_doc["controller"]:
@@ -114,7 +116,9 @@ def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Sce
                                    f"first stance '{config.timing.first_stance.value}'", prefer_key=False))
     if errs:
         raise SpecError(errs)
-    out = Scenario(scenario, controller, robot, config, initial, {"scenario": sdoc, "controller": cdoc, "robot": rdoc})
+    files = {"scenario.yaml": Path(sdoc.source), "robot.yaml": Path(rdoc.source)}
+    files.update({"controller" + ".extends" * i + ".yaml": p for i, p in enumerate(chain)})
+    out = Scenario(scenario, controller, robot, config, initial, {"scenario": sdoc, "controller": cdoc, "robot": rdoc}, files)
     _probe(out)
     return out
 
@@ -129,21 +133,24 @@ def _leaves(node, path: tuple):
         yield path, node
 
 
-def load_controller(path: Path, _seen: tuple = ()) -> Document:
+def load_controller(path: Path, chain: list[Path] | None = None) -> Document:
     """A ``kind: mpc`` document; with ``extends: base.yaml`` the base's document with this
     one's top-level keys replacing the base's, except ``tasks``, which are merged by name (a
-    variant adds or replaces tasks).  Every value keeps the mark of the file it comes from."""
+    variant adds or replaces tasks).  Every value keeps the mark of the file it comes from.
+    ``chain`` receives the files read, the variant first."""
+    chain = [] if chain is None else chain
     doc = load_file(path)
     _kind(doc, "mpc")
+    chain.append(Path(path))
     base_name = doc.data.get("extends")
     if base_name is None:
         return doc
     if not isinstance(base_name, str):
         raise SpecError([doc.error(("extends",), "expected a file name", prefer_key=False)])
     base_path = _referenced(doc, ("extends",), base_name, shipped=False)
-    if base_path.resolve() in _seen:
+    if base_path.resolve() in {p.resolve() for p in chain}:
         raise SpecError([doc.error(("extends",), "a controller extends itself", prefer_key=False)])
-    base = load_controller(base_path, _seen + (Path(path).resolve(),))
+    base = load_controller(base_path, chain)
     data = dict(base.data)
     for key, value in doc.data.items():
         if key == "extends":
