@@ -77,9 +77,7 @@ class Task:
             A = np.atleast_2d(A)
         m = A.shape[0]
         lower, upper = _rows(self.lower, m), _rows(self.upper, m)
-        with np.errstate(over="ignore", invalid="ignore"):
-            finite = np.isfinite(A.sum())  # one reduction when all is well
-        if not finite and not np.all(np.isfinite(A)):
+        if not np.isfinite(A).all():
             raise ValueError(f"task {self.name!r}: A has non-finite entries")
         # NaN fails lower <= upper; one pass each for the common case
         bad = not (lower <= upper).all() or np.inf in lower or -np.inf in upper

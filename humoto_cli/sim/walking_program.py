@@ -82,8 +82,7 @@ class TaskProgram:
             if lo.size != n:
                 raise ValueError(f"reference '{self.target}' has {lo.size} rows, the expression {n}")
         g = self.gain
-        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by Task
-            return e, Task(self.name, g * e.M, g * (lo - e.m), g * (hi - e.m))
+        return e, Task(self.name, g * e.M, g * (lo - e.m), g * (hi - e.m))
 
 
 @dataclass(frozen=True)
