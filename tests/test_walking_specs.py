@@ -178,3 +178,29 @@ def test_variants_record_every_file_and_refuse_cycles(copied):
     ctrl.write_text(ctrl.read_text().replace("kind: mpc\n", "kind: mpc\nextends: controller_terminal.yaml\n"))
     with pytest.raises(SpecError, match="extends itself"):
         load_scenario(copied / "terminal_constraint.yaml")
+
+
+def test_scheduled_references_initial_state_and_output(copied, tmp_path):
+    sc = copied / "walk_in_place.yaml"
+    base = sc.read_text() + ("initial_state:\n  com: {position: [0.01, 0.0, 0.814]}\n"
+                             "  feet: {left: {position: [0.0, 0.095, 0.0]}, right: {position: [0.0, -0.095, 0.0]}}\n"
+                             "output: {preview: false}\n")
+    sc.write_text(base)
+    constant, _ = simulate(sc)
+    sc.write_text(base.replace("  com_velocity: [0.0, 0.0]",
+                               "  com_velocity: [{at: 0.0, value: [0.0, 0.0]}, {at: 3.0, value: [0.1, 0.0]}]"))
+    scheduled, records = simulate(sc)
+    assert records[0].state.cstate[0] == 0.01  # the scenario's initial state
+    t = np.array([r.t for r in records])
+    # the preview uses the reference of the current time: identical until 3 s, then walking on
+    assert np.array_equal(scheduled[t < 3.0], constant[t < 3.0])
+    assert scheduled[-1, 0] > constant[-1, 0] + 0.1
+    for r in records:
+        if r.t >= 3.0 and r.preview.interval_state(0).type.value in ("lss", "rss") and r.preview.M == 2:
+            assert r.preview.intervals[0].velocity == pytest.approx([0.1, 0.0])
+    out = tmp_path / "run.mcap"
+    assert hmt("simulate", str(sc), "-o", str(out)).exit_code == 0
+    from mcap.reader import make_reader
+    with open(out, "rb") as f:
+        counts = make_reader(f).get_summary().statistics.channel_message_counts
+    assert sum(counts.values()) == len(records) + 1  # the states and the run status: no preview
