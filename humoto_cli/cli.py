@@ -36,6 +36,11 @@ def _fail(code: ExitCode, message: str) -> typer.Exit:
     return typer.Exit(int(code))
 
 
+def _solver_overrides(prefix: str, **options) -> list[str]:
+    """Solver options given on the command line as ``--set`` overrides of ``prefix solver.*``."""
+    return [f"{prefix}solver.{key}={value}" for key, value in options.items() if value]
+
+
 def _version(value: bool) -> None:
     if value:
         typer.echo(f"hmt {__version__}")
@@ -66,11 +71,8 @@ def solve(
     path = resolve_spec(spec)
     if path is None:
         raise _fail(ExitCode.INVALID_INPUT, f"{spec}: no such file or shipped spec (see `hmt list`)")
-    overrides = list(set_ or [])
-    overrides += [f"solver.method={method}"] if method else []
-    overrides += [f"solver.backend={backend}"] if backend else []
-    overrides += [f"solver.max_iterations={max_iterations}"] if max_iterations else []
-    overrides += [f"solver.time_limit={time_limit}"] if time_limit else []
+    overrides = list(set_ or []) + _solver_overrides("", method=method, backend=backend,
+                                                     max_iterations=max_iterations, time_limit=time_limit)
     try:
         problem, hierarchy = load_problem(path, overrides)
         try:
@@ -126,9 +128,7 @@ def simulate(
     path = resolve_spec(scenario)
     if path is None:
         raise _fail(ExitCode.INVALID_INPUT, f"{scenario}: no such file or shipped scenario (see `hmt list`)")
-    overrides = list(set_ or [])
-    overrides += [f"controller.solver.method={method}"] if method else []
-    overrides += [f"controller.solver.backend={backend}"] if backend else []
+    overrides = list(set_ or []) + _solver_overrides("controller.", method=method, backend=backend)
     try:
         loaded = load_scenario(path, overrides)
         with _progress() as on_step:
