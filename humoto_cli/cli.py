@@ -141,7 +141,7 @@ def simulate(
         raise _fail(ExitCode.INTERRUPTED, "interrupted: no log written") from None
     except OSError as exc:
         raise _fail(ExitCode.INVALID_INPUT, f"cannot write {output}: {exc.strerror}") from None
-    summary = result.summary(loaded.spec.name or path.stem)
+    summary = result.summary(loaded.name)
     if json_out:
         typer.echo(json.dumps(summary))
     else:

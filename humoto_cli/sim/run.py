@@ -50,9 +50,8 @@ def simulate(s: Scenario, output: str | Path | None = None,
     result = RunResult(Status.OPTIMAL, 0, None)
     log = None
     if output is not None:
-        docs = s.documents
         log = McapLog(output, schemas(),
-                      metadata={"scenario": s.spec.name or Path(docs["scenario"].source).stem,
+                      metadata={"scenario": s.name,
                                 "method": s.config.method, "backend": s.config.backend},
                       attachments={name: path.read_bytes() for name, path in s.files.items()})
     try:

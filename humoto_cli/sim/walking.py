@@ -25,7 +25,7 @@ from typing import Callable
 import numpy as np
 
 from ..core.hierarchy import ActiveSet, Solution, Status
-from ..models.point_mass import cop_position_model, omega
+from ..models.point_mass import cop_position_model, cop_row, omega
 from ..models.walking_mpc import WalkingStep, form_step
 from ..modules.feet import FootParameters
 from ..modules.preview_horizon import PreviewHorizon, WalkReferences, preview_horizon
@@ -41,6 +41,16 @@ _SS = (StanceType.LSS, StanceType.RSS)
 def _transition(Ts: float, w: float, interval: float):
     """The CoM over ``Ts`` of an interval of length ``interval`` (1.19), cached per pattern."""
     return cop_position_model(Ts, w, interval=interval)
+
+
+def form(cfg: WalkingConfig, fsm: StanceFSM, state: WalkingState, refs: WalkReferences) -> tuple[PreviewHorizon, WalkingStep] | None:
+    """The preview horizon and the condensed model of one control step; ``None`` when the
+    walk is over (the final double support cannot fill the horizon)."""
+    preview = preview_horizon(fsm, cfg.feet, state.feet["left"].yaw, state.feet["right"].yaw, refs,
+                              cfg.yaw_increment, cfg.N, cfg.T_ms, cfg.Ttds_ms)
+    if preview is None:
+        return None
+    return preview, form_step(preview, state.cstate, state.com_height, state.support_position(), cfg.gravity)
 
 
 class NonFiniteData(RuntimeError):
@@ -149,9 +159,7 @@ class WalkingSimulation:
         self.solver = Solver(config.method, config.backend)
         self.t_ms = 0
         self.k = 0
-        w = omega(initial.com_height, config.gravity)
-        c = initial.cstate
-        self.cop = np.array([c[0] - c[2] / w**2, c[3] - c[5] / w**2])  # z = c - c̈/ω² (1.11)
+        self.cop = cop_row(omega(initial.com_height, config.gravity)) @ initial.cstate  # z = c - c̈/ω² (1.11)
         self.support: Support | None = None
         self._old: tuple[np.ndarray, int, ActiveSet] | None = None
         self._swing: tuple[tuple, str, np.ndarray, np.ndarray] | None = None
@@ -162,13 +170,12 @@ class WalkingSimulation:
         whose solution is not optimal leaves the state where it was."""
         cfg, st = self.config, self.state
         t0 = time.perf_counter()
-        preview = preview_horizon(self.fsm, cfg.feet, st.feet["left"].yaw, st.feet["right"].yaw,
-                                  self.references(self.t_ms / 1000), cfg.yaw_increment, cfg.N, cfg.T_ms, cfg.Ttds_ms)
-        if preview is None:
-            return None
         if not np.all(np.isfinite(st.cstate)):
             raise NonFiniteData(f"step {self.k} (t = {self.t_ms / 1000:g} s): the CoM state is not finite")
-        ws = form_step(preview, st.cstate, st.com_height, st.support_position(), cfg.gravity)
+        formed = form(cfg, self.fsm, st, self.references(self.t_ms / 1000))
+        if formed is None:
+            return None
+        preview, ws = formed
         try:
             hierarchy, groups = cfg.program.hierarchy(ws)
         except ValueError as exc:  # a task with non-finite rows

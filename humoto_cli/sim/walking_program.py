@@ -114,12 +114,10 @@ class WalkingProgram:
         return Hierarchy({"cop": 2 * step.N, "footsteps": 2 * step.M}, levels), groups
 
 
-def shift_guess(old: np.ndarray | None, N: int, M_old: int, M: int) -> np.ndarray | None:
+def shift_guess(old: np.ndarray, N: int, M_old: int, M: int) -> np.ndarray:
     """The previous solution shifted by one interval (Humoto's ``guessSolution``): the CoP
     block loses its first interval (zero appended); footsteps are kept, lose the first
     (one was made) or gain a zero one at the end (a new one entered the horizon)."""
-    if old is None:
-        return None
     cop, steps = old[: 2 * N], old[2 * N:]
     guess = np.zeros(2 * N + 2 * M)
     guess[: 2 * N - 2] = cop[2:]
@@ -132,11 +130,9 @@ def shift_guess(old: np.ndarray | None, N: int, M_old: int, M: int) -> np.ndarra
     return guess
 
 
-def shift_active_set(old: ActiveSet | None, groups: dict[str, str], sizes: dict[str, int]) -> ActiveSet | None:
+def shift_active_set(old: ActiveSet, groups: dict[str, str], sizes: dict[str, int]) -> ActiveSet:
     """The previous active set shifted like the solution: interval rows by one interval
     (2 rows, new rows inactive), step rows by one footstep when a footstep was made."""
-    if old is None:
-        return None
     out: ActiveSet = {}
     for name, rows in sizes.items():
         prev = old.get(name)

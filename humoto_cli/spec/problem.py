@@ -167,8 +167,6 @@ def check(spec: ProblemSpec, doc: Document) -> None:
         else:
             _check_bounds(doc, errs, base, t.lower, t.upper, rows[0], what)
     check_hierarchy(spec, doc, errs)
-    if spec.solver.method == "qp" and len(spec.hierarchy) != 2:
-        errs.append(doc.error(("solver", "method"), f"method 'qp' needs exactly two levels, the hierarchy has {len(spec.hierarchy)}", prefer_key=False))
     if errs:
         raise SpecError(errs)
 
@@ -191,6 +189,8 @@ def _check_bounds(doc, errs, base, lower, upper, size, what) -> None:
 
 
 def check_hierarchy(spec: ProblemSpec, doc: Document, errs: list[Diagnostic]) -> None:
+    """Levels, task names and the solver method of a spec with ``tasks``, ``hierarchy`` and
+    ``solver`` (a problem or a controller)."""
     if not spec.hierarchy:
         errs.append(doc.error(("hierarchy",), "the hierarchy needs at least one level", prefer_key=False))
     used: dict[str, str] = {}
@@ -205,6 +205,8 @@ def check_hierarchy(spec: ProblemSpec, doc: Document, errs: list[Diagnostic]) ->
                 errs.append(doc.error(here, f"task '{entry.task}' is used twice (first at {used[entry.task]})", prefer_key=False))
             else:
                 used[entry.task] = f"hierarchy[{i}][{j}]"
+    if spec.solver.method == "qp" and len(spec.hierarchy) != 2:
+        errs.append(doc.error(("solver", "method"), f"method 'qp' needs exactly two levels, the hierarchy has {len(spec.hierarchy)}", prefer_key=False))
 
 
 # -- compilation ---------------------------------------------------------------------------

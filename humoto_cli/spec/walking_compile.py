@@ -15,12 +15,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Diagnostic, SpecError
-from ..models.walking_mpc import form_step
 from ..modules.feet import FootParameters
-from ..modules.preview_horizon import WalkReferences, preview_horizon
+from ..modules.preview_horizon import WalkReferences
 from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
 from ..paths import resolve_spec
-from ..sim.walking import Foot, WalkingConfig, WalkingState
+from ..sim.walking import Foot, WalkingConfig, WalkingState, form
 from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS, TaskProgram, WalkingProgram
 from .expressions import ExpressionError, Node, names, parse
 from .overrides import parse_override, set_value
@@ -39,6 +38,10 @@ class Scenario:
     initial: WalkingState
     documents: dict[str, Document]  # "scenario", "controller", "robot"
     files: dict[str, Path]  # every file read: scenario.yaml, controller.yaml (.extends.yaml ...), robot.yaml
+
+    @property
+    def name(self) -> str:
+        return self.spec.name or self.files["scenario.yaml"].stem
 
     def references(self, t: float) -> WalkReferences:
         r = self.spec.references
@@ -191,8 +194,6 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: WalkingProgram
             errs.append(doc.error(("gait", key), f"{getattr(g, key)} s is not a multiple of the sampling interval T = {T / 1000} s", prefer_key=False))
     if Ttds % Ts:
         errs.append(doc.error(("horizon", "T_tds"), f"the TDS interval ({Ttds / 1000} s) is not a multiple of T_s = {Ts / 1000} s"))
-    if c.solver.method == "qp" and len(c.hierarchy) != 2:
-        errs.append(doc.error(("solver", "method"), f"method 'qp' needs exactly two levels, the hierarchy has {len(c.hierarchy)}", prefer_key=False))
     if errs:
         raise SpecError(errs)
     f = robot.feet
@@ -290,12 +291,11 @@ def _check_cycles(definitions: dict[str, Node], doc: Document, errs: list[Diagno
 def _probe(s: Scenario) -> None:
     """Form the first control step once, so that size mismatches of targets, bounds and
     regions are reported at their tasks before anything runs."""
-    cfg, st, doc = s.config, s.initial, s.documents["controller"]
-    preview = preview_horizon(StanceFSM(cfg.timing), cfg.feet, st.feet["left"].yaw, st.feet["right"].yaw,
-                              s.references(0.0), cfg.yaw_increment, cfg.N, cfg.T_ms, cfg.Ttds_ms)
-    if preview is None:
+    cfg, doc = s.config, s.documents["controller"]
+    formed = form(cfg, StanceFSM(cfg.timing), s.initial, s.references(0.0))
+    if formed is None:
         raise SpecError([doc.error(("gait",), "the plan is shorter than one horizon: nothing to simulate")])
-    step = form_step(preview, st.cstate, st.com_height, st.support_position(), cfg.gravity)
+    _, step = formed
     lookup = cfg.program.expressions(step)
     errs = []
     for name, t in cfg.program.tasks.items():
