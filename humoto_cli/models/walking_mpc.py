@@ -34,21 +34,17 @@ import numpy as np
 
 from ..modules.preview_horizon import PreviewHorizon
 from ..mpc.condensing import condense, condense_output
-from ..mpc.kronecker import block_diag
+from ..mpc.kronecker import block_diag, block_kron
 from .affine import Affine
 from .point_mass import G, cop_position_axis, omega, two_axes
 
 Bounds2 = tuple[np.ndarray, np.ndarray]
+_I2 = np.eye(2)
 
 
 def _two_axes(U: np.ndarray, p: int, q: int) -> np.ndarray:
-    """``I_2 ⊠ U`` for ``U`` made of ``p x q`` blocks: each block becomes ``I_2 ⊗ block``."""
-    R, C = U.shape[0] // p, U.shape[1] // q
-    blocks = U.reshape(R, p, C, q)
-    out = np.zeros((R, 2, p, C, 2, q))
-    out[:, 0, :, :, 0, :] = blocks
-    out[:, 1, :, :, 1, :] = blocks
-    return out.reshape(R * 2 * p, C * 2 * q)
+    """``I_2 ⊠ U`` (3.28) for ``U`` made of ``p x q`` blocks: both axes of a one-axis matrix."""
+    return block_kron(_I2, U, (p, q))
 
 
 def _rotations(yaws) -> np.ndarray:

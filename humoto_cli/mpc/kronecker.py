@@ -23,9 +23,10 @@ def block_kron(A: np.ndarray, B: np.ndarray, block: tuple[int, int]) -> np.ndarr
     if rows % p or cols % q:
         raise ValueError(f"B of shape {B.shape} is not made of {p}x{q} blocks")
     n, m = A.shape
-    # blocks[i, j] = B[i*p:(i+1)*p, j*q:(j+1)*q];  result block (i, j) = kron(A, blocks[i, j])
-    blocks = B.reshape(rows // p, p, cols // q, q).transpose(0, 2, 1, 3)
-    out = np.einsum("ab,ijcd->iacjbd", A, blocks)  # (I, n, p, J, m, q)
+    # blocks[i, :, j, :] = B[i*p:(i+1)*p, j*q:(j+1)*q];  result block (i, j) = kron(A, that block),
+    # laid out as (I, n, p, J, m, q) by one broadcast product (cheaper than einsum at these sizes)
+    blocks = B.reshape(rows // p, p, cols // q, q)
+    out = A[None, :, None, None, :, None] * blocks[:, None, :, :, None, :]
     return out.reshape(rows // p * n * p, cols // q * m * q)
 
 
