@@ -123,7 +123,7 @@ def simulate(
 ) -> None:
     """Run a scenario in closed loop; log every control step to MCAP; print a summary."""
     from .sim.run import simulate as run_scenario
-    from .spec.walking_compile import load_scenario
+    from .spec.scenario import load_scenario
 
     path = resolve_spec(scenario)
     if path is None:

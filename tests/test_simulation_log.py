@@ -11,7 +11,6 @@ from mcap.reader import make_reader
 from cli_helpers import hmt
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.paths import specs_dir
-from humoto_cli.sim import run as run_module
 from humoto_cli.sim.run import simulate
 from humoto_cli.spec.walking_compile import load_scenario
 from walking_helpers import run
@@ -115,7 +114,9 @@ def test_ctrl_c_through_the_cli_exits_130_without_a_file(tmp_path, monkeypatch):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(run_module, "WalkingSimulation", lambda *a, **k: type("S", (), {"run": interrupted, "t_ms": 0})())
+    from humoto_cli.spec.walking_compile import Scenario
+
+    monkeypatch.setattr(Scenario, "simulation", lambda self: type("S", (), {"run": interrupted, "t_ms": 0})())
     r = hmt("simulate", "wpg04/walk_forward", "-o", str(tmp_path / "run.mcap"))
     assert r.exit_code == 130 and list(tmp_path.iterdir()) == []
 

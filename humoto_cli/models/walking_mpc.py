@@ -94,6 +94,10 @@ class WalkingStep:
     def n(self) -> int:
         return 2 * (self.N + self.M)
 
+    @property
+    def variables(self) -> dict[str, int]:
+        return {"cop": 2 * self.N, "footsteps": 2 * self.M}
+
 
 @dataclass(frozen=True)
 class _Condensed:

@@ -13,9 +13,7 @@ from typing import Callable
 
 from ..core.hierarchy import Status
 from ..log.mcap_log import McapLog
-from ..log.walking_messages import preview_message, schemas, state_message
-from ..spec.walking_compile import Scenario
-from .walking import NonFiniteData, StepRecord, WalkingSimulation
+from .program import NonFiniteData
 
 
 @dataclass
@@ -36,27 +34,23 @@ class RunResult:
                 "message": self.message, "output": None if self.output is None else str(self.output)}
 
 
-def max_steps(s: Scenario) -> int | None:
-    if s.spec.duration == "until_plan_ends":
-        return None
-    return int(round(s.spec.duration * 1000)) // s.config.Ts_ms
-
-
-def simulate(s: Scenario, output: str | Path | None = None,
-             on_step: Callable[[StepRecord], None] | None = None) -> RunResult:
-    """Run ``s``; with ``output`` write the MCAP log (complete even when a solve fails: the
-    failure is its last ``/hmt/run`` message).  Interrupting leaves no file behind."""
-    sim = WalkingSimulation(s.config, s.initial, s.references)
+def simulate(s, output: str | Path | None = None, on_step: Callable | None = None) -> RunResult:
+    """Run the compiled scenario ``s`` (walking or Pepper: it provides ``simulation()``,
+    ``max_steps()`` and its log ``messages``); with ``output`` write the MCAP log (complete
+    even when a solve fails: the failure is its last ``/hmt/run`` message).  Interrupting
+    leaves no file behind."""
+    sim = s.simulation()
+    messages = s.messages
     result = RunResult(Status.OPTIMAL, 0, None)
     log = None
     if output is not None:
-        log = McapLog(output, schemas(),
+        log = McapLog(output, messages.schemas(),
                       metadata={"scenario": s.name,
                                 "method": s.config.method, "backend": s.config.backend},
                       attachments={name: path.read_bytes() for name, path in s.files.items()})
     try:
-        def record(rec: StepRecord) -> None:
-            msg = state_message(rec)
+        def record(rec) -> None:
+            msg = messages.state_message(rec)
             result.steps += 1
             result.final = msg
             result.step_s.append(rec.step_s)
@@ -64,12 +58,12 @@ def simulate(s: Scenario, output: str | Path | None = None,
             if log is not None:
                 log.write("/hmt/state", rec.t, msg)
                 if s.spec.output.preview:
-                    log.write("/hmt/preview", rec.t, preview_message(rec))
+                    log.write("/hmt/preview", rec.t, messages.preview_message(rec))
             if on_step is not None:
                 on_step(rec)
 
         try:
-            records, status = sim.run(max_steps(s), on_step=record)
+            records, status = sim.run(s.max_steps(), on_step=record)
             if status is not Status.OPTIMAL:
                 result.message = f"step {records[-1].step} (t = {records[-1].t:g} s): {records[-1].solution.message or status.value}"
         except NonFiniteData as exc:

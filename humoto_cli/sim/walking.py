@@ -32,7 +32,8 @@ from ..modules.preview_horizon import PreviewHorizon, WalkReferences, preview_ho
 from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
 from ..modules.swing_foot import SwingState, swing_step
 from ..solvers import Solver
-from .walking_program import WalkingProgram, shift_active_set, shift_guess
+from .program import NonFiniteData, Program, shift_active_set
+from .walking_program import shift_guess
 
 _SS = (StanceType.LSS, StanceType.RSS)
 
@@ -51,10 +52,6 @@ def form(cfg: WalkingConfig, fsm: StanceFSM, state: WalkingState, refs: WalkRefe
     if preview is None:
         return None
     return preview, form_step(preview, state.cstate, state.com_height, state.support_position(), cfg.gravity)
-
-
-class NonFiniteData(RuntimeError):
-    """The state or a task of a step is not finite (a diverging model, an absurd gain)."""
 
 
 @dataclass(frozen=True)
@@ -94,7 +91,7 @@ class WalkingConfig:
     yaw_increment: float
     step_height: float
     gravity: float
-    program: WalkingProgram
+    program: Program
     method: str = "lexicographic"
     backend: str = "daqp"
     max_iterations: int | None = None

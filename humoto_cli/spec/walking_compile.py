@@ -1,10 +1,6 @@
-"""Loading a ``kind: scenario`` with its controller (``kind: mpc``) and robot (``kind: robot``)
-and compiling them into a simulation: configuration, initial state, references.
-
-Overrides: the scenario's ``overrides`` apply to the controller document; ``--set`` keys
-apply to the scenario, or with the prefix ``controller.`` / ``robot.`` to those documents.
-Every error names the file, line and column where the offending value stands (a scenario
-override's error points at the override).
+"""Compiling a walking ``kind: scenario`` with its controller (``kind: mpc``, point-mass
+model) and robot (``kind: robot`` with feet) into a simulation: configuration, initial
+state, references.  Loading and overrides: :mod:`humoto_cli.spec.documents`.
 """
 
 from __future__ import annotations
@@ -15,18 +11,19 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Diagnostic, SpecError
+from ..log import walking_messages
 from ..modules.feet import FootParameters
 from ..modules.preview_horizon import WalkReferences
 from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
-from ..paths import resolve_spec
-from ..sim.walking import Foot, WalkingConfig, WalkingState, form
-from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS, TaskProgram, WalkingProgram
-from .expressions import ExpressionError, Node, names, parse
-from .overrides import parse_override, set_value
-from .problem import check_hierarchy
+from ..sim.program import Program
+from ..sim.walking import Foot, WalkingConfig, WalkingSimulation, WalkingState, form
+from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS
+from .documents import Catalog, Documents, compile_program, load_documents
 from .validation import validate
 from .walking import InitialStateSpec, MpcSpec, RobotSpec, ScenarioSpec, milliseconds
-from .yaml_loader import Document, Mark, format_path, load_file
+from .yaml_loader import Document
+
+CATALOG = Catalog(EXPRESSIONS, REGIONS, REFERENCES)
 
 
 @dataclass
@@ -42,6 +39,16 @@ class Scenario:
     @property
     def name(self) -> str:
         return self.spec.name or self.files["scenario.yaml"].stem
+
+    messages = walking_messages  # the log's channels and messages
+
+    def simulation(self) -> WalkingSimulation:
+        return WalkingSimulation(self.config, self.initial, self.references)
+
+    def max_steps(self) -> int | None:
+        if self.spec.duration == "until_plan_ends":
+            return None
+        return int(round(self.spec.duration * 1000)) // self.config.Ts_ms
 
     def references(self, t: float) -> WalkReferences:
         r = self.spec.references
@@ -61,112 +68,28 @@ def _scheduled(ref, t: float) -> np.ndarray:
     return np.array(ref, dtype=float)
 
 
-def _kind(doc: Document, kind: str) -> None:
-    if not isinstance(doc.data, dict):
-        raise SpecError([doc.error((), f"expected a mapping with 'kind: {kind}'")])
-    if doc.data.get("kind") != kind:
-        raise SpecError([doc.error(("kind",), f"expected kind: {kind}, got {doc.data.get('kind')!r}", prefer_key=False)])
-
-
-def _referenced(doc: Document, path: tuple, name: str, shipped: bool) -> Path:
-    base = Path(doc.source).parent
-    p = base / name
-    if p.is_file():
-        return p
-    if shipped:
-        found = resolve_spec(name)
-        if found is not None:
-            return found
-    raise SpecError([doc.error(path, f"no such file: {name} (relative to {base})", prefer_key=False)])
-
-
 def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Scenario:
-    """Load, override, validate, check and compile a scenario (raises :class:`SpecError`)."""
-    per_doc: dict[str, list[tuple[str, object, Mark]]] = {"scenario": [], "controller": [], "robot": []}
-    for text in overrides or []:
-        key, value, here = parse_override(text)
-        head, _, rest = key.partition(".")
-        target = head if head in ("controller", "robot") and rest else "scenario"
-        per_doc[target].append((rest if target != "scenario" else key, value, here))
-    sdoc = load_file(source)
-    _kind(sdoc, "scenario")
-    for override in per_doc["scenario"]:
-        set_value(sdoc, *override)
+    """Load, override, validate, check and compile a walking scenario (raises :class:`SpecError`)."""
+    return compile_scenario(load_documents(source, overrides))
+
+
+def compile_scenario(docs: Documents) -> Scenario:
+    """Validate, check and compile the documents of a walking scenario."""
+    sdoc, cdoc, rdoc = docs.scenario, docs.controller, docs.robot
     scenario = validate(ScenarioSpec, sdoc)
-    chain: list[Path] = []
-    cdoc = load_controller(_referenced(sdoc, ("controller",), scenario.controller, shipped=True), chain)
-    for path, value in _leaves(sdoc.data.get("overrides") or {}, ("overrides",)):
-        set_value(cdoc, ".".join(str(p) for p in path[1:]), value, sdoc.mark(path, prefer_key=False))
-    for override in per_doc["controller"]:
-        set_value(cdoc, *override)
     controller = validate(MpcSpec, cdoc)
-    if scenario.robot is not None:
-        rdoc = load_file(_referenced(sdoc, ("robot",), scenario.robot, shipped=False))
-    else:
-        rdoc = load_file(_referenced(cdoc, ("robot",), controller.robot, shipped=False))
-    _kind(rdoc, "robot")
-    for override in per_doc["robot"]:
-        set_value(rdoc, *override)
     robot = validate(RobotSpec, rdoc)
-    program = compile_program(controller, cdoc)
+    program = compile_program(controller, cdoc, CATALOG)
     initial_spec = scenario.initial_state or robot.initial_state
     config = _config(controller, cdoc, robot, program)
     initial = initial_state(initial_spec)
-    errs = []
     if initial.stance is not config.timing.first_stance:
         where = (sdoc, ("initial_state", "stance")) if scenario.initial_state else (rdoc, ("initial_state", "stance"))
-        errs.append(where[0].error(where[1], f"the initial stance '{initial.stance.value}' differs from the gait's "
-                                   f"first stance '{config.timing.first_stance.value}'", prefer_key=False))
-    if errs:
-        raise SpecError(errs)
-    files = {"scenario.yaml": Path(sdoc.source), "robot.yaml": Path(rdoc.source)}
-    files.update({"controller" + ".extends" * i + ".yaml": p for i, p in enumerate(chain)})
-    out = Scenario(scenario, controller, robot, config, initial, {"scenario": sdoc, "controller": cdoc, "robot": rdoc}, files)
+        raise SpecError([where[0].error(where[1], f"the initial stance '{initial.stance.value}' differs from the gait's "
+                                        f"first stance '{config.timing.first_stance.value}'", prefer_key=False)])
+    out = Scenario(scenario, controller, robot, config, initial, docs.as_dict(), docs.files())
     _probe(out)
     return out
-
-
-def _leaves(node, path: tuple):
-    """``(path, value)`` of every non-mapping value below ``node`` (``{gait: {steps: 2}}``
-    and ``{gait.steps: 2}`` both set ``gait.steps`` only)."""
-    if isinstance(node, dict):
-        for key, value in node.items():
-            yield from _leaves(value, path + (key,))
-    else:
-        yield path, node
-
-
-def load_controller(path: Path, chain: list[Path] | None = None) -> Document:
-    """A ``kind: mpc`` document; with ``extends: base.yaml`` the base's document with this
-    one's top-level keys replacing the base's, except ``tasks``, which are merged by name (a
-    variant adds or replaces tasks).  Every value keeps the mark of the file it comes from.
-    ``chain`` receives the files read, the variant first."""
-    chain = [] if chain is None else chain
-    doc = load_file(path)
-    _kind(doc, "mpc")
-    chain.append(Path(path))
-    base_name = doc.data.get("extends")
-    if base_name is None:
-        return doc
-    if not isinstance(base_name, str):
-        raise SpecError([doc.error(("extends",), "expected a file name", prefer_key=False)])
-    base_path = _referenced(doc, ("extends",), base_name, shipped=False)
-    if base_path.resolve() in {p.resolve() for p in chain}:
-        raise SpecError([doc.error(("extends",), "a controller extends itself", prefer_key=False)])
-    base = load_controller(base_path, chain)
-    data = dict(base.data)
-    for key, value in doc.data.items():
-        if key == "extends":
-            continue
-        if key == "tasks" and isinstance(value, dict) and isinstance(data.get("tasks"), dict):
-            data["tasks"] = {**data["tasks"], **value}
-        else:
-            data[key] = value
-    # base marks first, the variant's replace them; the robot stays relative to the base
-    merged = Document(data, doc.source, {**base.key_marks, **doc.key_marks}, {**base.value_marks, **doc.value_marks})
-    if "robot" not in doc.data and "robot" in base.data:
-        data["robot"] = str((Path(base.source).parent / base.data["robot"]).resolve())
-    return merged
 
 
 def initial_state(spec: InitialStateSpec) -> WalkingState:
@@ -177,7 +100,7 @@ def initial_state(spec: InitialStateSpec) -> WalkingState:
     return WalkingState(cstate, float(p[2]), feet, StanceType(spec.stance))
 
 
-def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: WalkingProgram) -> WalkingConfig:
+def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: Program) -> WalkingConfig:
     errs: list[Diagnostic] = []
     h, g = c.horizon, c.gait
     T = milliseconds(h.T)
@@ -209,83 +132,6 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: WalkingProgram
         step_height=g.step_height, gravity=c.model.gravity, program=program, method=c.solver.method,
         backend=c.solver.backend, max_iterations=c.solver.max_iterations, time_limit=c.solver.time_limit,
         hot_start=c.solver.hot_start)
-
-
-def _parse(doc: Document, path: tuple, text: str, errs: list[Diagnostic]) -> Node | None:
-    try:
-        return parse(text)
-    except ExpressionError as exc:
-        m = doc.mark(path, prefer_key=False)
-        # the column inside a plain one-line value; quoted values shift by their quote
-        errs.append(Diagnostic(Mark(m.source, m.line, m.column + exc.column - 1), format_path(path), str(exc)))
-        return None
-
-
-def compile_program(c: MpcSpec, doc: Document) -> WalkingProgram:
-    errs: list[Diagnostic] = []
-    definitions: dict[str, Node] = {}
-    for name, text in c.expressions.items():
-        path = ("expressions", name)
-        if name in EXPRESSIONS:
-            errs.append(doc.error(path, f"'{name}' is an expression of the model already"))
-            continue
-        node = _parse(doc, path, text, errs)
-        if node is not None:
-            definitions[name] = node
-    known = set(EXPRESSIONS) | set(definitions)
-    for name, node in definitions.items():
-        for ref in names(node):
-            if ref.name not in known:
-                errs.append(doc.error(("expressions", name), f"unknown expression '{ref.name}' (known: {', '.join(sorted(known))})", prefer_key=False))
-    _check_cycles(definitions, doc, errs)
-    tasks: dict[str, TaskProgram] = {}
-    for name, t in c.tasks.items():
-        base = ("tasks", name)
-        node = _parse(doc, base + ("expression",), t.expression, errs)
-        if node is None:
-            continue
-        bad = [r.name for r in names(node) if r.name not in known]
-        if bad:
-            errs.append(doc.error(base + ("expression",), f"unknown expression '{bad[0]}' (known: {', '.join(sorted(known))})", prefer_key=False))
-            continue
-        if t.within is not None:
-            if t.within not in REGIONS:
-                errs.append(doc.error(base + ("within",), f"unknown region '{t.within}' (regions: {', '.join(REGIONS)})", prefer_key=False))
-                continue
-            tasks[name] = TaskProgram(name, node, "within", t.gain, region=t.within)
-        elif t.lower is not None or t.upper is not None:
-            tasks[name] = TaskProgram(name, node, "bounds", t.gain, lower=t.lower, upper=t.upper)
-        else:
-            target, key = (t.equals, "equals") if t.equals is not None else (t.track, "track")
-            if isinstance(target, str) and target not in REFERENCES:
-                errs.append(doc.error(base + (key,), f"unknown reference '{target}' (references: {', '.join(REFERENCES)})", prefer_key=False))
-                continue
-            tasks[name] = TaskProgram(name, node, "target", t.gain, target=target)
-    check_hierarchy(c, doc, errs)
-    if errs:
-        raise SpecError(errs)
-    levels = [[(e.task, e.weight) for e in level] for level in c.hierarchy]
-    used = {e for lv in levels for e, _ in lv}
-    return WalkingProgram(definitions, {k: v for k, v in tasks.items() if k in used}, levels)
-
-
-def _check_cycles(definitions: dict[str, Node], doc: Document, errs: list[Diagnostic]) -> None:
-    state: dict[str, int] = {}
-
-    def visit(name: str) -> bool:
-        if state.get(name) == 1:
-            return True
-        if state.get(name) == 2 or name not in definitions:
-            return False
-        state[name] = 1
-        cyclic = any(visit(r.name) for r in names(definitions[name]))
-        state[name] = 2
-        return cyclic
-
-    for name in definitions:
-        state.clear()
-        if visit(name):
-            errs.append(doc.error(("expressions", name), f"expression '{name}' refers to itself", prefer_key=False))
 
 
 def _probe(s: Scenario) -> None:

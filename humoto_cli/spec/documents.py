@@ -1,0 +1,238 @@
+"""Loading the documents of a run: a ``kind: scenario``, its controller (``kind: mpc``, with
+``extends`` chains) and its robot (``kind: robot``), with overrides applied; and compiling a
+controller's expressions, tasks and hierarchy against the catalog of its model.
+
+Overrides: the scenario's ``overrides`` apply to the controller document; ``--set`` keys
+apply to the scenario, or with the prefix ``controller.`` / ``robot.`` to those documents.
+Every error names the file, line and column where the offending value stands (a scenario
+override's error points at the override).  Which model family the documents describe (the
+walking point mass or Pepper's two point masses) is decided by the controller's
+``model.type``; each family validates the three documents with its own spec models.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import Diagnostic, SpecError
+from ..paths import resolve_spec
+from ..sim.program import Program, TaskProgram
+from .expressions import ExpressionError, Node, names, parse
+from .overrides import parse_override, set_value
+from .problem import check_hierarchy
+from .yaml_loader import Document, Mark, format_path, load_file
+
+
+@dataclass(frozen=True)
+class Catalog:
+    """What a model offers the tasks of a controller: name -> meaning."""
+
+    expressions: dict[str, str]
+    regions: dict[str, str]
+    references: dict[str, str]
+
+
+@dataclass
+class Documents:
+    scenario: Document
+    controller: Document
+    robot: Document
+    chain: list[Path]  # the controller files read, the variant first
+
+    def files(self) -> dict[str, Path]:
+        """Every file read: scenario.yaml, controller.yaml (.extends.yaml ...), robot.yaml."""
+        files = {"scenario.yaml": Path(self.scenario.source), "robot.yaml": Path(self.robot.source)}
+        files.update({"controller" + ".extends" * i + ".yaml": p for i, p in enumerate(self.chain)})
+        return files
+
+    def as_dict(self) -> dict[str, Document]:
+        return {"scenario": self.scenario, "controller": self.controller, "robot": self.robot}
+
+
+def check_kind(doc: Document, kind: str) -> None:
+    if not isinstance(doc.data, dict):
+        raise SpecError([doc.error((), f"expected a mapping with 'kind: {kind}'")])
+    if doc.data.get("kind") != kind:
+        raise SpecError([doc.error(("kind",), f"expected kind: {kind}, got {doc.data.get('kind')!r}", prefer_key=False)])
+
+
+def referenced(doc: Document, path: tuple, name: str, shipped: bool) -> Path:
+    base = Path(doc.source).parent
+    p = base / name
+    if p.is_file():
+        return p
+    if shipped:
+        found = resolve_spec(name)
+        if found is not None:
+            return found
+    raise SpecError([doc.error(path, f"no such file: {name} (relative to {base})", prefer_key=False)])
+
+
+def _leaves(node, path: tuple):
+    """``(path, value)`` of every non-mapping value below ``node`` (``{gait: {steps: 2}}``
+    and ``{gait.steps: 2}`` both set ``gait.steps`` only)."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            yield from _leaves(value, path + (key,))
+    else:
+        yield path, node
+
+
+def load_controller(path: Path, chain: list[Path] | None = None) -> Document:
+    """A ``kind: mpc`` document; with ``extends: base.yaml`` the base's document with this
+    one's top-level keys replacing the base's, except ``tasks``, which are merged by name (a
+    variant adds or replaces tasks).  Every value keeps the mark of the file it comes from.
+    ``chain`` receives the files read, the variant first."""
+    chain = [] if chain is None else chain
+    doc = load_file(path)
+    check_kind(doc, "mpc")
+    chain.append(Path(path))
+    base_name = doc.data.get("extends")
+    if base_name is None:
+        return doc
+    if not isinstance(base_name, str):
+        raise SpecError([doc.error(("extends",), "expected a file name", prefer_key=False)])
+    base_path = referenced(doc, ("extends",), base_name, shipped=False)
+    if base_path.resolve() in {p.resolve() for p in chain}:
+        raise SpecError([doc.error(("extends",), "a controller extends itself", prefer_key=False)])
+    base = load_controller(base_path, chain)
+    data = dict(base.data)
+    for key, value in doc.data.items():
+        if key == "extends":
+            continue
+        if key == "tasks" and isinstance(value, dict) and isinstance(data.get("tasks"), dict):
+            data["tasks"] = {**data["tasks"], **value}
+        else:
+            data[key] = value
+    # base marks first, the variant's replace them; the robot stays relative to the base
+    merged = Document(data, doc.source, {**base.key_marks, **doc.key_marks}, {**base.value_marks, **doc.value_marks})
+    if "robot" not in doc.data and "robot" in base.data:
+        data["robot"] = str((Path(base.source).parent / base.data["robot"]).resolve())
+    return merged
+
+
+def model_type(cdoc: Document) -> str | None:
+    """The controller's ``model.type`` as written (validation reports it if it is wrong)."""
+    model = cdoc.data.get("model") if isinstance(cdoc.data, dict) else None
+    return model.get("type") if isinstance(model, dict) else None
+
+
+def load_documents(source: str | Path, overrides: list[str] | None = None) -> Documents:
+    """The scenario, controller and robot documents with every override applied (raises
+    :class:`SpecError`).  The scenario's ``controller`` and ``robot`` names are read before
+    validation (the family of the controller decides the scenario's spec model)."""
+    per_doc: dict[str, list[tuple[str, object, Mark]]] = {"scenario": [], "controller": [], "robot": []}
+    for text in overrides or []:
+        key, value, here = parse_override(text)
+        head, _, rest = key.partition(".")
+        target = head if head in ("controller", "robot") and rest else "scenario"
+        per_doc[target].append((rest if target != "scenario" else key, value, here))
+    sdoc = load_file(source)
+    check_kind(sdoc, "scenario")
+    for override in per_doc["scenario"]:
+        set_value(sdoc, *override)
+    controller = sdoc.data.get("controller")
+    if not isinstance(controller, str):
+        raise SpecError([sdoc.error(("controller",) if "controller" in sdoc.data else (),
+                                    "expected 'controller': a kind: mpc file or a shipped name", prefer_key=False)])
+    chain: list[Path] = []
+    cdoc = load_controller(referenced(sdoc, ("controller",), controller, shipped=True), chain)
+    for path, value in _leaves(sdoc.data.get("overrides") or {}, ("overrides",)):
+        set_value(cdoc, ".".join(str(p) for p in path[1:]), value, sdoc.mark(path, prefer_key=False))
+    for override in per_doc["controller"]:
+        set_value(cdoc, *override)
+    robot = sdoc.data.get("robot")
+    if isinstance(robot, str):
+        rdoc = load_file(referenced(sdoc, ("robot",), robot, shipped=False))
+    else:
+        name = cdoc.data.get("robot")
+        if not isinstance(name, str):
+            raise SpecError([cdoc.error(("robot",) if "robot" in cdoc.data else (),
+                                        "expected 'robot': a kind: robot file", prefer_key=False)])
+        rdoc = load_file(referenced(cdoc, ("robot",), name, shipped=False))
+    check_kind(rdoc, "robot")
+    for override in per_doc["robot"]:
+        set_value(rdoc, *override)
+    return Documents(sdoc, cdoc, rdoc, chain)
+
+
+def _parse(doc: Document, path: tuple, text: str, errs: list[Diagnostic]) -> Node | None:
+    try:
+        return parse(text)
+    except ExpressionError as exc:
+        m = doc.mark(path, prefer_key=False)
+        # the column inside a plain one-line value; quoted values shift by their quote
+        errs.append(Diagnostic(Mark(m.source, m.line, m.column + exc.column - 1), format_path(path), str(exc)))
+        return None
+
+
+def compile_program(c, doc: Document, catalog: Catalog) -> Program:
+    """The program of a validated controller spec ``c`` (expressions, tasks, hierarchy)
+    against the ``catalog`` of its model; every error located in ``doc``."""
+    errs: list[Diagnostic] = []
+    definitions: dict[str, Node] = {}
+    for name, text in c.expressions.items():
+        path = ("expressions", name)
+        if name in catalog.expressions:
+            errs.append(doc.error(path, f"'{name}' is an expression of the model already"))
+            continue
+        node = _parse(doc, path, text, errs)
+        if node is not None:
+            definitions[name] = node
+    known = set(catalog.expressions) | set(definitions)
+    for name, node in definitions.items():
+        for ref in names(node):
+            if ref.name not in known:
+                errs.append(doc.error(("expressions", name), f"unknown expression '{ref.name}' (known: {', '.join(sorted(known))})", prefer_key=False))
+    _check_cycles(definitions, doc, errs)
+    tasks: dict[str, TaskProgram] = {}
+    for name, t in c.tasks.items():
+        base = ("tasks", name)
+        node = _parse(doc, base + ("expression",), t.expression, errs)
+        if node is None:
+            continue
+        bad = [r.name for r in names(node) if r.name not in known]
+        if bad:
+            errs.append(doc.error(base + ("expression",), f"unknown expression '{bad[0]}' (known: {', '.join(sorted(known))})", prefer_key=False))
+            continue
+        if t.within is not None:
+            if t.within not in catalog.regions:
+                errs.append(doc.error(base + ("within",), f"unknown region '{t.within}' (regions: {', '.join(catalog.regions)})", prefer_key=False))
+                continue
+            tasks[name] = TaskProgram(name, node, "within", t.gain, region=t.within)
+        elif t.lower is not None or t.upper is not None:
+            tasks[name] = TaskProgram(name, node, "bounds", t.gain, lower=t.lower, upper=t.upper)
+        else:
+            target, key = (t.equals, "equals") if t.equals is not None else (t.track, "track")
+            if isinstance(target, str) and target not in catalog.references:
+                errs.append(doc.error(base + (key,), f"unknown reference '{target}' (references: {', '.join(catalog.references)})", prefer_key=False))
+                continue
+            tasks[name] = TaskProgram(name, node, "target", t.gain, target=target)
+    check_hierarchy(c, doc, errs)
+    if errs:
+        raise SpecError(errs)
+    levels = [[(e.task, e.weight) for e in level] for level in c.hierarchy]
+    used = {e for lv in levels for e, _ in lv}
+    return Program(definitions, {k: v for k, v in tasks.items() if k in used}, levels)
+
+
+def _check_cycles(definitions: dict[str, Node], doc: Document, errs: list[Diagnostic]) -> None:
+    state: dict[str, int] = {}
+
+    def visit(name: str) -> bool:
+        if state.get(name) == 1:
+            return True
+        if state.get(name) == 2 or name not in definitions:
+            return False
+        state[name] = 1
+        cyclic = any(visit(r.name) for r in names(definitions[name]))
+        state[name] = 2
+        return cyclic
+
+    for name in definitions:
+        state.clear()
+        if visit(name):
+            errs.append(doc.error(("expressions", name), f"expression '{name}' refers to itself", prefer_key=False))
+
+
