@@ -151,14 +151,66 @@ def simulate(
                    f"t = {final.get('t', 0.0):g} s; step median {t['step_median_s'] * 1e3:.3f} ms "
                    f"(max {t['step_max_s'] * 1e3:.3f} ms), solve median {t['solve_median_s'] * 1e3:.3f} ms")
         if final:
-            c = final["com"]["position"]
-            typer.echo(f"final CoM [{c[0]:.6f}, {c[1]:.6f}, {c[2]:.6f}] m; phase {final['support']['phase']}")
+            typer.echo(loaded.messages.final_line(final))
         if result.output is not None:
             typer.echo(f"wrote {result.output}")
     if result.status.value != "optimal":
         if result.message:
             typer.echo(result.message, err=True)
         raise typer.Exit(int(ExitCode.NOT_SOLVED))
+
+
+@app.command()
+def analyze(
+    spec: Annotated[str, typer.Argument(help="A Pepper scenario (pepper/circle_fast), or a Pepper controller (kind: mpc) run on pepper/circle_fast.")],
+    versions: Annotated[str, typer.Option(help="Comma-separated model versions.")] = "basic,v1,v1_sparse,v2,v3",
+    reference: Annotated[str, typer.Option(help="The version whose trajectory the others are compared with.")] = "v1_sparse",
+    json_out: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
+    set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a value, as for simulate.")] = None,
+) -> None:
+    """Condition numbers of the problems each model version produces over a closed-loop run
+    (objective Hessian, constraint matrix), and how far each version's trajectory gets from
+    the reference version's."""
+    from .models.two_point_mass import VERSIONS
+    from .sim.conditioning import analyze as run_analysis
+    from .spec.documents import model_type
+    from .spec.yaml_loader import load_file
+
+    path = resolve_spec(spec)
+    if path is None:
+        raise _fail(ExitCode.INVALID_INPUT, f"{spec}: no such file or shipped spec (see `hmt list`)")
+    chosen = [v.strip() for v in versions.split(",") if v.strip()]
+    bad = [v for v in chosen + [reference] if v not in VERSIONS]
+    if bad or not chosen:
+        raise _fail(ExitCode.INVALID_INPUT, f"--versions/--reference: unknown version '{bad[0] if bad else versions}' (versions: {', '.join(VERSIONS)})")
+    overrides = list(set_ or [])
+    try:
+        doc = load_file(path)
+        if isinstance(doc.data, dict) and doc.data.get("kind") == "mpc":  # a controller: run it on the default motion
+            if model_type(doc) != "two_point_mass":
+                raise _fail(ExitCode.INVALID_INPUT, f"{path}: analyze needs a Pepper controller (model.type: two_point_mass)")
+            overrides.insert(0, f"controller={path.resolve()}")
+            path = resolve_spec("pepper/circle_fast")
+        reports = run_analysis(path, chosen, reference, overrides)
+    except SpecError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+    except AttributeError:
+        raise _fail(ExitCode.INVALID_INPUT, f"{spec}: analyze needs a Pepper scenario (its controller's model.type: two_point_mass)") from None
+    except KeyboardInterrupt:
+        raise _fail(ExitCode.INTERRUPTED, "interrupted") from None
+    if json_out:
+        typer.echo(json.dumps({"scenario": str(path), "reference": reference, "versions": [r.to_json() for r in reports]}))
+        return
+    table = Table(title=f"{path.stem}: condition numbers over the run's steps; deviation from {reference} (m)",
+                  title_justify="left")
+    for col in ("version", "status", "steps", "κ(H) med", "κ(H) max", "κ(A) med", "κ(A) max", "deviation", "solve ms"):
+        table.add_column(col, justify="left" if col in ("version", "status") else "right")
+    for r in reports:
+        j = r.to_json()
+        h, c = j["hessian_condition"], j["constraint_condition"]
+        table.add_row(r.version, r.status, str(r.steps), f"{h['median']:.1e}", f"{h['max']:.1e}", f"{c['median']:.1e}",
+                      f"{c['max']:.1e}", "-" if r.deviation is None else f"{r.deviation:.0e}", f"{(j['solve_median_s'] or 0) * 1e3:.2f}")
+    Console(highlight=False).print(table)
 
 
 @contextmanager
@@ -171,7 +223,7 @@ def _progress():
     with console.status("simulating") as status:
         def update(rec) -> None:
             if rec.step % 10 == 0:
-                status.update(f"simulating: t = {rec.t:.1f} s, step {rec.step}, {rec.support.phase.value}")
+                status.update(f"simulating: t = {rec.t:.1f} s, step {rec.step}")
         yield update
 
 

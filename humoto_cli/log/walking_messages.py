@@ -107,9 +107,14 @@ def _l(a) -> list[float]:
     return [float(v) for v in a]
 
 
+def solver_info(sol) -> dict:
+    """The ``solver`` part of a state message."""
+    return {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
+            "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives]}
+
+
 def state_message(r: StepRecord) -> dict:
     c, h = r.state.cstate, r.state.com_height
-    sol = r.solution
     msg = {
         "t": r.t, "step": r.step,
         "com": {"position": [float(c[0]), float(c[3]), h], "velocity": [float(c[1]), float(c[4]), 0.0],
@@ -119,8 +124,7 @@ def state_message(r: StepRecord) -> dict:
         "support": {"phase": r.support.phase.value,
                     "frame": {"position": _l(r.support.position), "yaw": float(r.support.yaw)},
                     "cop_lower": _l(r.support.lower), "cop_upper": _l(r.support.upper)},
-        "solver": {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
-                   "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives]},
+        "solver": solver_info(r.solution),
     }
     if r.swing is not None:
         side, sw = r.swing
@@ -137,5 +141,15 @@ def preview_message(r: StepRecord) -> dict:
             "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
 
 
+def final_line(final: dict) -> str:
+    """The summary's line about the last state."""
+    c = final["com"]["position"]
+    return f"final CoM [{c[0]:.6f}, {c[1]:.6f}, {c[2]:.6f}] m; phase {final['support']['phase']}"
+
+
+def channel_schemas(channels: dict) -> dict[str, dict]:
+    return {topic: model.model_json_schema() for topic, model in channels.items()}
+
+
 def schemas() -> dict[str, dict]:
-    return {topic: model.model_json_schema() for topic, model in CHANNELS.items()}
+    return channel_schemas(CHANNELS)

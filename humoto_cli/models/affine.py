@@ -8,7 +8,9 @@ the rows shift from one control step to the next (for hot starting): ``interval`
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -52,3 +54,26 @@ class Affine:
         if self.size % 2:
             raise ValueError("an axis selection needs an expression of [x, y] pairs")
         return Affine(self.M[a::2], self.m[a::2], "fixed")
+
+
+class Expressions(Mapping):
+    """The named expressions of a step, each formed when first asked for (a step's tasks use
+    a few of them; logging the plan asks for the world CoP and footsteps)."""
+
+    def __init__(self, factories: dict[str, Callable[[Expressions], Affine]]) -> None:
+        self._factories = factories
+        self._made: dict[str, Affine] = {}
+
+    def __getitem__(self, name: str) -> Affine:
+        if name not in self._made:
+            self._made[name] = self._factories[name](self)
+        return self._made[name]
+
+    def __contains__(self, name) -> bool:
+        return name in self._factories
+
+    def __iter__(self):
+        return iter(self._factories)
+
+    def __len__(self) -> int:
+        return len(self._factories)

@@ -27,15 +27,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from collections.abc import Mapping
-from typing import Callable
 
 import numpy as np
 
 from ..modules.preview_horizon import PreviewHorizon
 from ..mpc.condensing import condense, condense_output
 from ..mpc.kronecker import block_diag, block_kron
-from .affine import Affine
+from .affine import Affine, Expressions
+from .frames import rotations
 from .point_mass import G, cop_position_axis, omega, two_axes
 
 Bounds2 = tuple[np.ndarray, np.ndarray]
@@ -45,38 +44,6 @@ _I2 = np.eye(2)
 def _two_axes(U: np.ndarray, p: int, q: int) -> np.ndarray:
     """``I_2 ⊠ U`` (3.28) for ``U`` made of ``p x q`` blocks: both axes of a one-axis matrix."""
     return block_kron(_I2, U, (p, q))
-
-
-def _rotations(yaws) -> np.ndarray:
-    """``R(θ_k)`` stacked, shape ``(K, 2, 2)``."""
-    yaws = np.asarray(yaws, dtype=float)
-    c, s = np.cos(yaws), np.sin(yaws)
-    R = np.empty((yaws.size, 2, 2))
-    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1] = c, -s, s, c
-    return R
-
-
-class Expressions(Mapping):
-    """The named expressions of a step, each formed when first asked for (a step's tasks use
-    a few of them; logging the plan asks for the world CoP and footsteps)."""
-
-    def __init__(self, factories: dict[str, Callable[[Expressions], Affine]]) -> None:
-        self._factories = factories
-        self._made: dict[str, Affine] = {}
-
-    def __getitem__(self, name: str) -> Affine:
-        if name not in self._made:
-            self._made[name] = self._factories[name](self)
-        return self._made[name]
-
-    def __contains__(self, name) -> bool:
-        return name in self._factories
-
-    def __iter__(self):
-        return iter(self._factories)
-
-    def __len__(self) -> int:
-        return len(self._factories)
 
 
 @dataclass
@@ -144,9 +111,9 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     Ir = np.zeros((N, M))
     for j, k in enumerate(preview.variable_steps):
         Ir[k:, j] = 1.0
-    Rh = _rotations([preview.interval_state(k).yaw for k in range(N)])
+    Rh = rotations([preview.interval_state(k).yaw for k in range(N)])
     Rh_d = block_diag(Rh)
-    Rp_d = block_diag(_rotations(preview.step_frames())) if M else np.zeros((0, 0))
+    Rp_d = block_diag(rotations(preview.step_frames())) if M else np.zeros((0, 0))
 
     p0 = np.asarray(support_position, dtype=float)
     c0 = np.asarray(cstate, dtype=float)

@@ -16,7 +16,6 @@ milliseconds inside, as the state machine counts).
 
 from __future__ import annotations
 
-import gc
 import time
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -32,6 +31,7 @@ from ..modules.preview_horizon import PreviewHorizon, WalkReferences, preview_ho
 from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
 from ..modules.swing_foot import SwingState, swing_step
 from ..solvers import Solver
+from .loop import run_steps
 from .program import NonFiniteData, Program, shift_active_set
 from .walking_program import shift_guess
 
@@ -254,25 +254,7 @@ class WalkingSimulation:
             return self.config.feet.foot_from_ads(left, s.yaw, first_step)
         return first_step
 
-    def run(self, max_steps: int | None = None, on_step: Callable[[StepRecord], None] | None = None) -> tuple[list[StepRecord], Status]:
-        """Step until the walk is over, ``max_steps`` or a failed solve.  Python's cyclic
-        garbage collector is paused meanwhile, as real-time loops do (a full collection
-        costs tens of milliseconds; the loop's objects are freed by reference counting)."""
-        records: list[StepRecord] = []
-        collecting = gc.isenabled()
-        gc.collect()
-        gc.disable()
-        try:
-            while max_steps is None or len(records) < max_steps:
-                rec = self.step()
-                if rec is None:
-                    break
-                records.append(rec)
-                if on_step is not None:
-                    on_step(rec)
-                if rec.solution.status is not Status.OPTIMAL:
-                    return records, rec.solution.status
-            return records, Status.OPTIMAL
-        finally:
-            if collecting:
-                gc.enable()
+    def run(self, max_steps: int | None = None,
+            on_step: Callable[[StepRecord], None] | None = None) -> tuple[list[StepRecord], Status]:
+        """Step until the run is over, ``max_steps`` or a failed solve (:func:`run_steps`)."""
+        return run_steps(self.step, max_steps, on_step)

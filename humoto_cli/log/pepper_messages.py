@@ -1,0 +1,88 @@
+"""Messages of a Pepper run (design.md "Simulation output"), world frame, SI units.
+
+``/hmt/state`` one per control step at its time ``t``: base (position [x, y], velocity,
+acceleration, yaw, angular velocity), body (position [x, y, z], velocity, acceleration),
+the CoP (world, from the state), the wheel speeds and which exceed the limit, the solve.
+``/hmt/preview``: the plan of the step (base, body and CoP at the end of every interval,
+the headings).  ``/hmt/run``: how the run ended (as for walking).
+"""
+
+from __future__ import annotations
+
+from pydantic import ConfigDict, Field
+
+from ..sim.pepper import PepperRecord
+from .walking_messages import RunStatus, SolverInfo, Vec2, Vec3, _l, _M, channel_schemas, solver_info
+
+
+class Base(_M):
+    position: Vec2 = Field(description="base CoM [x, y] (m)")
+    velocity: Vec2
+    acceleration: Vec2
+    yaw: float = Field(description="heading (rad)")
+    angular_velocity: float = Field(description="rad/s, commanded for the coming control period")
+
+
+class Body(_M):
+    position: Vec3 = Field(description="body CoM [x, y, z] (m)")
+    velocity: Vec2
+    acceleration: Vec2
+
+
+class Wheels(_M):
+    velocity: list[float] = Field(description="wheel speeds (rad/s), the wheels in the robot's order")
+    saturated: list[bool] = Field(description="|speed| > the robot's max_wheel_velocity")
+
+
+class PepperState(_M):
+    model_config = ConfigDict(title="hmt.pepper.State", extra="forbid")
+    t: float = Field(description="s")
+    step: int
+    base: Base
+    body: Body
+    cop: Vec2 = Field(description="CoP (world, m)")
+    wheels: Wheels
+    solver: SolverInfo
+
+
+class PepperPreview(_M):
+    model_config = ConfigDict(title="hmt.pepper.Preview", extra="forbid")
+    t: float
+    step: int
+    T: float = Field(description="interval length (s)")
+    yaw: list[float] = Field(description="heading at the end of each interval (rad)")
+    base: list[Vec2] = Field(description="planned base position at the end of each interval (world)")
+    body: list[Vec2]
+    cop: list[Vec2]
+
+
+CHANNELS = {"/hmt/state": PepperState, "/hmt/preview": PepperPreview, "/hmt/run": RunStatus}
+
+
+def state_message(r: PepperRecord) -> dict:
+    b, d = r.state.base, r.state.body
+    return {
+        "t": r.t, "step": r.step,
+        "base": {"position": _l(b[:, 0]), "velocity": _l(b[:, 1]), "acceleration": _l(b[:, 2]),
+                 "yaw": float(r.state.yaw), "angular_velocity": float(r.angular_velocity)},
+        "body": {"position": _l(d[:, 0]) + [r.body_height], "velocity": _l(d[:, 1]), "acceleration": _l(d[:, 2])},
+        "cop": _l(r.cop),
+        "wheels": {"velocity": _l(r.wheels), "saturated": [bool(s) for s in r.wheels_saturated]},
+        "solver": solver_info(r.solution),
+    }
+
+
+def preview_message(r: PepperRecord) -> dict:
+    plan = r.plan()
+    return {"t": r.t, "step": r.step, "T": r.horizon.T, "yaw": _l(r.horizon.thetas),
+            "base": plan["base_position"].tolist(), "body": plan["body_position"].tolist(), "cop": plan["cop"].tolist()}
+
+
+def final_line(final: dict) -> str:
+    """The summary's line about the last state."""
+    b = final["base"]
+    return f"final base [{b['position'][0]:.6f}, {b['position'][1]:.6f}] m, yaw {b['yaw']:.6f} rad"
+
+
+def schemas() -> dict[str, dict]:
+    return channel_schemas(CHANNELS)
