@@ -8,7 +8,7 @@ import pytest
 
 from cli_helpers import hmt
 from humoto_cli.paths import schemas_dir, specs_dir
-from humoto_cli.spec.schema import schema_documents
+from humoto_cli.spec.schema import schema_documents, schema_stem
 from humoto_cli.spec.yaml_loader import load_file
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -36,7 +36,7 @@ def test_schema_is_valid_draft_2020_12():
 @pytest.mark.parametrize("path", sorted((ROOT / "examples").glob("*.yaml")) + sorted(specs_dir().rglob("*.yaml")), ids=str)
 def test_examples_and_specs_validate_against_the_schema(path):
     data = load_file(path).data
-    schema = json.loads(schema_documents()[f"{data['kind']}.schema.json"])
+    schema = json.loads(schema_documents()[f"{schema_stem(data)}.schema.json"])
     jsonschema.Draft202012Validator(schema).validate(data)
 
 

@@ -238,9 +238,9 @@ def solve_level(
             if res.status != Status.OPTIMAL or res.y is None:
                 break
             y = res.y
-            if backend.exact and not regularise:
-                best, certified = y, True
-                break
+            if backend.exact and not regularise and qp.infeasibility(y) <= 1e-12 * (1.0 + np.max(np.abs(y), initial=0.0)):
+                best, certified = y, True  # an active-set vertex; one outside the rows by more than
+                break  # rounding (DAQP accepts 1e-6) is polished like any other answer
             yp, certified = polish(qp, y, res.duals)
             best = yp if yp is not None else y
             if certified:
