@@ -173,7 +173,7 @@ def analyze(
     the reference version's."""
     from .models.two_point_mass import VERSIONS
     from .sim.conditioning import analyze as run_analysis
-    from .spec.documents import model_type
+    from .spec.documents import load_documents, model_type
     from .spec.yaml_loader import load_file
 
     path = resolve_spec(spec)
@@ -191,11 +191,11 @@ def analyze(
                 raise _fail(ExitCode.INVALID_INPUT, f"{path}: analyze needs a Pepper controller (model.type: two_point_mass)")
             overrides.insert(0, f"controller={path.resolve()}")
             path = resolve_spec("pepper/circle_fast")
+        elif model_type(load_documents(path, overrides).controller) != "two_point_mass":
+            raise _fail(ExitCode.INVALID_INPUT, f"{spec}: analyze needs a Pepper scenario (its controller's model.type: two_point_mass)")
         reports = run_analysis(path, chosen, reference, overrides)
     except SpecError as exc:
         raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
-    except AttributeError:
-        raise _fail(ExitCode.INVALID_INPUT, f"{spec}: analyze needs a Pepper scenario (its controller's model.type: two_point_mass)") from None
     except KeyboardInterrupt:
         raise _fail(ExitCode.INTERRUPTED, "interrupted") from None
     if json_out:
