@@ -29,7 +29,7 @@ from ..modules.motion_plan import MotionPlan
 from ..modules.wheels import saturated, wheel_speeds
 from ..solvers import Solver
 from .loop import run_steps
-from .program import NonFiniteData, Program, shift_active_set
+from .program import NonFiniteData, Program, hot_start
 
 
 @dataclass(frozen=True)
@@ -134,10 +134,7 @@ class PepperSimulation:
         guess = active = None
         if self._old is not None:
             chi_old, as_old = self._old
-            if cfg.hot_start in ("solution_and_active_set", "solution"):
-                guess = shift_solution(chi_old, ps.variables, ps.N)
-            if cfg.hot_start in ("solution_and_active_set", "active_set"):
-                active = shift_active_set(as_old, groups, {t.task.name: t.task.n_rows for t in hierarchy.tasks()})
+            guess, active = hot_start(cfg.hot_start, lambda: shift_solution(chi_old, ps.variables, ps.N), as_old, groups, hierarchy)
         form_s = time.perf_counter() - t0
         sol = self.solver.solve(hierarchy, guess=guess, active_set_guess=active,
                                 max_iterations=cfg.max_iterations, time_limit=cfg.time_limit)

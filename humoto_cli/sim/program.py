@@ -16,6 +16,7 @@ values) and ``variables`` (name -> size, in the order of the decision vector).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -98,6 +99,18 @@ class Program:
         levels = [Level(tuple(WeightedTask(built[name][1], w) for name, w in lv)) for lv in self.levels]
         groups = {name: e.rows for name, (e, _) in built.items()}
         return Hierarchy(dict(step.variables), levels), groups
+
+
+def hot_start(mode: str, shifted_solution: Callable[[], np.ndarray], old_active: ActiveSet, groups: dict[str, str],
+              hierarchy: Hierarchy) -> tuple[np.ndarray | None, ActiveSet | None]:
+    """The guesses of a control step from the previous one's answer, as ``mode`` asks
+    (``solution_and_active_set``, ``solution``, ``active_set`` or ``none``): the solution
+    shifted by one interval (``shifted_solution``, the model's) and the active set."""
+    guess = shifted_solution() if mode in ("solution_and_active_set", "solution") else None
+    active = None
+    if mode in ("solution_and_active_set", "active_set"):
+        active = shift_active_set(old_active, groups, {t.task.name: t.task.n_rows for t in hierarchy.tasks()})
+    return guess, active
 
 
 def shift_active_set(old: ActiveSet, groups: dict[str, str], sizes: dict[str, int]) -> ActiveSet:

@@ -32,7 +32,7 @@ from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
 from ..modules.swing_foot import SwingState, swing_step
 from ..solvers import Solver
 from .loop import run_steps
-from .program import NonFiniteData, Program, shift_active_set
+from .program import NonFiniteData, Program, hot_start
 from .walking_program import shift_guess
 
 _SS = (StanceType.LSS, StanceType.RSS)
@@ -180,10 +180,7 @@ class WalkingSimulation:
         guess = active = None
         if self._old is not None:
             chi_old, M_old, as_old = self._old
-            if cfg.hot_start in ("solution_and_active_set", "solution"):
-                guess = shift_guess(chi_old, ws.N, M_old, ws.M)
-            if cfg.hot_start in ("solution_and_active_set", "active_set"):
-                active = shift_active_set(as_old, groups, {t.task.name: t.task.n_rows for t in hierarchy.tasks()})
+            guess, active = hot_start(cfg.hot_start, lambda: shift_guess(chi_old, ws.N, M_old, ws.M), as_old, groups, hierarchy)
         form_s = time.perf_counter() - t0
         sol = self.solver.solve(hierarchy, guess=guess, active_set_guess=active,
                                 max_iterations=cfg.max_iterations, time_limit=cfg.time_limit)

@@ -15,6 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import Diagnostic, SpecError
 from ..paths import resolve_spec
 from ..sim.program import Program, TaskProgram
@@ -215,6 +217,21 @@ def compile_program(c, doc: Document, catalog: Catalog) -> Program:
     levels = [[(e.task, e.weight) for e in level] for level in c.hierarchy]
     used = {e for lv in levels for e, _ in lv}
     return Program(definitions, {k: v for k, v in tasks.items() if k in used}, levels)
+
+
+def check_task_rows(program: Program, step, doc: Document) -> None:
+    """Build every task of ``program`` on one formed ``step``, so that size mismatches of
+    targets, bounds and regions are reported at their tasks before anything runs."""
+    lookup = program.expressions(step)
+    errs = []
+    for name, t in program.tasks.items():
+        try:
+            with np.errstate(all="ignore"):
+                t.rows(step, lookup)
+        except ValueError as exc:
+            errs.append(doc.error(("tasks", name), str(exc)))
+    if errs:
+        raise SpecError(errs)
 
 
 def _check_cycles(definitions: dict[str, Node], doc: Document, errs: list[Diagnostic]) -> None:

@@ -17,7 +17,7 @@ from ..models.two_point_mass import EXPRESSIONS, REFERENCES, REGIONS, Limits, Tw
 from ..modules.motion_plan import MotionPlan, Segment
 from ..modules.wheels import Wheel, wheel_matrix
 from ..sim.pepper import PepperConfig, PepperSimulation, PepperState
-from .documents import Catalog, Documents, compile_program
+from .documents import Catalog, Documents, check_task_rows, compile_program
 from .pepper import PepperInitialStateSpec, PepperMpcSpec, PepperScenarioSpec, WheeledRobotSpec
 from .validation import validate
 from .walking import milliseconds
@@ -101,13 +101,4 @@ def _probe(s: PepperScenario) -> None:
     """Form the first control step once, so that size mismatches of targets and bounds are
     reported at their tasks before anything runs."""
     _, step, _ = s.simulation().form()
-    lookup = s.config.program.expressions(step)
-    errs = []
-    for name, t in s.config.program.tasks.items():
-        try:
-            with np.errstate(all="ignore"):
-                t.rows(step, lookup)
-        except ValueError as exc:
-            errs.append(s.documents["controller"].error(("tasks", name), str(exc)))
-    if errs:
-        raise SpecError(errs)
+    check_task_rows(s.config.program, step, s.documents["controller"])

@@ -18,7 +18,7 @@ from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
 from ..sim.program import Program
 from ..sim.walking import Foot, WalkingConfig, WalkingSimulation, WalkingState, form
 from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS
-from .documents import Catalog, Documents, compile_program, load_documents
+from .documents import Catalog, Documents, check_task_rows, compile_program, load_documents
 from .validation import validate
 from .walking import InitialStateSpec, MpcSpec, RobotSpec, ScenarioSpec, milliseconds
 from .yaml_loader import Document
@@ -141,14 +141,4 @@ def _probe(s: Scenario) -> None:
     formed = form(cfg, StanceFSM(cfg.timing), s.initial, s.references(0.0))
     if formed is None:
         raise SpecError([doc.error(("gait",), "the plan is shorter than one horizon: nothing to simulate")])
-    _, step = formed
-    lookup = cfg.program.expressions(step)
-    errs = []
-    for name, t in cfg.program.tasks.items():
-        try:
-            with np.errstate(all="ignore"):
-                t.rows(step, lookup)
-        except ValueError as exc:
-            errs.append(doc.error(("tasks", name), str(exc)))
-    if errs:
-        raise SpecError(errs)
+    check_task_rows(cfg.program, formed[1], doc)
