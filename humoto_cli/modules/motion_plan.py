@@ -34,15 +34,19 @@ class Segment:
     angular_velocity: float = 0.0  # rad/s
 
 
-def arc(yaw: float, omega: float, velocity: np.ndarray, tau: float) -> np.ndarray:
+def arc(yaw: float, omega: float, velocity: np.ndarray, tau):
     """``∫_0^τ R(θ + ω s) v ds``: the displacement at constant robot-frame velocity ``v``
     while the heading turns at ``ω``.  With ``dR(φ)/dφ = J R(φ)``, ``J = [[0, -1], [1, 0]]``:
-    ``(J⁻¹/ω) (R(θ + ωτ) - R(θ)) v`` (``τ R(θ) v`` for ``ω = 0``)."""
+    ``(J⁻¹/ω) (R(θ + ωτ) - R(θ)) v`` (``τ R(θ) v`` for ``ω = 0``).  ``τ`` a number (the
+    result is ``(2,)``) or an array of them (``(K, 2)``)."""
+    taus = np.atleast_1d(np.asarray(tau, dtype=float))
     R0 = rotations([yaw])[0]
-    if abs(omega * tau) < 1e-12:
-        return tau * (R0 @ velocity)
-    R1 = rotations([yaw + omega * tau])[0]
-    return (-J @ (R1 - R0) @ velocity) / omega
+    if np.all(np.abs(omega * taus) < 1e-12):
+        out = taus[:, None] * (R0 @ velocity)
+    else:
+        R1 = rotations(yaw + omega * taus)
+        out = ((R1 - R0) @ velocity) @ (-J).T / omega
+    return out if np.ndim(tau) else out[0]
 
 
 class MotionPlan:
@@ -75,16 +79,24 @@ class MotionPlan:
 
     def path(self, t: float) -> np.ndarray:
         """The commanded position at ``t`` (world)."""
-        i = self.index(t)
-        p, th = self._path[i]
-        if i == len(self.segments):
-            return p
-        s = self.segments[i]
-        if s.position is not None:
-            return np.asarray(s.position, dtype=float)
-        if s.velocity is None:
-            return p
-        return p + arc(th, s.angular_velocity, s.velocity, t - self.starts[i])
+        return self.paths(np.array([t]))[0]
+
+    def paths(self, times: np.ndarray) -> np.ndarray:
+        """The commanded positions at ``times`` (K,) -> (K, 2)."""
+        times = np.asarray(times, dtype=float)
+        idx = np.array([self.index(t) for t in times])
+        out = np.empty((times.size, 2))
+        for i in np.unique(idx):
+            sel = idx == i
+            p, th = self._path[i]
+            s = self.segments[i] if i < len(self.segments) else None
+            if s is not None and s.position is not None:
+                out[sel] = s.position
+            elif s is not None and s.velocity is not None:
+                out[sel] = p + arc(th, s.angular_velocity, s.velocity, times[sel] - self.starts[i])
+            else:
+                out[sel] = p
+        return out
 
     def horizon(self, t: float, yaw: float, N: int, T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``θ_{k+1}`` (N,), velocity references (N, 2), position references (N, 2) of the
@@ -95,5 +107,5 @@ class MotionPlan:
         R = rotations(thetas)
         vel = np.array([R[k] @ (s.velocity if s.velocity is not None and s.position is None else np.zeros(2))
                         for k, s in enumerate(segs)])
-        pos = np.array([self.path(t + (k + 1) * T) for k in range(N)])
+        pos = self.paths(t + T * np.arange(1, N + 1))
         return thetas, vel, pos, omegas

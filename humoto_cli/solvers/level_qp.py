@@ -86,13 +86,13 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, 
     return QP(H, g, C, l, u, lb, ub), d, origins, np.concatenate([lbo, none]), np.concatenate([ubo, none])
 
 
-def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> tuple[QP, Origins, Origins, Origins]:
+def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> QP:
     """For a level of inequality rows only: the projection of ``x*`` onto the points where
     every row holds, ``min 1/2 |z|^2`` subject to the rows and the retained constraints.
     ``H = I``: well conditioned for every backend, and no slack variables.  With ``Z`` the
     identity, rows with one non-zero are bounds."""
     d = fs.dof
-    Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints()
+    Cr, lr, ur, _, lbz, ubz, lbo, ubo = fs.constraints()
     bounded = np.isfinite(rows.lo) | np.isfinite(rows.hi)
     M, lo, hi = rows.M[bounded], rows.lo[bounded], rows.hi[bounded]
     origins = rows.origins[bounded]
@@ -105,17 +105,15 @@ def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> tuple[QP, Origins,
     C = np.vstack([Mz, Cr])
     l = np.concatenate([lo[general] - r0[general], lr])
     u = np.concatenate([hi[general] - r0[general], ur])
-    orig = np.concatenate([origins[general], orig_r])
-    return QP(np.eye(d), np.zeros(d), C, l, u, lbz, ubz), orig, lbo, ubo
+    return QP(np.eye(d), np.zeros(d), C, l, u, lbz, ubz)
 
 
-def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: int, guess, max_iter, time_limit):
+def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: int, max_iter, time_limit):
     """A point where every (inequality) row of the level holds, or ``None``."""
-    qp, origins, lbo, ubo = build_feasibility_qp(rows, fs)
+    qp = build_feasibility_qp(rows, fs)
     if np.any(qp.lb > qp.ub):
         return None, 0, 0.0
-    res = backend.solve(qp, slot=slot, active=active_guess(origins, lbo, ubo, guess), max_iter=max_iter,
-                        time_limit=time_limit)
+    res = backend.solve(qp, slot=slot, max_iter=max_iter, time_limit=time_limit)
     if res.status != Status.OPTIMAL or res.y is None:
         return None, res.iterations, res.time_s
     x = fs.lift(res.y)
@@ -204,8 +202,11 @@ def solve_level(
     iterations, backend_time = 0, 0.0
     if np.all(rows.lo < rows.hi) and fs.dof > 0:
         # inequality rows only: if they can all hold, the optimum (zero) is any point where
-        # they do; the nearest one is found without slacks and is exact by construction
-        x, it, t = _feasible_point(rows, fs, backend, slot, guess, max_iter, time_limit)
+        # they do; the nearest one is found without slacks and is exact by construction.  The
+        # active-set guess (rows active at the previous *optimum*) is not passed: the nearest
+        # feasible point of a projection has other active rows, and starting DAQP from those
+        # costs iterations (Pepper's MPC: 3.4x)
+        x, it, t = _feasible_point(rows, fs, backend, slot, max_iter, time_limit)
         iterations, backend_time = iterations + it, backend_time + t
         if x is not None:
             return LevelOutcome(x, Status.OPTIMAL, iterations, backend_time, True)

@@ -20,4 +20,7 @@ tasks:
 hierarchy:
   - [base_velocity_bounds, body_position_bounds, cop_bounds, base_acceleration_bounds]
   - [base_velocity, base_jerk, body_jerk, cop_centering]
-solver: {method: lexicographic, backend: daqp}
+# hot start from the shifted previous solution only: on pepper/circle_fast the shifted active set
+# as well costs 2.3x the DAQP iterations (1252 against 537 in 99 steps; none: 545), because the
+# bounds active in one plan are not those of the next (`python benchmarks/bench_pepper.py`)
+solver: {method: lexicographic, backend: daqp, hot_start: solution}
