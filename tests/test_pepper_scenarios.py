@@ -40,6 +40,7 @@ def test_every_step_keeps_the_cop_velocity_acceleration_and_body_within_bounds(n
     for r in records:
         b, d = r.state.base, r.state.body
         assert r.solution.status.value == "optimal"
+        assert r.state.yaw == pytest.approx(s.initial.yaw + s.plan.turned(0.0, r.t), abs=1e-12)  # the commanded heading
         assert np.all(np.abs(r.cop - b[:, 0]) <= lim.cop_half_side + tol), r.t  # CoP in the square of the support
         assert np.all(np.abs(b[:, 1]) <= lim.velocity + tol) and np.all(np.abs(b[:, 2]) <= lim.acceleration + tol), r.t
         offset = rotations([r.state.yaw])[0].T @ (d[:, 0] - b[:, 0])  # base frame
@@ -104,7 +105,7 @@ def test_version_2_is_numerically_singular_and_the_others_are_not():
     kappa = {}
     for version in VERSIONS:
         s = load_scenario(specs_dir() / "pepper" / "circle.yaml", [f"controller.model.version={version}"])
-        _, step, _ = s.simulation().form()
+        _, step = s.simulation().form()
         kappa[version] = condition_numbers(s.config.program.hierarchy(step)[0])[0]
     assert kappa["v2"] > 1 / np.finfo(float).eps
     assert all(kappa[v] < 1e9 for v in VERSIONS if v != "v2")

@@ -20,7 +20,7 @@ class Base(_M):
     velocity: Vec2
     acceleration: Vec2
     yaw: float = Field(description="heading (rad)")
-    angular_velocity: float = Field(description="rad/s, commanded for the coming control period")
+    angular_velocity: float = Field(description="commanded angular velocity at t (rad/s)")
 
 
 class Body(_M):

@@ -9,7 +9,9 @@ holding the position it is commanded to be at).
 References over a horizon of ``N`` intervals of ``T`` s starting at ``t`` with the yaw ``θ_0``
 (interval ``k`` takes the segment active at its start ``t + kT``):
 
-* heading ``θ_{k+1} = θ_k + ω_k T`` (the original's preview horizon);
+* heading ``θ_{k+1} = θ_k + ω_k T`` (the original's preview horizon), with ``ω_k`` the mean
+  commanded angular velocity of the interval (the original takes the segment's at the
+  interval's start; the two differ only on an interval that a segment boundary cuts);
 * velocity ``R(θ_{k+1}) v_k`` (world; zero in a position segment);
 * position: a position segment's target; in a velocity segment the *commanded path*, the
   integral of the commanded velocity along the commanded heading from the start (an arc per
@@ -98,14 +100,21 @@ class MotionPlan:
                 out[sel] = p
         return out
 
+    def turned(self, t0: float, t1: float) -> float:
+        """``∫ ω dt`` over ``[t0, t1]`` (rad): the commanded change of heading, exact across
+        segment boundaries (ω is piece-wise constant, zero after the end)."""
+        edges = np.clip(self.starts, t0, t1)
+        omegas = np.array([s.angular_velocity for s in self.segments])
+        return float(np.diff(edges) @ omegas) if omegas.size else 0.0
+
     def horizon(self, t: float, yaw: float, N: int, T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``θ_{k+1}`` (N,), velocity references (N, 2), position references (N, 2) of the
-        intervals ``[t + kT, t + (k+1)T]``, and ``ω_k`` (N,)."""
-        segs = [self.at(t + k * T) for k in range(N)]
-        omegas = np.array([s.angular_velocity for s in segs])
+        intervals ``[t + kT, t + (k+1)T]``, and their mean angular velocities ``ω_k`` (N,)."""
+        ends = t + T * np.arange(N + 1)
+        omegas = np.array([self.turned(a, b) / T for a, b in zip(ends[:-1], ends[1:])])
         thetas = yaw + np.cumsum(omegas * T)
         R = rotations(thetas)
+        segs = [self.at(a) for a in ends[:-1]]
         vel = np.array([R[k] @ (s.velocity if s.velocity is not None and s.position is None else np.zeros(2))
                         for k, s in enumerate(segs)])
-        pos = self.paths(t + T * np.arange(1, N + 1))
-        return thetas, vel, pos, omegas
+        return thetas, vel, self.paths(ends[1:]), omegas

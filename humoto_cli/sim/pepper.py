@@ -8,7 +8,7 @@ Every control period ``T_s``:
    the spec's hierarchy and solve it, hot started from the previous solution and active set
    shifted by one interval;
 3. advance base and body by ``T_s`` under the jerks of the first interval, and the heading
-   by ``ω_0 T_s``.
+   by the commanded turn ``∫ ω dt`` over ``T_s``.
 
 Every version is advanced by the same physical jerks, so their closed loops differ only by
 what their numerics make of the same problem.  Frames: world (x forward at yaw 0, y left,
@@ -68,7 +68,7 @@ class PepperRecord:
     t: float
     state: PepperState
     body_height: float  # m, constant
-    angular_velocity: float  # ω during [t, t + T_s] (rad/s)
+    angular_velocity: float  # the commanded ω at t (rad/s)
     cop: np.ndarray  # the CoP at t (world) from the state: c_s + D_ps x_s + D_pd x_d
     wheels: np.ndarray  # wheel speeds at t (rad/s)
     wheels_saturated: np.ndarray
@@ -109,13 +109,13 @@ class PepperSimulation:
         self.k = 0
         self._old: tuple[np.ndarray, ActiveSet] | None = None
 
-    def form(self) -> tuple[Horizon, PepperStep, float]:
-        """The horizon, the condensed model of the current step and ``ω_0``."""
+    def form(self) -> tuple[Horizon, PepperStep]:
+        """The horizon and the condensed model of the current step."""
         cfg, st = self.config, self.state
         T = cfg.T_ms / 1000
-        thetas, vel, pos, omegas = self.plan.horizon(self.t_ms / 1000, st.yaw, cfg.N, T)
+        thetas, vel, pos, _ = self.plan.horizon(self.t_ms / 1000, st.yaw, cfg.N, T)
         horizon = Horizon(T, thetas, vel, pos)
-        return horizon, form_step(cfg.version, cfg.model, horizon, st.base, st.body, cfg.limits), float(omegas[0])
+        return horizon, form_step(cfg.version, cfg.model, horizon, st.base, st.body, cfg.limits)
 
     def step(self) -> PepperRecord | None:
         """Solve and advance one control period; ``None`` when the motion is over.  A record
@@ -126,7 +126,9 @@ class PepperSimulation:
         t0 = time.perf_counter()
         if not (np.all(np.isfinite(st.base)) and np.all(np.isfinite(st.body))):
             raise NonFiniteData(f"step {self.k} (t = {self.t_ms / 1000:g} s): the state is not finite")
-        horizon, ps, omega = self.form()
+        horizon, ps = self.form()
+        t, Ts = self.t_ms / 1000, cfg.Ts_ms / 1000
+        omega = self.plan.at(t).angular_velocity
         try:
             hierarchy, groups = cfg.program.hierarchy(ps)
         except ValueError as exc:
@@ -146,9 +148,8 @@ class PepperSimulation:
             self._old = (sol.chi.copy(), sol.active_set)
             e = ps.expressions
             base_jerk, body_jerk = e["base_jerk"].value(sol.chi)[:2], e["body_jerk"].value(sol.chi)[:2]
-            Ts = cfg.Ts_ms / 1000
             base, body = advance(st.base, st.body, base_jerk, body_jerk, Ts)
-            self.state = PepperState(base, body, st.yaw + omega * Ts)
+            self.state = PepperState(base, body, st.yaw + self.plan.turned(t, t + Ts))
             self.t_ms += cfg.Ts_ms
             self.k += 1
         record.step_s = time.perf_counter() - t0

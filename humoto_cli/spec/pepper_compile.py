@@ -100,5 +100,5 @@ def compile_scenario(docs: Documents) -> PepperScenario:
 def _probe(s: PepperScenario) -> None:
     """Form the first control step once, so that size mismatches of targets and bounds are
     reported at their tasks before anything runs."""
-    _, step, _ = s.simulation().form()
+    _, step = s.simulation().form()
     check_task_rows(s.config.program, step, s.documents["controller"])
