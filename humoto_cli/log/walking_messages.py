@@ -61,6 +61,17 @@ class Swing(_M):
     jerk: Vec3 = Field(description="initial jerk of x, y (2.61-2.62); z is 0")
 
 
+class WrenchPrediction(_M):
+    force: list[Vec3] = Field(description="at the end of each interval (N)")
+    torque: list[Vec3] = Field(description="about the CoM (N·m)")
+
+
+class Wrench(_M):
+    force: Vec3 = Field(description="on the robot at its CoM, world axes (N)")
+    torque: Vec3 = Field(description="about the CoM, world axes (N·m)")
+    predicted: WrenchPrediction = Field(description="the plan's wrench over the horizon")
+
+
 class SolverInfo(_M):
     status: str
     time_s: float = Field(description="the whole solve")
@@ -78,6 +89,7 @@ class WalkingState(_M):
     feet: Feet
     support: Support
     swing: Optional[Swing] = None
+    wrench: Optional[Wrench] = Field(None, description="WPG v.03: the external wrench acting now (measured, with the decided part) and predicted")
     solver: SolverInfo
 
 
@@ -126,6 +138,10 @@ def state_message(r: StepRecord) -> dict:
                     "cop_lower": _l(r.support.lower), "cop_upper": _l(r.support.upper)},
         "solver": solver_info(r.solution),
     }
+    if r.wrench is not None:
+        pred = r.wrench_prediction()
+        msg["wrench"] = {"force": _l(r.wrench[:3]), "torque": _l(r.wrench[3:]),
+                         "predicted": {"force": pred[:, :3].tolist(), "torque": pred[:, 3:].tolist()}}
     if r.swing is not None:
         side, sw = r.swing
         msg["swing"] = {"foot": side, "position": _l(sw.position), "velocity": _l(sw.velocity),

@@ -56,14 +56,11 @@ class WalkingStep:
     references: dict[str, np.ndarray]  # name -> per-row values
     regions: dict[str, Bounds2]  # name -> (lower, upper) per row
     omega: float
+    variables: dict[str, int]  # name -> size, in the order of chi
 
     @property
     def n(self) -> int:
-        return 2 * (self.N + self.M)
-
-    @property
-    def variables(self) -> dict[str, int]:
-        return {"cop": 2 * self.N, "footsteps": 2 * self.M}
+        return sum(self.variables.values())
 
 
 @dataclass(frozen=True)
@@ -108,12 +105,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     N, M = len(preview.intervals), preview.M
     w = omega(com_height, g)
     C = _condensed(tuple(iv.T_ms for iv in preview.intervals), w)
-    Ir = np.zeros((N, M))
-    for j, k in enumerate(preview.variable_steps):
-        Ir[k:, j] = 1.0
-    Rh = rotations([preview.interval_state(k).yaw for k in range(N)])
-    Rh_d = block_diag(Rh)
-    Rp_d = block_diag(rotations(preview.step_frames())) if M else np.zeros((0, 0))
+    Ir, Rh_d, Rp_d = support_geometry(preview)
 
     p0 = np.asarray(support_position, dtype=float)
     c0 = np.asarray(cstate, dtype=float)
@@ -134,8 +126,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
         return Affine(np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d]), C.Ou1 @ p0 + C.Ox2 @ c0, "interval")
 
     def footsteps():  # (2.3)
-        L = _two_axes(np.tril(np.ones((M, M))), 1, 1)
-        return Affine(np.hstack([np.zeros((2 * M, 2 * N)), L @ Rp_d]), np.tile(p0, M), "step")
+        return footsteps_world(Rp_d, p0, 2 * N, n)
 
     def capture_point_velocity(e):  # ċ + c̈/ω at the horizon's end
         D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
@@ -151,15 +142,41 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
         "footsteps": lambda e: footsteps(),
         "capture_point_velocity_end": capture_point_velocity,
     })
+    references, regions = walk_bounds_and_references(preview)
+    return WalkingStep(N, M, expressions, references, regions, w, {"cop": 2 * N, "footsteps": 2 * M})
+
+
+def support_geometry(preview: PreviewHorizon) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``I_R`` (2.6), ``diag_k R(θ_k)`` of the interval supports and ``diag_j R(θ_{p_j})`` of
+    the footstep frames."""
+    N, M = len(preview.intervals), preview.M
+    Ir = np.zeros((N, M))
+    for j, k in enumerate(preview.variable_steps):
+        Ir[k:, j] = 1.0
+    Rh_d = block_diag(rotations([preview.interval_state(k).yaw for k in range(N)]))
+    Rp_d = block_diag(rotations(preview.step_frames())) if M else np.zeros((0, 0))
+    return Ir, Rh_d, Rp_d
+
+
+def footsteps_world(Rp_d: np.ndarray, p0: np.ndarray, start: int, n: int) -> Affine:
+    """The variable footsteps in the world (2.3), the footstep variables at column ``start``
+    of an ``n``-vector: ``(L ⊗ I) diag(R_{p_j}) P + 1_M ⊗ p_0``."""
+    M = Rp_d.shape[0] // 2
+    Mx = np.zeros((2 * M, n))
+    Mx[:, start:start + 2 * M] = _two_axes(np.tril(np.ones((M, M))), 1, 1) @ Rp_d
+    return Affine(Mx, np.tile(p0, M), "step")
+
+
+def walk_bounds_and_references(preview: PreviewHorizon) -> tuple[dict, dict]:
+    """The CoM velocity reference of each interval (world) and the regions of the CoP (in
+    each support frame) and of the footsteps (each in the preceding footstep's frame)."""
+    N, M = len(preview.intervals), preview.M
     cop_b = [preview.interval_state(k).cop_bounds for k in range(N)]
     step_b = [preview.step_state(j).step_bounds for j in range(M)]
     st_lo = np.concatenate([b[0] for b in step_b]) if M else np.zeros(0)
     st_hi = np.concatenate([b[1] for b in step_b]) if M else np.zeros(0)
     # fixed footsteps (the original's Hierarchy01): x at the longest step, y at the inner bound
     fixed = np.array([[hi[0], lo[1] if abs(lo[1]) <= abs(hi[1]) else hi[1]] for lo, hi in step_b]).ravel() if M else np.zeros(0)
-    return WalkingStep(
-        N, M, expressions,
-        references={"walk_velocity": np.concatenate([iv.velocity for iv in preview.intervals])},
-        regions={"cop_support": (np.concatenate([b[0] for b in cop_b]), np.concatenate([b[1] for b in cop_b])),
-                 "footstep_region": (st_lo, st_hi), "footstep_fixed": (fixed, fixed.copy())},
-        omega=w)
+    return ({"walk_velocity": np.concatenate([iv.velocity for iv in preview.intervals])},
+            {"cop_support": (np.concatenate([b[0] for b in cop_b]), np.concatenate([b[1] for b in cop_b])),
+             "footstep_region": (st_lo, st_hi), "footstep_fixed": (fixed, fixed.copy())})

@@ -26,14 +26,17 @@ import numpy as np
 from ..core.hierarchy import ActiveSet, Solution, Status
 from ..models.point_mass import cop_position_model, cop_row, omega
 from ..models.walking_mpc import WalkingStep, form_step
+from ..models.wrench_walking_mpc import WrenchForecast, advance as jerk_advance, cop_of_state, form_step as wrench_step
 from ..modules.feet import FootParameters
 from ..modules.preview_horizon import PreviewHorizon, WalkReferences, preview_horizon
 from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
 from ..modules.swing_foot import SwingState, swing_step
+from ..modules.wrench import Environment
 from ..solvers import Solver
 from .loop import run_steps
 from .program import NonFiniteData, Program, hot_start
 from .walking_program import shift_guess
+from .wrench_forecast import WrenchTracker, wrenches
 
 _SS = (StanceType.LSS, StanceType.RSS)
 
@@ -44,13 +47,22 @@ def _transition(Ts: float, w: float, interval: float):
     return cop_position_model(Ts, w, interval=interval)
 
 
-def form(cfg: WalkingConfig, fsm: StanceFSM, state: WalkingState, refs: WalkReferences) -> tuple[PreviewHorizon, WalkingStep] | None:
+def form(cfg: WalkingConfig, fsm: StanceFSM, state: WalkingState, refs: WalkReferences,
+         forecast: Callable[[PreviewHorizon], WrenchForecast] | None = None,
+         path_start: np.ndarray | None = None) -> tuple[PreviewHorizon, WalkingStep] | None:
     """The preview horizon and the condensed model of one control step; ``None`` when the
-    walk is over (the final double support cannot fill the horizon)."""
+    walk is over (the final double support cannot fill the horizon).  A ``com_jerk``
+    controller (WPG v.03) takes the wrench ``forecast`` of the horizon (default: none) and the
+    reference path's position now."""
     preview = preview_horizon(fsm, cfg.feet, state.feet["left"].yaw, state.feet["right"].yaw, refs,
                               cfg.yaw_increment, cfg.N, cfg.T_ms, cfg.Ttds_ms)
     if preview is None:
         return None
+    if cfg.control == "com_jerk":
+        N = len(preview.intervals)
+        fc = forecast(preview) if forecast is not None else WrenchForecast(np.zeros(N), np.zeros((N, 4)))
+        return preview, wrench_step(preview, state.cstate, state.com_height, state.support_position(), cfg.mass, fc,
+                                    cfg.wrench == "decision", path_start, cfg.gravity)
     return preview, form_step(preview, state.cstate, state.com_height, state.support_position(), cfg.gravity)
 
 
@@ -97,6 +109,13 @@ class WalkingConfig:
     max_iterations: int | None = None
     time_limit: float | None = None
     hot_start: str = "solution_and_active_set"  # | "solution" | "active_set" | "none"
+    # WPG v.03 (control com_jerk): robot mass (kg), how the wrench enters, the environment
+    control: str = "cop_position"  # | "com_jerk"
+    mass: float | None = None
+    wrench: str = "predicted"  # | "decision"
+    prediction: str = "constant"  # | "linear"
+    object_offset: str = "constant"  # | "predicted_com"
+    environment: Environment = field(default_factory=Environment)
 
 
 @dataclass(frozen=True)
@@ -125,7 +144,17 @@ class StepRecord:
     program_step: WalkingStep
     form_s: float
     step_s: float = 0.0
+    wrench: np.ndarray | None = None  # WPG v.03: the wrench acting at t (f, n) on the CoM, world
     _plan: dict | None = field(default=None, repr=False)
+
+    def wrench_prediction(self) -> np.ndarray | None:
+        """WPG v.03: the wrench of the plan at the end of each interval (N, 6)."""
+        e = self.program_step.expressions
+        if "wrench" not in e:
+            return None
+        planar = e["wrench"].value(self.solution.chi)
+        fz = self.program_step.references["wrench_fz"]
+        return wrenches(planar, fz)
 
     def feet(self) -> dict[str, Foot]:
         feet = dict(self.state.feet)
@@ -160,6 +189,8 @@ class WalkingSimulation:
         self.support: Support | None = None
         self._old: tuple[np.ndarray, int, ActiveSet] | None = None
         self._swing: tuple[tuple, str, np.ndarray, np.ndarray] | None = None
+        self._wrench = WrenchTracker(config.environment, config.prediction, config.object_offset, config.Ts_ms / 1000)
+        self.path = initial.cstate[[0, 3]].copy()  # the reference path (world): the leader's trajectory
 
     # -- one control step ----------------------------------------------------------------
     def step(self) -> StepRecord | None:
@@ -169,7 +200,11 @@ class WalkingSimulation:
         t0 = time.perf_counter()
         if not np.all(np.isfinite(st.cstate)):
             raise NonFiniteData(f"step {self.k} (t = {self.t_ms / 1000:g} s): the CoM state is not finite")
-        formed = form(cfg, self.fsm, st, self.references(self.t_ms / 1000))
+        t = self.t_ms / 1000
+        jerk = cfg.control == "com_jerk"
+        partner = self._wrench.partner(t, st.cstate) if jerk else None
+        formed = form(cfg, self.fsm, st, self.references(t),
+                      (lambda preview: self._wrench.forecast(preview, st.cstate, partner)) if jerk else None, self.path)
         if formed is None:
             return None
         preview, ws = formed
@@ -180,16 +215,24 @@ class WalkingSimulation:
         guess = active = None
         if self._old is not None:
             chi_old, M_old, as_old = self._old
-            guess, active = hot_start(cfg.hot_start, lambda: shift_guess(chi_old, ws.N, M_old, ws.M), as_old, groups, hierarchy)
+            guess, active = hot_start(cfg.hot_start, lambda: shift_guess(chi_old, ws.N, M_old, ws.M, ws.variables.get("wrench", 0) // ws.N),
+                                      as_old, groups, hierarchy)
         form_s = time.perf_counter() - t0
         sol = self.solver.solve(hierarchy, guess=guess, active_set_guess=active,
                                 max_iterations=cfg.max_iterations, time_limit=cfg.time_limit)
         here = self._support_now(preview)
-        record = StepRecord(self.k, self.t_ms / 1000, st, self.cop.copy(), here, None, sol, preview, ws, form_s)
+        record = StepRecord(self.k, t, st, self.cop.copy(), here, None, sol, preview, ws, form_s)
+        if jerk:  # the CoP now, from the state and the wrench acting now (3.8)
+            w0 = sol.chi[ws.n - ws.variables["wrench"]:][:4] if "wrench" in ws.variables else None
+            record.wrench = self._wrench.acting(partner, w0)
+            record.cop = cop_of_state(st.cstate, record.wrench, cfg.mass, st.com_height, cfg.gravity)
         if sol.status is not Status.OPTIMAL:
             record.step_s = time.perf_counter() - t0
             return record
         self._old = (sol.chi.copy(), ws.M, sol.active_set)
+        if jerk:
+            self._wrench.remember(partner)
+            self.path = self.path + cfg.Ts_ms / 1000 * preview.intervals[0].velocity
         self._advance(record)
         record.step_s = time.perf_counter() - t0
         return record
@@ -226,10 +269,14 @@ class WalkingSimulation:
         self.support = self._first_interval_support(record.preview)
         previous = fsm.type
         fsm.shift_time(cfg.Ts_ms)
-        interval = record.preview.intervals[0].T
-        model = _transition(cfg.Ts_ms / 1000, record.program_step.omega, interval)
-        z1 = plan["cop"][0]
-        cstate = model.A @ st.cstate + model.B @ z1
+        if cfg.control == "com_jerk":  # the jerk of the first interval for T_s (3.14)
+            z1 = plan["cop"][0]
+            cstate = jerk_advance(st.cstate, record.solution.chi[:2], cfg.Ts_ms / 1000)
+        else:
+            interval = record.preview.intervals[0].T
+            model = _transition(cfg.Ts_ms / 1000, record.program_step.omega, interval)
+            z1 = plan["cop"][0]
+            cstate = model.A @ st.cstate + model.B @ z1
         feet = dict(st.feet)
         if fsm.type is StanceType.TDS and fsm.tds_started and previous in _SS:
             landing_left = previous is StanceType.RSS

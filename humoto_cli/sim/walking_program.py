@@ -31,17 +31,41 @@ REGIONS = {
 REFERENCES = {"walk_velocity": "the gait's CoM velocity reference of each interval, world frame (2N, m/s)"}
 
 
-def shift_guess(old: np.ndarray, N: int, M_old: int, M: int) -> np.ndarray:
-    """The previous solution shifted by one interval (Humoto's ``guessSolution``): the CoP
-    block loses its first interval (zero appended); footsteps are kept, lose the first
-    (one was made) or gain a zero one at the end (a new one entered the horizon)."""
-    cop, steps = old[: 2 * N], old[2 * N:]
-    guess = np.zeros(2 * N + 2 * M)
-    guess[: 2 * N - 2] = cop[2:]
+#: WPG v.03 (control com_jerk): chi = [com_jerk, footsteps(, wrench)]
+WRENCH_EXPRESSIONS = {
+    "com_state": EXPRESSIONS["com_state"],
+    "com_position": EXPRESSIONS["com_position"],
+    "com_velocity": EXPRESSIONS["com_velocity"],
+    "com_acceleration": EXPRESSIONS["com_acceleration"],
+    "com_jerk": "CoM jerk of each interval = the variable com_jerk (2N, m/s³)",
+    "wrench": "external wrench (n^y, f^x, n^x, f^y) at the end of each interval, on the robot at its CoM (4N)",
+    "wrench_force": "the [f^x, f^y] rows of wrench (2N, N)",
+    "wrench_torque": "the [n^x, n^y] rows of wrench (2N, N·m)",
+    "cop": "CoP in the world frame, with the wrench terms (3.22) (2N, m)",
+    "cop_local": "CoP in the frame of each interval's support (3.31) (2N, m)",
+    "footsteps_local": EXPRESSIONS["footsteps_local"],
+    "footsteps": EXPRESSIONS["footsteps"],
+    "com_position_error": "CoM position minus the reference path (the integrated velocity reference) (2N, m)",
+    "com_velocity_error": "CoM velocity minus the velocity reference (2N, m/s)",
+}
+WRENCH_REFERENCES = {**REFERENCES, "com_path": "the reference path: the CoM velocity reference integrated from the start (world, 2N, m)"}
+
+
+def shift_guess(old: np.ndarray, N: int, M_old: int, M: int, wrench_width: int = 0) -> np.ndarray:
+    """The previous solution shifted by one interval (Humoto's ``guessSolution``): the
+    per-interval block (CoP or CoM jerk) loses its first interval (zero appended); footsteps
+    are kept, lose the first (one was made) or gain a zero one at the end (a new one entered
+    the horizon); a decided wrench (``wrench_width`` values per interval, after the footsteps)
+    shifts like the first block."""
+    head, steps, tail = old[: 2 * N], old[2 * N: 2 * N + 2 * M_old], old[2 * N + 2 * M_old:]
+    guess = np.zeros(2 * N + 2 * M + wrench_width * N)
+    guess[: 2 * N - 2] = head[2:]
     if M == M_old:
-        guess[2 * N:] = steps
+        guess[2 * N: 2 * N + 2 * M] = steps
     elif M < M_old:
-        guess[2 * N:] = steps[2:2 + 2 * M]
+        guess[2 * N: 2 * N + 2 * M] = steps[2:2 + 2 * M]
     else:
         guess[2 * N: 2 * N + 2 * M_old] = steps
+    if wrench_width:
+        guess[2 * N + 2 * M: 2 * N + 2 * M + wrench_width * (N - 1)] = tail[wrench_width:]
     return guess

@@ -82,6 +82,7 @@ class RobotSpec(Strict):
     model_config = ConfigDict(title="hmt robot", json_schema_extra={"$id": "https://hmt.dev/schemas/robot.schema.json"})
     kind: Literal["robot"]
     name: str
+    mass: float | None = Field(None, gt=0, allow_inf_nan=False, description="kg; needed by a com_jerk controller (WPG v.03)")
     feet: FeetSpec
     initial_state: InitialStateSpec
 
@@ -96,8 +97,19 @@ class HorizonSpec(Strict):
 
 class PointMassModelSpec(Strict):
     type: Literal["point_mass"]
-    control: Literal["cop_position"] = Field(description="the CoP at the end of each interval (1.17-1.27)")
+    control: Literal["cop_position", "com_jerk"] = Field(
+        description="cop_position: the CoP at the end of each interval (WPG v.04, 1.17-1.27); com_jerk: the CoM jerk "
+        "with an external wrench at the CoM (WPG v.03, 3.1-3.31)")
     gravity: float = Field(9.8, gt=0)
+    wrench: Literal["predicted", "decision"] = Field(
+        "predicted", description="com_jerk: the wrench of the horizon is predicted from the measured one (3.40-3.41), or "
+        "is a decision variable of the QP (the leader, 3.52-3.53)")
+    prediction: Literal["constant", "linear"] = Field(
+        "constant", description="com_jerk: the measured wrench held over the horizon (3.40, the constant-acceleration model "
+        "of the partner) or extrapolated at its measured rate (3.41, the constant-jerk model)")
+    object_offset: Literal["constant", "predicted_com"] = Field(
+        "constant", description="com_jerk, a carried object: its offset from the CoM held constant (3.46), or the object "
+        "moving at the reference velocity and the offset following the predicted CoM (3.47-3.49)")
 
 
 Stance = Literal["ds", "lss", "rss"]
@@ -198,6 +210,41 @@ class ReferencesSpec(Strict):
     last_stance_com_velocity: Reference = [0.0, 0.0]
 
 
+class CarriedObjectSpec(Strict):
+    mass: float = Field(ge=0, allow_inf_nan=False, description="kg")
+    offset: Vec3 = Field(description="object CoM relative to the robot CoM (m, world axes), held there")
+
+
+class WrenchSegmentSpec(Strict):
+    """From ``at`` on: ``force + force_rate (t - at)`` and the same for the torque, in the
+    sensor frame."""
+
+    at: float = Field(ge=0, description="s")
+    force: Vec3 = [0.0, 0.0, 0.0]
+    torque: Vec3 = [0.0, 0.0, 0.0]
+    force_rate: Vec3 = Field([0.0, 0.0, 0.0], description="N/s")
+    torque_rate: Vec3 = Field([0.0, 0.0, 0.0], description="N·m/s")
+
+
+class SensorFrameSpec(Strict):
+    position: Vec3 = Field([0.0, 0.0, 0.0], description="origin relative to the robot CoM (m, world axes)")
+    yaw: float = Field(0.0, description="rad, about z")
+
+
+class PartnerSpec(Strict):
+    """A partner's wrench on the robot: a time profile measured in a sensor frame (moved to
+    the CoM, 3.42-3.43), and a resistance to the robot's velocity ``-damping ċ``."""
+
+    profile: list[WrenchSegmentSpec] = []
+    frame: SensorFrameSpec = SensorFrameSpec()
+    damping: float = Field(0.0, ge=0, description="N·s/m")
+
+
+class ExternalWrenchSpec(Strict):
+    object: CarriedObjectSpec | None = None
+    partner: PartnerSpec | None = None
+
+
 class OutputSpec(Strict):
     preview: bool = Field(True, description="write the horizon's plan on /hmt/preview")
 
@@ -212,5 +259,6 @@ class ScenarioSpec(Strict):
     overrides: dict[str, Any] = Field({}, description="dotted.key: value, applied to the controller")
     initial_state: InitialStateSpec | None = Field(None, description="default: the robot's")
     references: ReferencesSpec
+    external_wrench: ExternalWrenchSpec | None = Field(None, description="what acts on the robot besides its feet (com_jerk controllers)")
     duration: Union[Seconds, Literal["until_plan_ends"]] = "until_plan_ends"
     output: OutputSpec = OutputSpec()

@@ -5,7 +5,7 @@ state, references.  Loading and overrides: :mod:`humoto_cli.spec.documents`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -17,13 +17,15 @@ from ..modules.preview_horizon import WalkReferences
 from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
 from ..sim.program import Program
 from ..sim.walking import Foot, WalkingConfig, WalkingSimulation, WalkingState, form
-from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS
+from ..modules.wrench import Environment, ForceSegment, yaw_rotation
+from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS, WRENCH_EXPRESSIONS, WRENCH_REFERENCES
 from .documents import Catalog, Documents, check_task_rows, compile_program, load_documents
 from .validation import validate
 from .walking import InitialStateSpec, MpcSpec, RobotSpec, ScenarioSpec, milliseconds
 from .yaml_loader import Document
 
 CATALOG = Catalog(EXPRESSIONS, REGIONS, REFERENCES)
+WRENCH_CATALOG = Catalog(WRENCH_EXPRESSIONS, REGIONS, WRENCH_REFERENCES)  # WPG v.03
 
 
 @dataclass
@@ -79,9 +81,16 @@ def compile_scenario(docs: Documents) -> Scenario:
     scenario = validate(ScenarioSpec, sdoc)
     controller = validate(MpcSpec, cdoc)
     robot = validate(RobotSpec, rdoc)
-    program = compile_program(controller, cdoc, CATALOG)
+    jerk = controller.model.control == "com_jerk"
+    program = compile_program(controller, cdoc, WRENCH_CATALOG if jerk else CATALOG)
     initial_spec = scenario.initial_state or robot.initial_state
     config = _config(controller, cdoc, robot, program)
+    if jerk:
+        if robot.mass is None:
+            raise SpecError([rdoc.error(("name",), "a com_jerk controller (WPG v.03) needs the robot's 'mass' (kg)")])
+        config = replace(config, environment=environment(scenario, controller.model.gravity))
+    elif scenario.external_wrench is not None:
+        raise SpecError([sdoc.error(("external_wrench",), "an external wrench needs a controller with model.control: com_jerk (WPG v.03)")])
     initial = initial_state(initial_spec)
     if initial.stance is not config.timing.first_stance:
         where = (sdoc, ("initial_state", "stance")) if scenario.initial_state else (rdoc, ("initial_state", "stance"))
@@ -90,6 +99,23 @@ def compile_scenario(docs: Documents) -> Scenario:
     out = Scenario(scenario, controller, robot, config, initial, docs.as_dict(), docs.files())
     _probe(out)
     return out
+
+
+def environment(scenario: ScenarioSpec, gravity: float) -> Environment:
+    """What acts on the robot besides its feet (see :class:`Environment`)."""
+    w = scenario.external_wrench
+    if w is None:
+        return Environment(gravity=gravity)
+    obj, partner = w.object, w.partner
+    arr = lambda v: np.array(v, dtype=float)  # noqa: E731
+    kw = {}
+    if obj is not None:
+        kw.update(object_mass=obj.mass, object_offset=arr(obj.offset))
+    if partner is not None:
+        kw.update(profile=tuple(ForceSegment(s.at, arr(s.force + s.torque), arr(s.force_rate + s.torque_rate)) for s in partner.profile),
+                  sensor_rotation=yaw_rotation(partner.frame.yaw), sensor_position=arr(partner.frame.position),
+                  damping=partner.damping)
+    return Environment(gravity=gravity, **kw)
 
 
 def initial_state(spec: InitialStateSpec) -> WalkingState:
@@ -131,7 +157,8 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: Program) -> Wa
         timing=timing, N=h.N, T_ms=T, Ts_ms=Ts, Ttds_ms=Ttds, yaw_increment=g.yaw_increment,
         step_height=g.step_height, gravity=c.model.gravity, program=program, method=c.solver.method,
         backend=c.solver.backend, max_iterations=c.solver.max_iterations, time_limit=c.solver.time_limit,
-        hot_start=c.solver.hot_start)
+        hot_start=c.solver.hot_start, control=c.model.control, mass=robot.mass, wrench=c.model.wrench,
+        prediction=c.model.prediction, object_offset=c.model.object_offset)
 
 
 def _probe(s: Scenario) -> None:

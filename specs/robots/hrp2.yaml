@@ -1,6 +1,7 @@
 # HRP-2 (the original's RobotFootParameters defaults and initial_state_hrp2.yaml).
 kind: robot
 name: HRP-2
+mass: 38.05487                       # kg, the original wpg03 RobotParameters (used by com_jerk controllers)
 feet:                                # metres; footsteps relative to the preceding support foot
   max_step_length: 0.2
   min_feet_distance: 0.19
