@@ -136,8 +136,13 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
             offset[:, 0], offset[:, 2] = m_o * g * obj[:, 0], -m_o * g * obj[:, 1]
             F = Affine(F.M + W @ c.M, F.m + W @ c.m + offset.ravel(), "fixed")
         if decision_wrench:  # (3.52)
-            F = Affine(F.M + pad(np.eye(nW), nJ + nP), F.m, "fixed")
+            F = F + e["wrench_decided"]
         return F
+
+    def decided(e) -> Affine:
+        if not decision_wrench:
+            raise ValueError("the expression wrench_decided needs model.wrench: decision")
+        return Affine(pad(np.eye(nW), nJ + nP), np.zeros(nW), "fixed")
 
     def cop(e) -> Affine:  # (3.22)
         F = e["wrench"]
@@ -163,7 +168,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
         "com_state": lambda e: state,
         "com_position": lambda e: rows(pos), "com_velocity": lambda e: rows(vel), "com_acceleration": lambda e: rows(acc),
         "com_jerk": lambda e: Affine(np.eye(nJ, n), np.zeros(nJ), "interval"),
-        "wrench": wrench,
+        "wrench": wrench, "wrench_decided": decided,
         "wrench_force": planar_rows(FORCE_ROWS), "wrench_torque": planar_rows(TORQUE_ROWS),
         "cop": cop, "cop_local": cop_local,
         "footsteps_local": lambda e: Affine(np.eye(nP, n, nJ), np.zeros(nP), "step"),

@@ -7,7 +7,7 @@
 kind: mpc
 extends: controller.yaml
 name: wpg03_follower
-gait: {steps: 10}
+gait: {steps: 14}                          # walking through the 14 N part of the follower scenario
 tasks:
   impedance: {expression: "0.01 * com_acceleration + com_velocity - 0.01 * wrench_force", track: 0.0, gain: 0.707106781186548}
 hierarchy:
