@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Optional
@@ -211,6 +212,82 @@ def analyze(
         table.add_row(r.version, r.status, str(r.steps), f"{h['median']:.1e}", f"{h['max']:.1e}", f"{c['median']:.1e}",
                       f"{c['max']:.1e}", "-" if r.deviation is None else f"{r.deviation:.0e}", f"{(j['solve_median_s'] or 0) * 1e3:.2f}")
     Console(highlight=False).print(table)
+
+
+def _load_runs(paths: list[Path]):
+    from .view.runs import LogError, load_run
+
+    try:
+        runs = [load_run(p) for p in paths]
+    except LogError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
+    if len({r.family for r in runs}) > 1:
+        raise _fail(ExitCode.INVALID_INPUT, "runs of walking and of Pepper cannot be overlaid")
+    return runs
+
+
+@app.command()
+def view(
+    runs: Annotated[list[Path], typer.Argument(help="One or more MCAP logs of `hmt simulate` (overlaid in distinct colours).")],
+    port: Annotated[int, typer.Option(min=0, max=65535, help="Port (0: any free one; a busy port moves to the next free one).")] = 8080,
+    host: Annotated[str, typer.Option(help="Address to bind (loopback by default).")] = "127.0.0.1",
+    html: Annotated[Optional[Path], typer.Option("--html", help="Write one self-contained HTML file that plays back offline, and exit.")] = None,
+    screenshot: Annotated[Optional[Path], typer.Option("--screenshot", help="Take a PNG of the viewer in headless Chromium, and exit.")] = None,
+    step: Annotated[int, typer.Option(min=0, help="The control step shown first.")] = 0,
+) -> None:
+    """Play runs back in the browser (viser): feet, support, CoM, CoP and the plan, or
+    Pepper's base, body and wheels; timeline, play/pause, speed and plots."""
+    loaded = _load_runs(runs)
+    if html is not None:
+        from .view.app import export_html
+
+        try:
+            export_html(loaded, html)
+        except OSError as exc:
+            raise _fail(ExitCode.INVALID_INPUT, f"cannot write {html}: {exc.strerror}") from None
+        typer.echo(f"wrote {html}")
+        return
+    from .view.app import Viewer
+
+    viewer = Viewer(loaded, host=host, port=port)
+    viewer.show(step)
+    try:
+        if screenshot is not None:
+            from .view.browser import screenshot_viewer
+
+            try:
+                screenshot_viewer(viewer.url, screenshot, "step")
+            except RuntimeError as exc:
+                raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
+            typer.echo(f"wrote {screenshot}")
+            return
+        typer.echo(f"hmt view: {viewer.url} (Ctrl-C stops)")
+        sys.stdout.flush()
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        typer.echo("stopped", err=True)
+    finally:
+        viewer.stop()
+
+
+@app.command()
+def plot(
+    runs: Annotated[list[Path], typer.Argument(help="One or more MCAP logs of `hmt simulate` (overlaid).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="The figure: .png, .pdf or .svg.")],
+) -> None:
+    """Static figures: the plane (CoM, CoP, feet / base, body) and x / y over time with the
+    support bounds (Pepper: CoP relative to the base, and the wheel speeds)."""
+    from .view.plot import write_figure
+
+    if output.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise _fail(ExitCode.INVALID_INPUT, f"{output}: the figure must be .png, .pdf or .svg")
+    loaded = _load_runs(runs)
+    try:
+        write_figure(loaded, output)
+    except OSError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, f"cannot write {output}: {exc.strerror}") from None
+    typer.echo(f"wrote {output}")
 
 
 @contextmanager

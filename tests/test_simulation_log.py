@@ -20,9 +20,10 @@ def read(path):
     with open(path, "rb") as f:
         r = make_reader(f, validate_crcs=True)
         summary = r.get_summary()
-        schemas = {ch.topic: json.loads(summary.schemas[ch.schema_id].data) for ch in summary.channels.values()}
+        schemas = {ch.topic: json.loads(summary.schemas[ch.schema_id].data) for ch in summary.channels.values()
+                   if ch.message_encoding == "json"}  # (the Foxglove channels are protobuf: test_view.py)
         messages = {}
-        for _, ch, msg in r.iter_messages():
+        for _, ch, msg in r.iter_messages(topics=["/hmt/state", "/hmt/preview", "/hmt/run"]):  # the JSON channels
             messages.setdefault(ch.topic, []).append((msg.log_time, json.loads(msg.data)))
         meta = {m.name: m.metadata for m in r.iter_metadata()}
         attachments = {a.name: a.data for a in r.iter_attachments()}

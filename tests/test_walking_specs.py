@@ -202,5 +202,6 @@ def test_scheduled_references_initial_state_and_output(copied, tmp_path):
     assert hmt("simulate", str(sc), "-o", str(out)).exit_code == 0
     from mcap.reader import make_reader
     with open(out, "rb") as f:
-        counts = make_reader(f).get_summary().statistics.channel_message_counts
-    assert sum(counts.values()) == len(records) + 1  # the states and the run status: no preview
+        summary = make_reader(f).get_summary()
+    counts = {summary.channels[c].topic: n for c, n in summary.statistics.channel_message_counts.items()}
+    assert counts == {"/hmt/state": len(records), "/hmt/run": 1, "/tf": len(records), "/scene": len(records)}  # no preview

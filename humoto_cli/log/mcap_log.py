@@ -1,7 +1,8 @@
 """Writing an MCAP log atomically: to a hidden temporary file next to the target, renamed
 when complete; removed when the run is interrupted or crashes, so that a file at the target
-path is always a finished log.  Channels carry JSON messages with a JSON Schema each;
-``log_time`` is the simulated time in integer nanoseconds.
+path is always a finished log.  Channels carry JSON messages with a JSON Schema each, or
+protobuf messages with their FileDescriptorSet (the Foxglove types); ``log_time`` is the
+simulated time in integer nanoseconds.
 """
 
 from __future__ import annotations
@@ -12,13 +13,14 @@ from pathlib import Path
 
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
+from mcap_protobuf.schema import register_schema
 
 from .. import __version__
 
 
 class McapLog:
     def __init__(self, path: str | Path, channels: dict[str, dict], metadata: dict[str, str] | None = None,
-                 attachments: dict[str, bytes] | None = None) -> None:
+                 attachments: dict[str, bytes] | None = None, protobuf_channels: dict[str, type] | None = None) -> None:
         self.path = Path(path)
         self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.partial")
         self._file = open(self.tmp, "wb")
@@ -29,6 +31,9 @@ class McapLog:
             sid = self._writer.register_schema(schema.get("title", topic), SchemaEncoding.JSONSchema,
                                                json.dumps(schema).encode())
             self._channels[topic] = self._writer.register_channel(topic, MessageEncoding.JSON, sid)
+        for topic, message_type in (protobuf_channels or {}).items():
+            sid = register_schema(self._writer, message_type)
+            self._channels[topic] = self._writer.register_channel(topic, MessageEncoding.Protobuf, sid)
         self._writer.add_metadata("hmt", {"version": __version__, **(metadata or {})})
         for name, data in (attachments or {}).items():
             self._writer.add_attachment(create_time=0, log_time=0, name=name, media_type="application/yaml", data=data)
@@ -38,6 +43,12 @@ class McapLog:
         ns = int(round(t * 1e9))
         self._writer.add_message(self._channels[topic], log_time=ns, publish_time=ns, sequence=self.count,
                                  data=json.dumps(message, separators=(",", ":")).encode())
+        self.count += 1
+
+    def write_protobuf(self, topic: str, t: float, message) -> None:
+        ns = int(round(t * 1e9))
+        self._writer.add_message(self._channels[topic], log_time=ns, publish_time=ns, sequence=self.count,
+                                 data=message.SerializeToString())
         self.count += 1
 
     def close(self) -> Path:

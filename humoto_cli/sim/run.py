@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..core.hierarchy import Status
+from ..log import foxglove_scene
 from ..log.mcap_log import McapLog
 from .program import NonFiniteData
 
@@ -36,8 +37,9 @@ class RunResult:
 
 def simulate(s, output: str | Path | None = None, on_step: Callable | None = None) -> RunResult:
     """Run the compiled scenario ``s`` (walking or Pepper: it provides ``simulation()``,
-    ``max_steps()`` and its log ``messages``); with ``output`` write the MCAP log (complete
-    even when a solve fails: the failure is its last ``/hmt/run`` message).  Interrupting
+    ``max_steps()``, its log ``messages`` and ``foxglove_scene``); with ``output`` write the
+    MCAP log (complete even when a solve fails: the failure is its last ``/hmt/run`` message)
+    with the Foxglove channels ``/tf`` and ``/scene`` beside the ``/hmt/*`` ones.  Interrupting
     leaves no file behind."""
     sim = s.simulation()
     messages = s.messages
@@ -45,9 +47,10 @@ def simulate(s, output: str | Path | None = None, on_step: Callable | None = Non
     log = None
     if output is not None:
         log = McapLog(output, messages.schemas(),
-                      metadata={"scenario": s.name,
-                                "method": s.config.method, "backend": s.config.backend},
-                      attachments={name: path.read_bytes() for name, path in s.files.items()})
+                      metadata={"scenario": s.name, "family": s.family,
+                                "method": s.config.method, "backend": s.config.backend, **s.view_metadata()},
+                      attachments={name: path.read_bytes() for name, path in s.files.items()},
+                      protobuf_channels=foxglove_scene.CHANNELS)
     try:
         def record(rec) -> None:
             msg = messages.state_message(rec)
@@ -57,8 +60,12 @@ def simulate(s, output: str | Path | None = None, on_step: Callable | None = Non
             result.solve_s.append(rec.solution.backend_time_s)
             if log is not None:
                 log.write("/hmt/state", rec.t, msg)
-                if s.spec.output.preview:
-                    log.write("/hmt/preview", rec.t, messages.preview_message(rec))
+                preview = messages.preview_message(rec) if s.spec.output.preview else None
+                if preview is not None:
+                    log.write("/hmt/preview", rec.t, preview)
+                tf, scene = s.foxglove_scene(msg, preview)
+                log.write_protobuf("/tf", rec.t, tf)
+                log.write_protobuf("/scene", rec.t, scene)
             if on_step is not None:
                 on_step(rec)
 

@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SpecError
-from ..log import pepper_messages
+from ..log import foxglove_scene, pepper_messages
 from ..models.two_point_mass import EXPRESSIONS, REFERENCES, REGIONS, Limits, TwoPointMass
 from ..modules.motion_plan import MotionPlan, Segment
 from ..modules.wheels import Wheel, wheel_matrix
@@ -38,6 +39,15 @@ class PepperScenario:
     files: dict[str, Path]
 
     messages = pepper_messages  # the log's channels and messages
+    family = "pepper"
+
+    def foxglove_scene(self, state: dict, preview: dict | None):
+        return foxglove_scene.pepper_scene(state, preview, self.config.limits.cop_half_side)
+
+    def view_metadata(self) -> dict[str, str]:
+        """What the viewer draws that the messages do not carry."""
+        return {"cop_half_side": repr(self.config.limits.cop_half_side), "max_wheel_velocity": repr(self.robot.max_wheel_velocity),
+                "wheel_positions": json.dumps([list(w.position) for w in self.robot.wheels])}
 
     @property
     def name(self) -> str:

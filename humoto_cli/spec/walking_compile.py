@@ -5,13 +5,14 @@ state, references.  Loading and overrides: :mod:`humoto_cli.spec.documents`.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import Diagnostic, SpecError
-from ..log import walking_messages
+from ..log import foxglove_scene, walking_messages
 from ..modules.feet import FootParameters
 from ..modules.preview_horizon import WalkReferences
 from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
@@ -43,6 +44,15 @@ class Scenario:
         return self.spec.name or self.files["scenario.yaml"].stem
 
     messages = walking_messages  # the log's channels and messages
+    family = "walking"
+
+    def foxglove_scene(self, state: dict, preview: dict | None):
+        f = self.robot.feet
+        return foxglove_scene.walking_scene(state, preview, (f.foot_length, f.foot_width))
+
+    def view_metadata(self) -> dict[str, str]:
+        """What the viewer draws that the messages do not carry."""
+        return {"foot_size": json.dumps([self.robot.feet.foot_length, self.robot.feet.foot_width])}
 
     def simulation(self) -> WalkingSimulation:
         return WalkingSimulation(self.config, self.initial, self.references)

@@ -1,0 +1,88 @@
+"""Reading a run's MCAP log for the viewer and the plots: the ``/hmt/state`` and
+``/hmt/preview`` messages (validated by their pydantic models) as arrays, one row per control
+step.  World frame, metres, seconds, radians."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from mcap.reader import make_reader
+
+from ..log import pepper_messages, walking_messages
+
+
+class LogError(ValueError):
+    """A file that is not a run log of hmt."""
+
+
+@dataclass
+class Run:
+    name: str
+    family: str  # "walking" | "pepper"
+    t: np.ndarray  # (K,)
+    states: list[dict]
+    previews: list[dict | None]
+    status: str = "optimal"
+    metadata: dict = field(default_factory=dict)
+
+    # -- common arrays ----------------------------------------------------------------------
+    @property
+    def steps(self) -> int:
+        return len(self.states)
+
+    def cop(self) -> np.ndarray:
+        return np.array([s["cop"] for s in self.states]).reshape(-1, 2)
+
+    def solve_time(self) -> np.ndarray:
+        return np.array([s["solver"]["time_s"] for s in self.states])
+
+    def mass_position(self) -> np.ndarray:
+        """The CoM (walking) or the body (Pepper) [x, y, z] of every step."""
+        key = "com" if self.family == "walking" else "body"
+        return np.array([s[key]["position"] for s in self.states]).reshape(-1, 3)
+
+    def base(self) -> np.ndarray:
+        """Pepper: [x, y, yaw] of the base of every step."""
+        return np.array([[*s["base"]["position"], s["base"]["yaw"]] for s in self.states]).reshape(-1, 3)
+
+    def index_at(self, t: float) -> int:
+        """The last step at or before ``t``."""
+        return int(np.clip(np.searchsorted(self.t, t + 1e-9, side="right") - 1, 0, self.steps - 1))
+
+
+def load_run(path: str | Path) -> Run:
+    """The run logged in ``path`` (raises :class:`LogError` for anything else)."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            reader = make_reader(f)
+            summary = reader.get_summary()
+            schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()} if summary else {}
+            state_schema = schemas.get("/hmt/state")
+            if state_schema not in ("hmt.walking.State", "hmt.pepper.State"):
+                raise LogError(f"{path}: not an hmt run log (no /hmt/state channel)")
+            family = "walking" if state_schema == "hmt.walking.State" else "pepper"
+            models = (walking_messages if family == "walking" else pepper_messages).CHANNELS
+            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+            states, previews, status = [], {}, "optimal"
+            for _, channel, message in reader.iter_messages(topics=["/hmt/state", "/hmt/preview", "/hmt/run"]):
+                data = json.loads(message.data)
+                if channel.topic == "/hmt/state":
+                    states.append(models["/hmt/state"].model_validate(data).model_dump(exclude_none=True))
+                elif channel.topic == "/hmt/preview":
+                    previews[data["step"]] = data
+                else:
+                    status = data["status"]
+    except FileNotFoundError:
+        raise LogError(f"{path}: no such file") from None
+    except LogError:
+        raise
+    except Exception as exc:  # a truncated or foreign file
+        raise LogError(f"{path}: cannot read the log ({exc})") from None
+    if not states:
+        raise LogError(f"{path}: the log has no control steps")
+    return Run(metadata.get("hmt", {}).get("scenario", path.stem), family, np.array([s["t"] for s in states]), states,
+               [previews.get(s["step"]) for s in states], status, metadata)
