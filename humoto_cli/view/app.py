@@ -11,6 +11,8 @@ sends a few kilobytes per move.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import threading
 import time
@@ -172,7 +174,8 @@ def export_html(runs: list[Run], output: Path, frames: int = 400) -> Path:
 
     import viser
 
-    server = viser.ViserServer(host="127.0.0.1", port=0, label="hmt view", verbose=False)
+    with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: this server is only a recorder
+        server = viser.ViserServer(host="127.0.0.1", port=0, label="hmt view", verbose=False)
     try:
         scenes = _setup_scene(server, runs)
         lead = runs[0]
@@ -186,7 +189,8 @@ def export_html(runs: list[Run], output: Path, frames: int = 400) -> Path:
                 rec.insert_sleep(float(lead.t[ks[a + 1]] - t))
         html = rec.as_html()
     finally:
-        server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
     tmp = output.with_name(f".{output.name}.{os.getpid()}.partial")
     try:
         tmp.write_text(html, encoding="utf-8")

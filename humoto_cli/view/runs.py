@@ -24,9 +24,14 @@ class Run:
     family: str  # "walking" | "pepper"
     t: np.ndarray  # (K,)
     states: list[dict]
-    previews: list[dict | None]
+    previews: list[bytes | None]  # the raw /hmt/preview message of each step, decoded on demand
     status: str = "optimal"
     metadata: dict = field(default_factory=dict)
+
+    def preview(self, k: int) -> dict | None:
+        """The plan of step ``k`` (None when the run logged no preview)."""
+        raw = self.previews[k]
+        return None if raw is None else json.loads(raw)
 
     # -- common arrays ----------------------------------------------------------------------
     @property
@@ -68,14 +73,14 @@ def load_run(path: str | Path) -> Run:
             models = (walking_messages if family == "walking" else pepper_messages).CHANNELS
             metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
             states, previews, status = [], {}, "optimal"
+            state_model = models["/hmt/state"]
             for _, channel, message in reader.iter_messages(topics=["/hmt/state", "/hmt/preview", "/hmt/run"]):
-                data = json.loads(message.data)
                 if channel.topic == "/hmt/state":
-                    states.append(models["/hmt/state"].model_validate(data).model_dump(exclude_none=True))
+                    states.append(state_model.model_validate_json(message.data).model_dump(exclude_none=True))
                 elif channel.topic == "/hmt/preview":
-                    previews[data["step"]] = data
+                    previews[round(message.log_time)] = message.data  # one per step, at the step's time
                 else:
-                    status = data["status"]
+                    status = json.loads(message.data)["status"]
     except FileNotFoundError:
         raise LogError(f"{path}: no such file") from None
     except LogError:
@@ -85,4 +90,4 @@ def load_run(path: str | Path) -> Run:
     if not states:
         raise LogError(f"{path}: the log has no control steps")
     return Run(metadata.get("hmt", {}).get("scenario", path.stem), family, np.array([s["t"] for s in states]), states,
-               [previews.get(s["step"]) for s in states], status, metadata)
+               [previews.get(round(s["t"] * 1e9)) for s in states], status, metadata)

@@ -98,7 +98,7 @@ class RunScene:
         """Put the scene at step ``k`` of the run."""
         s, run = self.run.states[k], self.run
         self.cop.position = (s["cop"][0], s["cop"][1], 0.0)
-        preview = run.previews[k]
+        preview = run.preview(k)
         if run.family == "walking":
             c = s["com"]["position"]
             self.com.position = tuple(c)
