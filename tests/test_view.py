@@ -70,6 +70,9 @@ def test_foxglove_channels_of_walking_carry_the_state(logs, name):
         com = _entity(update, "com").spheres[0].pose.position
         cop = _entity(update, "cop").spheres[0].pose.position
         assert [com.x, com.y, com.z] == c and [cop.x, cop.y] == s["cop"]
+        if "wrench" in s:  # WPG v.03: the force drawn from the CoM, 0.02 m per N
+            a, b = _entity(update, "force").lines[0].points
+            assert [a.x, a.y, a.z] == c and [b.x, b.y, b.z] == pytest.approx(np.add(c, 0.02 * np.array(s["wrench"]["force"])))
         for side, foot in s["feet"].items():
             cube = _entity(update, f"foot_{side}").cubes[0]
             p = cube.pose.position
@@ -215,3 +218,28 @@ def test_the_offline_html_plays_from_disk(logs, tmp_path):
         assert float(times[1]) > float(times[0])  # the displayed time followed the bar
         assert shots[0] != shots[1] and all(_not_blank(s) for s in shots)
         assert external == []
+
+
+def test_overlaid_runs_are_shown_at_the_same_time(logs):
+    """Two runs in one viewer: moving to a step of the first shows the second at the same
+    time (its last step before), each in its own colour; the plots mark that time."""
+    from humoto_cli.view.app import Viewer
+    from humoto_cli.view.scene import PALETTE
+
+    a, b = load_run(logs["wpg04/walk_forward"]), load_run(logs["wpg04/turn"])
+    viewer = Viewer([a, b], port=0)
+    try:
+        for k in (0, 37, 73):
+            viewer.show(k)
+            t = a.t[k]
+            for scene, run in zip(viewer.scenes, (a, b)):
+                j = run.index_at(t)
+                assert np.allclose(scene.com.position, run.states[j]["com"]["position"])
+                assert np.allclose(scene.cop.position[:2], run.states[j]["cop"])
+            for handle, data in viewer._plots:
+                marker = np.asarray(handle.data[-1])
+                assert data[0][int(np.argmax(marker))] == pytest.approx(t, abs=0.1)  # the spike at the current time
+        assert viewer.scenes[0].feet["left"].color != viewer.scenes[1].feet["left"].color
+        assert tuple(viewer.scenes[1].feet["left"].color) == PALETTE[1]
+    finally:
+        viewer.stop()

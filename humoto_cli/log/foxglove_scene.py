@@ -79,6 +79,9 @@ def walking_scene(state: dict, preview: dict | None, foot_size: tuple[float, flo
     entities.append(_entity(t, "com", spheres=[SpherePrimitive(pose=_pose(*com), size=Vector3(x=0.05, y=0.05, z=0.05), color=_color(_COM))]))
     entities.append(_entity(t, "cop", spheres=[SpherePrimitive(pose=_pose(cop[0], cop[1], 0.0), size=Vector3(x=0.02, y=0.02, z=0.02),
                                                                color=_color(_COP))]))
+    if "wrench" in state:  # WPG v.03: the external force on the CoM, 0.02 m per N
+        f = state["wrench"]["force"]
+        entities.append(_entity(t, "force", lines=[_line([tuple(com), tuple(c + 0.02 * fc for c, fc in zip(com, f))], (0.8, 0.0, 0.5, 1.0))]))
     sup = state["support"]
     entities.append(_entity(t, "support", lines=[_line(_rectangle(sup["frame"]["position"], sup["frame"]["yaw"], sup["cop_lower"],
                                                                   sup["cop_upper"]), _SUPPORT, loop=True)]))

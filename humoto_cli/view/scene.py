@@ -2,7 +2,8 @@
 
 Walking: feet as boxes with their yaw (the swinging foot where its trajectory is), the region
 that holds the CoP now, the CoM and CoP paths and their current points, the plan of the step
-(CoP path and footsteps), and every foot placement of the run.  Pepper: the base disc with its
+(CoP path and footsteps), every foot placement of the run, and for WPG v.03 the external
+force on the CoM (``FORCE_SCALE`` m per N).  Pepper: the base disc with its
 heading, the body mass, the CoP and its square, the base and CoP paths, the wheel speeds as
 labels at the wheels.  World frame, z up, metres.
 """
@@ -18,6 +19,7 @@ from .runs import Run
 #: one colour per run when several are overlaid (RGB 0-255)
 PALETTE = ((40, 110, 255), (230, 70, 40), (30, 160, 60), (150, 60, 200), (200, 140, 20))
 _MAX_PLAN_STEPS = 8
+FORCE_SCALE = 0.02  # m per N for the drawn external force
 
 
 def _yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
@@ -80,6 +82,9 @@ class RunScene:
                                                  thickness=2, thickness_units="screen")
             self.plan_steps = [sc.add_box(f"{root}/plan/footsteps/{j}", color=(240, 160, 30), dimensions=(length, width, 0.004),
                                           opacity=0.6, visible=False) for j in range(_MAX_PLAN_STEPS)]
+            # WPG v.03: the external force on the CoM, FORCE_SCALE m per N
+            self.force = sc.add_line_segments(f"{root}/force", _segments(np.zeros((2, 3)), 0.0), colors=(200, 0, 120),
+                                              thickness=4, thickness_units="screen", visible="wrench" in run.states[0])
         else:
             base = run.base()
             sc.add_line_segments(f"{root}/base_path", _segments(base[:, :2], 0.0), colors=color, thickness=3, thickness_units="screen")
@@ -107,6 +112,9 @@ class RunScene:
             for side, f in s["feet"].items():
                 self.feet[side].position = (f["position"][0], f["position"][1], f["position"][2] + 0.005)
                 self.feet[side].wxyz = _yaw_wxyz(f["yaw"])
+            if "wrench" in s:
+                f = np.asarray(s["wrench"]["force"])
+                self.force.points = _segments(np.array([c, np.asarray(c) + FORCE_SCALE * f]), 0.0)
             sup = s["support"]
             self.support.points = _loop(_rectangle(sup["frame"]["position"], sup["frame"]["yaw"], sup["cop_lower"], sup["cop_upper"]), 0.003)
             if preview is not None:
