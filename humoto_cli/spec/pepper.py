@@ -8,12 +8,12 @@ velocity is in the robot frame.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import ConfigDict, Field, PositiveInt, model_validator
 
 from .problem import Entry, Strict
-from .walking import Duration, MpcSolverSpec, MpcTaskSpec, OutputSpec, Vec2
+from .walking import Duration, MpcSolverSpec, MpcTaskSpec, OutputSpec, ScenarioBase, Vec2
 
 
 # -- robot -----------------------------------------------------------------------------------
@@ -118,15 +118,9 @@ class SegmentSpec(Strict):
         return self
 
 
-class PepperScenarioSpec(Strict):
+class PepperScenarioSpec(ScenarioBase):
     model_config = ConfigDict(title="hmt scenario (Pepper)",
                               json_schema_extra={"$id": "https://hmt.dev/schemas/pepper-scenario.schema.json"})
-    kind: Literal["scenario"]
-    name: str | None = None
-    description: str | None = None
-    controller: str = Field(description="a kind: mpc file relative to this file, or a shipped name")
-    robot: str | None = Field(None, description="replaces the controller's robot (relative to this file)")
-    overrides: dict[str, Any] = Field({}, description="dotted.key: value, applied to the controller")
     initial_state: PepperInitialStateSpec | None = Field(None, description="default: the robot's")
     motion: list[SegmentSpec] = Field(min_length=1, description="segments, in order; the run lasts their total duration")
     output: OutputSpec = OutputSpec()

@@ -249,14 +249,19 @@ class OutputSpec(Strict):
     preview: bool = Field(True, description="write the horizon's plan on /hmt/preview")
 
 
-class ScenarioSpec(Strict):
-    model_config = ConfigDict(title="hmt scenario", json_schema_extra={"$id": "https://hmt.dev/schemas/scenario.schema.json"})
+class ScenarioBase(Strict):
+    """What every scenario has: its controller (and robot) and the overrides of the controller."""
+
     kind: Literal["scenario"]
     name: str | None = None
     description: str | None = None
     controller: str = Field(description="a kind: mpc file relative to this file, or a shipped name")
     robot: str | None = Field(None, description="replaces the controller's robot (relative to this file)")
     overrides: dict[str, Any] = Field({}, description="dotted.key: value, applied to the controller")
+
+
+class ScenarioSpec(ScenarioBase):
+    model_config = ConfigDict(title="hmt scenario", json_schema_extra={"$id": "https://hmt.dev/schemas/scenario.schema.json"})
     initial_state: InitialStateSpec | None = Field(None, description="default: the robot's")
     references: ReferencesSpec
     external_wrench: ExternalWrenchSpec | None = Field(None, description="what acts on the robot besides its feet (com_jerk controllers)")
