@@ -29,7 +29,7 @@ from ..modules.motion_plan import MotionPlan
 from ..modules.wheels import saturated, wheel_speeds
 from ..solvers import Solver
 from .loop import run_steps
-from .program import NonFiniteData, Program, hot_start
+from .program import NonFiniteData, Program, SolverSettings, hot_start
 
 
 @dataclass(frozen=True)
@@ -53,11 +53,7 @@ class PepperConfig:
     wheel_matrix: np.ndarray  # (wheels, 3)
     max_wheel_velocity: float
     program: Program
-    method: str = "lexicographic"
-    backend: str = "daqp"
-    max_iterations: int | None = None
-    time_limit: float | None = None
-    hot_start: str = "solution_and_active_set"
+    solver: SolverSettings = field(default_factory=SolverSettings)
 
 
 @dataclass
@@ -104,7 +100,7 @@ class PepperSimulation:
         self.config = config
         self.state = initial
         self.plan = plan
-        self.solver = Solver(config.method, config.backend)
+        self.solver = Solver(config.solver.method, config.solver.backend)
         self.t_ms = 0
         self.k = 0
         self._old: tuple[np.ndarray, ActiveSet] | None = None
@@ -136,10 +132,10 @@ class PepperSimulation:
         guess = active = None
         if self._old is not None:
             chi_old, as_old = self._old
-            guess, active = hot_start(cfg.hot_start, lambda: shift_solution(chi_old, ps.variables, ps.N), as_old, groups, hierarchy)
+            guess, active = hot_start(cfg.solver.hot_start, lambda: shift_solution(chi_old, ps.variables, ps.N), as_old, groups, hierarchy)
         form_s = time.perf_counter() - t0
         sol = self.solver.solve(hierarchy, guess=guess, active_set_guess=active,
-                                max_iterations=cfg.max_iterations, time_limit=cfg.time_limit)
+                                max_iterations=cfg.solver.max_iterations, time_limit=cfg.solver.time_limit)
         cop = st.base[:, 0] + cfg.model.cop_offset(st.base, st.body)
         wheels = wheel_speeds(cfg.wheel_matrix, st.yaw, st.base[:, 1], omega)
         record = PepperRecord(self.k, self.t_ms / 1000, st, cfg.model.body_height, omega, cop, wheels,

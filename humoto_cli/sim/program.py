@@ -26,6 +26,24 @@ from ..models.affine import Affine
 from ..spec.expressions import Node, evaluate
 
 
+@dataclass(frozen=True)
+class SolverSettings:
+    """How every control step is solved: method, backend, early termination (iterations per
+    backend call, seconds per solve) and what it starts from (``solution_and_active_set``,
+    ``solution``, ``active_set`` or ``none``, see :func:`hot_start`)."""
+
+    method: str = "lexicographic"
+    backend: str = "daqp"
+    max_iterations: int | None = None
+    time_limit: float | None = None
+    hot_start: str = "solution_and_active_set"
+
+    @classmethod
+    def of(cls, spec) -> SolverSettings:
+        """From a controller's ``solver`` spec."""
+        return cls(spec.method, spec.backend, spec.max_iterations, spec.time_limit, spec.hot_start)
+
+
 class NonFiniteData(RuntimeError):
     """The state or a task of a step is not finite (a diverging model, an absurd gain)."""
 

@@ -48,7 +48,7 @@ def simulate(s, output: str | Path | None = None, on_step: Callable | None = Non
     if output is not None:
         log = McapLog(output, messages.schemas(),
                       metadata={"scenario": s.name, "family": s.family,
-                                "method": s.config.method, "backend": s.config.backend, **s.view_metadata()},
+                                "method": s.config.solver.method, "backend": s.config.solver.backend, **s.view_metadata()},
                       attachments={name: path.read_bytes() for name, path in s.files.items()},
                       protobuf_channels=foxglove_scene.CHANNELS)
     try:

@@ -34,7 +34,7 @@ from ..modules.swing_foot import SwingState, swing_step
 from ..modules.wrench import Environment
 from ..solvers import Solver
 from .loop import run_steps
-from .program import NonFiniteData, Program, hot_start
+from .program import NonFiniteData, Program, SolverSettings, hot_start
 from .walking_program import shift_guess
 from .wrench_forecast import WrenchTracker, wrenches
 
@@ -104,11 +104,7 @@ class WalkingConfig:
     step_height: float
     gravity: float
     program: Program
-    method: str = "lexicographic"
-    backend: str = "daqp"
-    max_iterations: int | None = None
-    time_limit: float | None = None
-    hot_start: str = "solution_and_active_set"  # | "solution" | "active_set" | "none"
+    solver: SolverSettings = field(default_factory=SolverSettings)
     # WPG v.03 (control com_jerk): robot mass (kg), how the wrench enters, the environment
     control: str = "cop_position"  # | "com_jerk"
     mass: float | None = None
@@ -182,7 +178,7 @@ class WalkingSimulation:
         self.state = initial
         self.references = references
         self.fsm = StanceFSM(config.timing)
-        self.solver = Solver(config.method, config.backend)
+        self.solver = Solver(config.solver.method, config.solver.backend)
         self.t_ms = 0
         self.k = 0
         self.cop = cop_row(omega(initial.com_height, config.gravity)) @ initial.cstate  # z = c - c̈/ω² (1.11)
@@ -215,11 +211,11 @@ class WalkingSimulation:
         guess = active = None
         if self._old is not None:
             chi_old, M_old, as_old = self._old
-            guess, active = hot_start(cfg.hot_start, lambda: shift_guess(chi_old, ws.N, M_old, ws.M, ws.variables.get("wrench", 0) // ws.N),
+            guess, active = hot_start(cfg.solver.hot_start, lambda: shift_guess(chi_old, ws.N, M_old, ws.M, ws.variables.get("wrench", 0) // ws.N),
                                       as_old, groups, hierarchy)
         form_s = time.perf_counter() - t0
         sol = self.solver.solve(hierarchy, guess=guess, active_set_guess=active,
-                                max_iterations=cfg.max_iterations, time_limit=cfg.time_limit)
+                                max_iterations=cfg.solver.max_iterations, time_limit=cfg.solver.time_limit)
         here = self._support_now(preview)
         record = StepRecord(self.k, t, st, self.cop.copy(), here, None, sol, preview, ws, form_s)
         if jerk:  # the CoP now, from the state and the wrench acting now (3.8)

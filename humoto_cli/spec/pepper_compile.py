@@ -18,6 +18,7 @@ from ..models.two_point_mass import EXPRESSIONS, REFERENCES, REGIONS, Limits, Tw
 from ..modules.motion_plan import MotionPlan, Segment
 from ..modules.wheels import Wheel, wheel_matrix
 from ..sim.pepper import PepperConfig, PepperSimulation, PepperState
+from ..sim.program import SolverSettings
 from .documents import Catalog, Documents, check_task_rows, compile_program
 from .pepper import PepperInitialStateSpec, PepperMpcSpec, PepperScenarioSpec, WheeledRobotSpec
 from .validation import validate
@@ -87,9 +88,7 @@ def _config(c: PepperMpcSpec, cdoc: Document, robot: WheeledRobotSpec, program) 
         limits=Limits(b.support_radius / math.sqrt(2), b.max_velocity / math.sqrt(2), b.max_acceleration / math.sqrt(2),
                       np.array(d.offset_bounds.lower, dtype=float), np.array(d.offset_bounds.upper, dtype=float)),
         wheel_matrix=wheel_matrix([Wheel(tuple(w.position), w.yaw, w.radius) for w in robot.wheels]),
-        max_wheel_velocity=robot.max_wheel_velocity, program=program, method=c.solver.method,
-        backend=c.solver.backend, max_iterations=c.solver.max_iterations, time_limit=c.solver.time_limit,
-        hot_start=c.solver.hot_start)
+        max_wheel_velocity=robot.max_wheel_velocity, program=program, solver=SolverSettings.of(c.solver))
 
 
 def compile_scenario(docs: Documents) -> PepperScenario:

@@ -16,7 +16,7 @@ from ..log import foxglove_scene, walking_messages
 from ..modules.feet import FootParameters
 from ..modules.preview_horizon import WalkReferences
 from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
-from ..sim.program import Program
+from ..sim.program import Program, SolverSettings
 from ..sim.walking import Foot, WalkingConfig, WalkingSimulation, WalkingState, form
 from ..modules.wrench import Environment, ForceSegment, yaw_rotation
 from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS, WRENCH_EXPRESSIONS, WRENCH_REFERENCES
@@ -165,9 +165,8 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: Program) -> Wa
         feet=FootParameters(f.max_step_length, f.min_feet_distance, f.max_feet_distance, f.default_feet_distance,
                             f.foot_length, f.foot_width),
         timing=timing, N=h.N, T_ms=T, Ts_ms=Ts, Ttds_ms=Ttds, yaw_increment=g.yaw_increment,
-        step_height=g.step_height, gravity=c.model.gravity, program=program, method=c.solver.method,
-        backend=c.solver.backend, max_iterations=c.solver.max_iterations, time_limit=c.solver.time_limit,
-        hot_start=c.solver.hot_start, control=c.model.control, mass=robot.mass, wrench=c.model.wrench,
+        step_height=g.step_height, gravity=c.model.gravity, program=program, solver=SolverSettings.of(c.solver),
+        control=c.model.control, mass=robot.mass, wrench=c.model.wrench,
         prediction=c.model.prediction, object_offset=c.model.object_offset)
 
 
