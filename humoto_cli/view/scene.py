@@ -127,7 +127,7 @@ class RunScene:
         else:
             b, d = s["base"], s["body"]
             x, y, yaw = b["position"][0], b["position"][1], b["yaw"]
-            self.base.position, self.base.wxyz = (x, y, 0.05), (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)
+            self.base.position = (x, y, 0.05)  # a disc: its axis is z, the heading line shows the yaw
             self.heading.points = _segments(np.array([[x, y], [x + 0.3 * math.cos(yaw), y + 0.3 * math.sin(yaw)]]), 0.11)
             self.body.position = tuple(d["position"])
             self.label.position = (d["position"][0], d["position"][1], d["position"][2] + 0.15)
