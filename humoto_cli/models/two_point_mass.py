@@ -56,7 +56,7 @@ import numpy as np
 
 from ..mpc.condensing import condense, condense_output, condense_time_invariant
 from ..mpc.kronecker import block_diag, block_kron
-from ..mpc.triple_integrator import from_jerk_law, jerk_matrices, triple_integrator, velocity_and_relative_position
+from ..mpc.triple_integrator import from_jerk_law, integrate_jerk, jerk_matrices, triple_integrator, velocity_and_relative_position
 from .affine import Affine, Expressions
 from .frames import rotations
 
@@ -308,7 +308,7 @@ def form_step(version: str, model: TwoPointMass, horizon: Horizon, base: np.ndar
     if version == "basic":
         factories["base_jerk"] = lambda e: _select(controls_base, n)
         factories["body_jerk"] = lambda e: _select(controls_body, n)
-    elif version in ("v1", "v1_sparse", "v2", "v3"):
+    else:  # every other version controls the base by its velocity
         factories["base_velocity"] = lambda e: _select(controls_base, n)
     if version == "v2":
         factories["body_offset"] = lambda e: _select(controls_body, n)
@@ -328,5 +328,4 @@ def advance(base: np.ndarray, body: np.ndarray, base_jerk: np.ndarray, body_jerk
             Ts: float) -> tuple[np.ndarray, np.ndarray]:
     """The states after ``Ts`` s under constant jerks ``[x, y]`` (3.14): every version moves
     the robot by the jerks its controls imply in the first interval."""
-    A, B = jerk_matrices(Ts)
-    return base @ A.T + np.outer(base_jerk, B[:, 0]), body @ A.T + np.outer(body_jerk, B[:, 0])
+    return integrate_jerk(base, base_jerk, Ts), integrate_jerk(body, body_jerk, Ts)

@@ -43,7 +43,7 @@ import numpy as np
 
 from ..mpc.condensing import condense
 from ..mpc.kronecker import block_diag, block_kron
-from ..mpc.triple_integrator import jerk_matrices
+from ..mpc.triple_integrator import integrate_jerk, jerk_matrices
 from ..modules.preview_horizon import PreviewHorizon
 from .affine import Affine, Expressions
 from .point_mass import G
@@ -155,8 +155,8 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
         return Affine(Rh_d.T @ (z.M - V), Rh_d.T @ (z.m - np.tile(p0, N)), "interval")
 
     def planar_rows(which):
-        return lambda e: Affine(e["wrench"].M[np.ravel(4 * np.arange(N)[:, None] + list(which))],
-                                e["wrench"].m[np.ravel(4 * np.arange(N)[:, None] + list(which))], "interval")
+        idx = np.ravel(4 * np.arange(N)[:, None] + list(which))
+        return lambda e: Affine(e["wrench"].M[idx], e["wrench"].m[idx], "interval")
 
     references, regions = walk_bounds_and_references(preview)
     v_ref = references["walk_velocity"].reshape(N, 2)
@@ -174,8 +174,8 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
         "footsteps_local": lambda e: Affine(np.eye(nP, n, nJ), np.zeros(nP), "step"),
         "footsteps": lambda e: footsteps_world(Rp_d, p0, nJ, n),
         # the errors of (3.50): the reference path (world) and its velocity
-        "com_position_error": lambda e: Affine(rows(pos).M, rows(pos).m - c_ref.ravel(), "interval"),
-        "com_velocity_error": lambda e: Affine(rows(vel).M, rows(vel).m - v_ref.ravel(), "interval"),
+        "com_position_error": lambda e: Affine(e["com_position"].M, e["com_position"].m - c_ref.ravel(), "interval"),
+        "com_velocity_error": lambda e: Affine(e["com_velocity"].M, e["com_velocity"].m - v_ref.ravel(), "interval"),
     })
     variables = {"com_jerk": nJ, "footsteps": nP}
     if decision_wrench:
@@ -185,5 +185,4 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
 
 def advance(cstate: np.ndarray, jerk: np.ndarray, Ts: float) -> np.ndarray:
     """The CoM state after ``Ts`` s under the constant jerk ``[x, y]`` (3.14)."""
-    A, B = jerk_matrices(Ts)
-    return np.kron(_I2, A) @ cstate + np.kron(_I2, B) @ np.asarray(jerk, dtype=float)
+    return integrate_jerk(np.reshape(cstate, (2, 3)), np.asarray(jerk, dtype=float), Ts).ravel()

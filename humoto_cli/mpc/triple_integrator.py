@@ -36,6 +36,13 @@ def jerk_matrices(T: float) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
+def integrate_jerk(states: np.ndarray, jerk: np.ndarray, t: float) -> np.ndarray:
+    """States ``(K, 3)`` (position, velocity, acceleration of ``K`` integrators) after ``t``
+    seconds of the constant jerks ``(K,)``: ``x A(t)ᵀ + j B(t)ᵀ`` with ``A, B`` of (3.14)."""
+    A, B = jerk_matrices(t)
+    return states @ A.T + np.outer(jerk, B[:, 0])
+
+
 @dataclass(frozen=True)
 class TripleIntegrator:
     """One interval of a triple integrator under a given control.

@@ -122,13 +122,13 @@ class PepperSimulation:
         t0 = time.perf_counter()
         if not (np.all(np.isfinite(st.base)) and np.all(np.isfinite(st.body))):
             raise NonFiniteData(f"step {self.k} (t = {self.t_ms / 1000:g} s): the state is not finite")
-        horizon, ps = self.form()
         t, Ts = self.t_ms / 1000, cfg.Ts_ms / 1000
+        horizon, ps = self.form()
         omega = self.plan.at(t).angular_velocity
         try:
             hierarchy, groups = cfg.program.hierarchy(ps)
         except ValueError as exc:
-            raise NonFiniteData(f"step {self.k} (t = {self.t_ms / 1000:g} s): {exc}") from None
+            raise NonFiniteData(f"step {self.k} (t = {t:g} s): {exc}") from None
         guess = active = None
         if self._old is not None:
             chi_old, as_old = self._old
@@ -138,7 +138,7 @@ class PepperSimulation:
                                 max_iterations=cfg.solver.max_iterations, time_limit=cfg.solver.time_limit)
         cop = st.base[:, 0] + cfg.model.cop_offset(st.base, st.body)
         wheels = wheel_speeds(cfg.wheel_matrix, st.yaw, st.base[:, 1], omega)
-        record = PepperRecord(self.k, self.t_ms / 1000, st, cfg.model.body_height, omega, cop, wheels,
+        record = PepperRecord(self.k, t, st, cfg.model.body_height, omega, cop, wheels,
                               saturated(wheels, cfg.max_wheel_velocity), sol, hierarchy, horizon, ps, form_s)
         if sol.status is Status.OPTIMAL:
             self._old = (sol.chi.copy(), sol.active_set)

@@ -265,13 +265,11 @@ class WalkingSimulation:
         self.support = self._first_interval_support(record.preview)
         previous = fsm.type
         fsm.shift_time(cfg.Ts_ms)
+        z1 = plan["cop"][0]
         if cfg.control == "com_jerk":  # the jerk of the first interval for T_s (3.14)
-            z1 = plan["cop"][0]
             cstate = jerk_advance(st.cstate, record.solution.chi[:2], cfg.Ts_ms / 1000)
         else:
-            interval = record.preview.intervals[0].T
-            model = _transition(cfg.Ts_ms / 1000, record.program_step.omega, interval)
-            z1 = plan["cop"][0]
+            model = _transition(cfg.Ts_ms / 1000, record.program_step.omega, record.preview.intervals[0].T)
             cstate = model.A @ st.cstate + model.B @ z1
         feet = dict(st.feet)
         if fsm.type is StanceType.TDS and fsm.tds_started and previous in _SS:

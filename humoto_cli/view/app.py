@@ -83,26 +83,25 @@ class Viewer:
 
     def _add_plots(self, gui) -> list:
         lead = self.runs[0]
-        idx = _decimated(lead.steps)
-        t = lead.t[idx]
-        plots = []
+        t = lead.t[_decimated(lead.steps)]
         mass = "com" if lead.family == "walking" else "base"
-        for axis, name in ((0, "x"), (1, "y")):
-            data, series = [t], [{"label": "t (s)"}]
-            for i, run in enumerate(self.runs):
-                j = np.array([run.index_at(tt) for tt in t])
-                m = run.mass_position()[:, :2] if run.family == "walking" else run.base()[:, :2]
-                color = "rgb({},{},{})".format(*PALETTE[i % len(PALETTE)])
-                data += [m[j, axis], run.cop()[j, axis]]
-                series += [{"label": f"{mass} {name} {run.name}", "stroke": color, "width": 2},
-                           {"label": f"CoP {name} {run.name}", "stroke": color, "width": 1, "dash": [4, 4]}]
-            plots.append(self._plot(gui, f"{mass} and CoP {name} (m)", data, series))
-        data, series = [t], [{"label": "t (s)"}]
+        sampled = []  # per run, at the plotted times: mass [x, y], CoP [x, y], solve time (ms), colour
         for i, run in enumerate(self.runs):
             j = np.array([run.index_at(tt) for tt in t])
-            data.append(1e3 * run.solve_time()[j])
-            series.append({"label": f"solve ms {run.name}", "stroke": "rgb({},{},{})".format(*PALETTE[i % len(PALETTE)]), "width": 1})
-        plots.append(self._plot(gui, "solve time per step (ms)", data, series))
+            m = run.mass_position() if run.family == "walking" else run.base()
+            sampled.append((run.name, m[j, :2], run.cop()[j], 1e3 * run.solve_time()[j],
+                            "rgb({},{},{})".format(*PALETTE[i % len(PALETTE)])))
+        plots = []
+        for axis, name in ((0, "x"), (1, "y")):
+            data, series = [t], [{"label": "t (s)"}]
+            for run_name, m, cop, _, color in sampled:
+                data += [m[:, axis], cop[:, axis]]
+                series += [{"label": f"{mass} {name} {run_name}", "stroke": color, "width": 2},
+                           {"label": f"CoP {name} {run_name}", "stroke": color, "width": 1, "dash": [4, 4]}]
+            plots.append(self._plot(gui, f"{mass} and CoP {name} (m)", data, series))
+        plots.append(self._plot(gui, "solve time per step (ms)", [t] + [solve for _, _, _, solve, _ in sampled],
+                                [{"label": "t (s)"}] + [{"label": f"solve ms {run_name}", "stroke": color, "width": 1}
+                                                        for run_name, _, _, _, color in sampled]))
         return plots
 
     @staticmethod
