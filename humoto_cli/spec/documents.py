@@ -1,6 +1,5 @@
 """Loading the documents of a run: a ``kind: scenario``, its controller (``kind: mpc``, with
-``extends`` chains) and its robot (``kind: robot``), with overrides applied; and compiling a
-controller's expressions, tasks and hierarchy against the catalog of its model.
+``extends`` chains) and its robot (``kind: robot``), with overrides applied;.
 
 Overrides: the scenario's ``overrides`` apply to the controller document; ``--set`` keys
 apply to the scenario, or with the prefix ``controller.`` / ``robot.`` to those documents.
@@ -14,42 +13,32 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
+from typing import Callable
 
 from ..errors import Diagnostic, SpecError
 from ..paths import resolve_spec
-from ..sim.program import Program, TaskProgram
-from .expressions import ExpressionError, Node, names, parse
 from .overrides import parse_override, set_value
-from .problem import check_hierarchy
-from .yaml_loader import Document, Mark, format_path, load_file
-
-
-@dataclass(frozen=True)
-class Catalog:
-    """What a model offers the tasks of a controller: name -> meaning."""
-
-    expressions: dict[str, str]
-    regions: dict[str, str]
-    references: dict[str, str]
+from .yaml_loader import Document, Mark, load_file
 
 
 @dataclass
 class Documents:
     scenario: Document
     controller: Document
-    robot: Document
+    robot: Document | None  # None for a family without robots
     chain: list[Path]  # the controller files read, the variant first
 
     def files(self) -> dict[str, Path]:
         """Every file read: scenario.yaml, controller.yaml (.extends.yaml ...), robot.yaml."""
-        files = {"scenario.yaml": Path(self.scenario.source), "robot.yaml": Path(self.robot.source)}
+        files = {"scenario.yaml": Path(self.scenario.source)}
+        if self.robot is not None:
+            files["robot.yaml"] = Path(self.robot.source)
         files.update({"controller" + ".extends" * i + ".yaml": p for i, p in enumerate(self.chain)})
         return files
 
     def as_dict(self) -> dict[str, Document]:
-        return {"scenario": self.scenario, "controller": self.controller, "robot": self.robot}
+        docs = {"scenario": self.scenario, "controller": self.controller}
+        return docs if self.robot is None else {**docs, "robot": self.robot}
 
 
 def check_kind(doc: Document, kind: str) -> None:
@@ -120,9 +109,11 @@ def model_type(cdoc: Document) -> str | None:
     return model.get("type") if isinstance(model, dict) else None
 
 
-def load_documents(source: str | Path, overrides: list[str] | None = None) -> Documents:
+def load_documents(source: str | Path, overrides: list[str] | None = None,
+                   needs_robot: Callable[[object], bool] = lambda model_type: True) -> Documents:
     """The scenario, controller and robot documents with every override applied (raises
-    :class:`SpecError`).  The scenario's ``controller`` and ``robot`` names are read before
+    :class:`SpecError`); ``needs_robot(model_type)`` tells whether the controller's family
+    has robots (without one, a robot is read only when a document names it).  The scenario's ``controller`` and ``robot`` names are read before
     validation (the family of the controller decides the scenario's spec model)."""
     per_doc: dict[str, list[tuple[str, object, Mark]]] = {"scenario": [], "controller": [], "robot": []}
     for text in overrides or []:
@@ -145,6 +136,11 @@ def load_documents(source: str | Path, overrides: list[str] | None = None) -> Do
     for override in per_doc["controller"]:
         set_value(cdoc, *override)
     robot = sdoc.data.get("robot")
+    if robot is None and "robot" not in cdoc.data and not needs_robot(model_type(cdoc)):
+        if per_doc["robot"]:
+            key, _, here = per_doc["robot"][0]
+            raise SpecError([Diagnostic(here, f"robot.{key}", "this controller's model has no robot")])
+        return Documents(sdoc, cdoc, None, chain)
     if isinstance(robot, str):
         rdoc = load_file(referenced(sdoc, ("robot",), robot, shipped=False))
     else:
@@ -157,99 +153,3 @@ def load_documents(source: str | Path, overrides: list[str] | None = None) -> Do
     for override in per_doc["robot"]:
         set_value(rdoc, *override)
     return Documents(sdoc, cdoc, rdoc, chain)
-
-
-def _parse(doc: Document, path: tuple, text: str, errs: list[Diagnostic]) -> Node | None:
-    try:
-        return parse(text)
-    except ExpressionError as exc:
-        m = doc.mark(path, prefer_key=False)
-        # the column inside a plain one-line value; quoted values shift by their quote
-        errs.append(Diagnostic(Mark(m.source, m.line, m.column + exc.column - 1), format_path(path), str(exc)))
-        return None
-
-
-def compile_program(c, doc: Document, catalog: Catalog) -> Program:
-    """The program of a validated controller spec ``c`` (expressions, tasks, hierarchy)
-    against the ``catalog`` of its model; every error located in ``doc``."""
-    errs: list[Diagnostic] = []
-    definitions: dict[str, Node] = {}
-    for name, text in c.expressions.items():
-        path = ("expressions", name)
-        if name in catalog.expressions:
-            errs.append(doc.error(path, f"'{name}' is an expression of the model already"))
-            continue
-        node = _parse(doc, path, text, errs)
-        if node is not None:
-            definitions[name] = node
-    known = set(catalog.expressions) | set(definitions)
-    for name, node in definitions.items():
-        for ref in names(node):
-            if ref.name not in known:
-                errs.append(doc.error(("expressions", name), f"unknown expression '{ref.name}' (known: {', '.join(sorted(known))})", prefer_key=False))
-    _check_cycles(definitions, doc, errs)
-    tasks: dict[str, TaskProgram] = {}
-    for name, t in c.tasks.items():
-        base = ("tasks", name)
-        node = _parse(doc, base + ("expression",), t.expression, errs)
-        if node is None:
-            continue
-        bad = [r.name for r in names(node) if r.name not in known]
-        if bad:
-            errs.append(doc.error(base + ("expression",), f"unknown expression '{bad[0]}' (known: {', '.join(sorted(known))})", prefer_key=False))
-            continue
-        if t.within is not None:
-            if t.within not in catalog.regions:
-                errs.append(doc.error(base + ("within",), f"unknown region '{t.within}' (regions: {', '.join(catalog.regions)})", prefer_key=False))
-                continue
-            tasks[name] = TaskProgram(name, node, "within", t.gain, region=t.within)
-        elif t.lower is not None or t.upper is not None:
-            tasks[name] = TaskProgram(name, node, "bounds", t.gain, lower=t.lower, upper=t.upper)
-        else:
-            target, key = (t.equals, "equals") if t.equals is not None else (t.track, "track")
-            if isinstance(target, str) and target not in catalog.references:
-                errs.append(doc.error(base + (key,), f"unknown reference '{target}' (references: {', '.join(catalog.references)})", prefer_key=False))
-                continue
-            tasks[name] = TaskProgram(name, node, "target", t.gain, target=target)
-    check_hierarchy(c, doc, errs)
-    if errs:
-        raise SpecError(errs)
-    levels = [[(e.task, e.weight) for e in level] for level in c.hierarchy]
-    used = {e for lv in levels for e, _ in lv}
-    return Program(definitions, {k: v for k, v in tasks.items() if k in used}, levels)
-
-
-def check_task_rows(program: Program, step, doc: Document) -> None:
-    """Build every task of ``program`` on one formed ``step``, so that size mismatches of
-    targets, bounds and regions are reported at their tasks before anything runs."""
-    lookup = program.expressions(step)
-    errs = []
-    for name, t in program.tasks.items():
-        try:
-            with np.errstate(all="ignore"):
-                t.rows(step, lookup)
-        except ValueError as exc:
-            errs.append(doc.error(("tasks", name), str(exc)))
-    if errs:
-        raise SpecError(errs)
-
-
-def _check_cycles(definitions: dict[str, Node], doc: Document, errs: list[Diagnostic]) -> None:
-    state: dict[str, int] = {}
-
-    def visit(name: str) -> bool:
-        if state.get(name) == 1:
-            return True
-        if state.get(name) == 2 or name not in definitions:
-            return False
-        state[name] = 1
-        cyclic = any(visit(r.name) for r in names(definitions[name]))
-        state[name] = 2
-        return cyclic
-
-    for name in definitions:
-        state.clear()
-        if visit(name):
-            errs.append(doc.error(("expressions", name), f"expression '{name}' refers to itself", prefer_key=False))
-
-

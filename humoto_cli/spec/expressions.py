@@ -5,11 +5,13 @@
     expr     := ['-'] term (('+' | '-') term)*
     term     := factor ('*' factor)*          (at most one factor that is not a number)
     factor   := NUMBER | NAME selector* | '(' expr ')'
-    selector := '.x' | '.y' | '[' INT ']' | '[' [INT] ':' [INT] [':' [INT]] ']'
+    selector := '.' NAME | '[' INT ']' | '[' [INT] ':' [INT] [':' [INT]] ']'
 
 Names are the expressions the model provides at every control step (``com_velocity``,
-``cop``, ...) and those the spec defines from them.  ``.x`` / ``.y`` keep the x or y rows of
-an expression made of [x, y] pairs; ``[i]`` and ``[a:b:c]`` select rows as in Python.
+``cop``, ...) and those the spec defines from them.  ``.NAME`` keeps the rows of one named
+component of every period (``.x`` / ``.y`` of an expression made of [x, y] pairs, ``.vx`` of
+a linear system's state whose components are named so); ``[i]`` and ``[a:b:c]`` select rows
+as in Python.
 Parsing produces a tree once; :func:`evaluate` maps it onto the step's expressions.
 """
 
@@ -19,7 +21,7 @@ import re
 from dataclasses import dataclass
 from typing import Callable, Union
 
-from ..models.affine import Affine
+from ..mpc.affine import Affine
 
 _TOKEN = re.compile(r"(?:(?P<num>\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|(?P<name>[A-Za-z_]\w*)"
                     r"|(?P<op>[-+*()\[\]:.]))")
@@ -42,7 +44,7 @@ class Name:
 @dataclass(frozen=True)
 class Select:
     base: Node
-    index: Union[int, slice, str]  # str: "x" or "y"
+    index: Union[int, slice, str]  # str: a component name
 
 
 @dataclass(frozen=True)
@@ -144,10 +146,9 @@ class _Parser:
 
     def selector(self, node: Node) -> Node:
         if self.take()[1] == ".":
-            _, axis, col = self.take()
-            if axis not in ("x", "y"):
-                raise ExpressionError(f"unknown selector .{axis} (use .x or .y)", col)
-            return Select(node, axis)
+            if not (self.i < len(self.toks) and self.toks[self.i][0] == "name"):
+                self.take("a component name")
+            return Select(node, self.take()[1])
         parts = [self._int()]
         while self.peek(":"):
             self.take(":")
@@ -188,7 +189,7 @@ def evaluate(node: Node, lookup: Callable[[str], Affine]) -> Affine:
         return lookup(node.name)
     if isinstance(node, Select):
         base = evaluate(node.base, lookup)
-        return base.axis(0 if node.index == "x" else 1) if isinstance(node.index, str) else base.select(node.index)
+        return base.component(node.index) if isinstance(node.index, str) else base.select(node.index)
     if isinstance(node, Scale):
         return evaluate(node.base, lookup).scale(node.factor)
     if isinstance(node, Sum):

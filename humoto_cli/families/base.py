@@ -1,0 +1,165 @@
+"""What a model family provides, and what one compiled scenario of it is.
+
+A family (walking, Pepper, a linear system written in YAML, ...) is one subpackage of
+:mod:`humoto_cli.families` exposing ``FAMILY``, an instance of a :class:`Family` subclass.  The
+generic code (the closed loop, the CLI, schema generation, the viewer and ``hmt plot``) only
+talks to these interfaces; it never asks which family it holds.
+
+The closed loop (:mod:`humoto_cli.sim.loop`) drives a family's :class:`Model`::
+
+    step = model.form()                    # the condensed model of this control step
+    hierarchy = program.hierarchy(step)    # the spec's tasks on the step's expressions
+    guess = shifted previous plan          # by the layouts the step declares
+    solution = solver.solve(hierarchy, guess)
+    record = model.record(step, solution)  # the state at t and what was decided
+    model.advance(record)                  # the plant moves by one control period
+    sinks <- family.messages(record)       # MCAP, summary, user callback
+
+Time is in seconds, lengths in metres, angles in radians, world frame z up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping, Protocol
+
+import numpy as np
+
+from ..mpc.affine import Affine, Layout
+
+if TYPE_CHECKING:
+    from ..core.hierarchy import Solution
+    from ..spec.documents import Documents
+    from ..spec.program import Program, SolverSettings
+    from ..spec.yaml_loader import Document
+
+
+class Step(Protocol):
+    """One formed control step: what its tasks are built from.
+
+    ``variables`` name -> size in the order of the decision vector; ``layouts`` name ->
+    :class:`Layout` of each variable block (how the plan of that block shifts by one control
+    period); ``expressions`` name -> :class:`Affine`; ``regions`` name -> per-row
+    ``(lower, upper)``; ``references`` name -> per-row values."""
+
+    variables: dict[str, int]
+    layouts: dict[str, Layout]
+    expressions: Mapping[str, Affine]
+    regions: Mapping[str, tuple[np.ndarray, np.ndarray]]
+    references: Mapping[str, np.ndarray]
+
+
+class Record(Protocol):
+    """One control step as the sinks see it: the state at ``t`` and the solve (``None`` for
+    the last state, after the last control step)."""
+
+    step: int
+    t: float
+    solution: Solution | None
+    step_s: float
+
+
+class Model(Protocol):
+    """The stateful plant and controller model of one run."""
+
+    def form(self) -> Step | None:
+        """The step at the current state; ``None`` when the run is over.  Raises
+        :class:`~humoto_cli.errors.NonFiniteData` when the state is not finite."""
+
+    def record(self, step: Step, solution: Solution) -> Record:
+        """The record of the current state and the solution of ``step``."""
+
+    def advance(self, record: Record) -> None:
+        """Move the state by one control period under the record's (optimal) plan."""
+
+    def last(self) -> Record:
+        """The state after the last control step, without a solution."""
+
+
+@dataclass
+class Scenario:
+    """A compiled scenario: everything a run needs, built once at load time."""
+
+    name: str
+    family: Family
+    program: Program
+    solver: SolverSettings
+    files: dict[str, Path]  # every YAML file read: scenario.yaml, controller.yaml (.extends.yaml ...), robot.yaml
+    documents: dict[str, Document]
+    spec: Any  # the validated scenario spec
+    controller: Any  # the validated controller spec
+    robot: Any = None  # the validated robot spec (None for families without one)
+    max_steps: int | None = None  # None: the family's model ends the run
+    preview: bool = True  # write /hmt/preview
+    metadata: dict[str, str] = field(default_factory=dict)  # what the viewer needs that the messages do not carry
+    build: Any = None  # () -> Model: a fresh model at the initial state
+
+    def model(self) -> Model:
+        return self.build()
+
+
+class Family:
+    """The interface of a model family; subclasses fill it in (heavy imports inside methods)."""
+
+    #: the family's name (the log's ``family`` metadata, ``hmt list``)
+    name: str = ""
+    #: the controller ``model.type`` values this family compiles
+    model_types: tuple[str, ...] = ()
+    #: whether its scenarios need a ``kind: robot`` document
+    needs_robot: bool = True
+    #: the model variants ``hmt analyze`` compares: (the controller key, its values); empty: none
+    variants: tuple[str, tuple[str, ...]] = ("", ())
+
+    # -- specs -------------------------------------------------------------------------------
+    def spec_models(self) -> dict[str, type]:
+        """Schema file stem -> the pydantic model of a spec kind (``robot``, ``mpc`` ...)."""
+        raise NotImplementedError
+
+    def schema_stem(self, kind: str, data: dict) -> str | None:
+        """The schema stem of a document of ``kind`` if it belongs to this family."""
+        raise NotImplementedError
+
+    def compile(self, docs: Documents) -> Scenario:
+        """Validate, check and compile the documents of a scenario (raises SpecError)."""
+        raise NotImplementedError
+
+    # -- log ---------------------------------------------------------------------------------
+    def channels(self) -> dict[str, type]:
+        """Topic -> the pydantic model of its JSON messages (``/hmt/state``, ``/hmt/preview``)."""
+        raise NotImplementedError
+
+    def state_message(self, record: Record) -> dict:
+        raise NotImplementedError
+
+    def preview_message(self, record: Record) -> dict | None:
+        raise NotImplementedError
+
+    def final_line(self, final: dict) -> str:
+        """The summary's line about the last state."""
+        raise NotImplementedError
+
+    def foxglove_scene(self, state: dict, preview: dict | None, metadata: dict[str, str]):
+        """``(FrameTransform, SceneUpdate)`` of one step (Foxglove's protobuf messages)."""
+        raise NotImplementedError
+
+    def trajectory(self, record: Record) -> np.ndarray:
+        """The positions ``hmt analyze`` compares between model variants (m)."""
+        raise NotImplementedError
+
+    # -- seeing the runs ---------------------------------------------------------------------
+    def viewer_scene(self, server, run, index: int):
+        """The viser handles of ``run`` under ``/runs/<index>``: an object with ``show(k)``."""
+        raise NotImplementedError
+
+    def status_text(self, state: dict) -> str:
+        """A few words about a state for the viewer's status line (the phase, the heading)."""
+        return ""
+
+    def timeseries(self, run) -> dict[str, dict[str, np.ndarray]]:
+        """The viewer's plots: title -> {label: values over the run's steps}."""
+        raise NotImplementedError
+
+    def plot(self, axes, runs: list, colors: tuple[str, ...]) -> None:
+        """Draw ``runs`` on three matplotlib axes (the plane, and two over time)."""
+        raise NotImplementedError

@@ -1,0 +1,230 @@
+"""A compiled controller: the tasks of a ``kind: mpc`` spec as functions of one control
+step's named expressions, and the hierarchy they form.
+
+A task's rows are ``gain * (lower - m) <= gain * M chi <= gain * (upper - m)`` for an
+expression ``M chi + m``: bounds (a region of the model or numbers) or an equality with a
+target (``equals`` / ``track``).  The gain scales the rows, so the squared norm of the task's
+violation is weighted by gain²; a hierarchy entry's ``weight`` multiplies that again.
+Targets and bounds are a number (every row), one value per component of a period (an
+``[x, y]`` pair on [x, y] rows) or one value per row.
+
+A step (any family's, see :class:`humoto_cli.families.base.Step`) offers ``expressions``
+(name -> :class:`Affine`), ``regions`` (name -> per-row lower and upper bounds),
+``references`` (name -> per-row values) and ``variables`` (name -> size, in the order of the
+decision vector).  Compiling checks the names against the model's :class:`Catalog`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from ..core.hierarchy import Hierarchy
+from ..core.task import Level, Task, WeightedTask
+from ..errors import Diagnostic, SpecError
+from ..mpc.affine import Affine, Layout
+from .expressions import ExpressionError, Node, evaluate, names, parse
+from .problem import check_hierarchy
+from .yaml_loader import Document, Mark, format_path
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """How every control step is solved: method, backend, early termination (iterations per
+    backend call, seconds per solve) and what it starts from (``solution_and_active_set``,
+    ``solution``, ``active_set`` or ``none``: the previous step's answer shifted by one
+    control period)."""
+
+    method: str = "lexicographic"
+    backend: str = "daqp"
+    max_iterations: int | None = None
+    time_limit: float | None = None
+    hot_start: str = "solution_and_active_set"
+
+    @classmethod
+    def of(cls, spec) -> SolverSettings:
+        """From a controller's ``solver`` spec."""
+        return cls(spec.method, spec.backend, spec.max_iterations, spec.time_limit, spec.hot_start)
+
+
+@dataclass(frozen=True)
+class Catalog:
+    """What a model offers the tasks of a controller: name -> meaning."""
+
+    expressions: dict[str, str]
+    regions: dict[str, str]
+    references: dict[str, str]
+
+
+def per_row(value, rows: int, layout: Layout = Layout()) -> np.ndarray:
+    """A number (every row), one value per component of a period (tiled over the periods) or
+    one value per row."""
+    v = np.asarray(value, dtype=float)
+    if v.ndim == 0:
+        return np.full(rows, float(v))
+    if v.size == rows:
+        return v
+    w = layout.width
+    if v.size == w and rows % w == 0:
+        return np.tile(v, rows // w)
+    per = f"{w} values (one per component {', '.join(layout.components)}), " if w > 1 and layout.components else ""
+    raise ValueError(f"expected a number, {per}or {rows} values, got {v.size} values")
+
+
+@dataclass(frozen=True)
+class TaskProgram:
+    name: str
+    expression: Node
+    kind: str  # "within" | "bounds" | "target"
+    gain: float
+    region: str | None = None
+    lower: object = None
+    upper: object = None
+    target: object = None  # number, list, or a reference name
+
+    def rows(self, step, e: Affine) -> Task:
+        """The task on the expression ``e`` (this task's expression evaluated on ``step``)."""
+        n = e.size
+        if self.kind == "within":
+            lo, hi = step.regions[self.region]
+            if lo.size != n:
+                raise ValueError(f"region '{self.region}' has {lo.size} rows, the expression {n}")
+        elif self.kind == "bounds":
+            lo = per_row(-np.inf if self.lower is None else self.lower, n, e.layout)
+            hi = per_row(np.inf if self.upper is None else self.upper, n, e.layout)
+        else:
+            t = step.references[self.target] if isinstance(self.target, str) else self.target
+            lo = hi = per_row(t, n, e.layout)
+        g = self.gain
+        return Task(self.name, g * e.M, g * (lo - e.m), g * (hi - e.m))
+
+
+class StepExpressions:
+    """The model's expressions of one step and the spec's own, each evaluated once."""
+
+    def __init__(self, model: Mapping[str, Affine], definitions: dict[str, Node]) -> None:
+        self.model, self.definitions = model, definitions
+        self.cache: dict[str, Affine] = {}
+
+    def __call__(self, name: str) -> Affine:
+        if name in self.model:
+            return self.model[name]
+        made = self.cache.get(name)
+        if made is None:
+            made = self.cache[name] = evaluate(self.definitions[name], self)
+        return made
+
+
+@dataclass(frozen=True)
+class Program:
+    """The spec's expressions, tasks and levels ``[(task, weight), ...]``."""
+
+    definitions: dict[str, Node]
+    tasks: dict[str, TaskProgram]
+    levels: list[list[tuple[str, float]]]
+
+    def hierarchy(self, step) -> tuple[Hierarchy, dict[str, Layout]]:
+        """The hierarchy of one step and the layout of each task's rows (for shifting)."""
+        lookup = StepExpressions(step.expressions, self.definitions)
+        exprs = {name: evaluate(t.expression, lookup) for name, t in self.tasks.items()}
+        built = {name: t.rows(step, exprs[name]) for name, t in self.tasks.items()}
+        levels = [Level(tuple(WeightedTask(built[name], w) for name, w in lv)) for lv in self.levels]
+        return Hierarchy(dict(step.variables), levels), {name: e.layout for name, e in exprs.items()}
+
+
+# -- compiling a controller's expressions and tasks ------------------------------------------
+def _parse(doc: Document, path: tuple, text: str, errs: list[Diagnostic]) -> Node | None:
+    try:
+        return parse(text)
+    except ExpressionError as exc:
+        m = doc.mark(path, prefer_key=False)
+        # the column inside a plain one-line value; quoted values shift by their quote
+        errs.append(Diagnostic(Mark(m.source, m.line, m.column + exc.column - 1), format_path(path), str(exc)))
+        return None
+
+
+def compile_program(c, doc: Document, catalog: Catalog) -> Program:
+    """The program of a validated controller spec ``c`` (expressions, tasks, hierarchy)
+    against the ``catalog`` of its model; every error located in ``doc``."""
+    errs: list[Diagnostic] = []
+    definitions: dict[str, Node] = {}
+    for name, text in c.expressions.items():
+        path = ("expressions", name)
+        if name in catalog.expressions:
+            errs.append(doc.error(path, f"'{name}' is an expression of the model already"))
+            continue
+        node = _parse(doc, path, text, errs)
+        if node is not None:
+            definitions[name] = node
+    known = set(catalog.expressions) | set(definitions)
+    for name, node in definitions.items():
+        for ref in names(node):
+            if ref.name not in known:
+                errs.append(doc.error(("expressions", name), f"unknown expression '{ref.name}' (known: {', '.join(sorted(known))})", prefer_key=False))
+    _check_cycles(definitions, doc, errs)
+    tasks: dict[str, TaskProgram] = {}
+    for name, t in c.tasks.items():
+        base = ("tasks", name)
+        node = _parse(doc, base + ("expression",), t.expression, errs)
+        if node is None:
+            continue
+        bad = [r.name for r in names(node) if r.name not in known]
+        if bad:
+            errs.append(doc.error(base + ("expression",), f"unknown expression '{bad[0]}' (known: {', '.join(sorted(known))})", prefer_key=False))
+            continue
+        if t.within is not None:
+            if t.within not in catalog.regions:
+                errs.append(doc.error(base + ("within",), f"unknown region '{t.within}' (regions: {', '.join(catalog.regions)})", prefer_key=False))
+                continue
+            tasks[name] = TaskProgram(name, node, "within", t.gain, region=t.within)
+        elif t.lower is not None or t.upper is not None:
+            tasks[name] = TaskProgram(name, node, "bounds", t.gain, lower=t.lower, upper=t.upper)
+        else:
+            target, key = (t.equals, "equals") if t.equals is not None else (t.track, "track")
+            if isinstance(target, str) and target not in catalog.references:
+                errs.append(doc.error(base + (key,), f"unknown reference '{target}' (references: {', '.join(catalog.references)})", prefer_key=False))
+                continue
+            tasks[name] = TaskProgram(name, node, "target", t.gain, target=target)
+    check_hierarchy(c, doc, errs)
+    if errs:
+        raise SpecError(errs)
+    levels = [[(e.task, e.weight) for e in level] for level in c.hierarchy]
+    used = {e for lv in levels for e, _ in lv}
+    return Program(definitions, {k: v for k, v in tasks.items() if k in used}, levels)
+
+
+def check_task_rows(program: Program, step, doc: Document) -> None:
+    """Build every task of ``program`` on one formed ``step``, so that size mismatches of
+    targets, bounds and regions, selections out of range and unknown components are reported
+    at their tasks before anything runs."""
+    lookup = StepExpressions(step.expressions, program.definitions)
+    errs = []
+    for name, t in program.tasks.items():
+        try:
+            with np.errstate(all="ignore"):
+                t.rows(step, evaluate(t.expression, lookup))
+        except ValueError as exc:
+            errs.append(doc.error(("tasks", name), str(exc)))
+    if errs:
+        raise SpecError(errs)
+
+
+def _check_cycles(definitions: dict[str, Node], doc: Document, errs: list[Diagnostic]) -> None:
+    state: dict[str, int] = {}
+
+    def visit(name: str) -> bool:
+        if state.get(name) == 1:
+            return True
+        if state.get(name) == 2 or name not in definitions:
+            return False
+        state[name] = 1
+        cyclic = any(visit(r.name) for r in names(definitions[name]))
+        state[name] = 2
+        return cyclic
+
+    for name in definitions:
+        state.clear()
+        if visit(name):
+            errs.append(doc.error(("expressions", name), f"expression '{name}' refers to itself", prefer_key=False))
