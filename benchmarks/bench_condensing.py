@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from humoto_cli.models.point_mass import cop_position_model, omega
+from humoto_cli.families.walking.point_mass import cop_position_model, omega
 from humoto_cli.mpc.condensing import (condense, condense_axes, condense_first_varying, condense_output,
                                        condense_time_invariant)
 

@@ -2,8 +2,8 @@
 ``pepper/s_curve``, a 10 Hz controller with a 1.5 s horizon).
 
 For each version, ``--repeat`` closed-loop runs; per control step: ``step`` = preview +
-condensing + forming the hierarchy + solving + advancing the state, ``form`` = preview +
-condensing + hierarchy, ``solve`` = the backend calls alone.  Prints medians over all steps of
+condensing + forming the hierarchy + solving + advancing the state, ``solve`` = the backend
+calls alone.  Prints medians over all steps of
 all runs, the max, and the ratio of each version's step median to the baseline version's
 (``--baseline``, default v1_sparse, the original's choice), all measured in this run.
 Usage: ``python benchmarks/bench_pepper.py [--scenario s_curve] [--repeat 5] [--backend daqp]``.
@@ -12,28 +12,15 @@ Usage: ``python benchmarks/bench_pepper.py [--scenario s_curve] [--repeat 5] [--
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
-from humoto_cli.models.two_point_mass import VERSIONS
+from closed_loop import step_times
+from humoto_cli.families import load_scenario
+from humoto_cli.families.pepper.two_point_mass import VERSIONS
 from humoto_cli.paths import specs_dir
-from humoto_cli.spec.scenario import load_scenario
 
 
 def measure(scenario: str, version: str, repeat: int, overrides: list[str]) -> dict:
-    s = load_scenario(specs_dir() / f"{scenario}.yaml", overrides + [f"controller.model.version={version}"])
-    step, solve, form, wall, statuses = [], [], [], [], set()
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        records, status = s.simulation().run()
-        wall.append(time.perf_counter() - t0)
-        statuses.add(status.value)
-        step += [r.step_s for r in records]
-        solve += [r.solution.backend_time_s for r in records]
-        form += [r.form_s for r in records]
-    return {"steps": len(records), "status": "/".join(sorted(statuses)), "step_median": statistics.median(step),
-            "step_max": max(step), "form_median": statistics.median(form), "solve_median": statistics.median(solve),
-            "run": statistics.median(wall)}
+    return step_times(load_scenario(specs_dir() / f"{scenario}.yaml", overrides + [f"controller.model.version={version}"]), repeat)
 
 
 def main() -> None:
@@ -50,12 +37,12 @@ def main() -> None:
     results = {v: measure(args.scenario, v, args.repeat, overrides) for v in dict.fromkeys([args.baseline] + versions)}
     base = results[args.baseline]["step_median"]
     print(f"{args.scenario}, backend {args.backend}, {args.repeat} runs each; times per control step")
-    print(f"{'version':10s} {'status':>8s} {'steps':>5s} {'step median':>12s} {'step max':>10s} {'form median':>12s} "
+    print(f"{'version':10s} {'status':>8s} {'steps':>5s} {'step median':>12s} {'step max':>10s} "
           f"{'solve median':>13s} {'vs ' + args.baseline:>13s} {'run':>8s}")
     for v in versions:
         m = results[v]
         print(f"{v:10s} {m['status']:>8s} {m['steps']:5d} {m['step_median'] * 1e3:9.3f} ms {m['step_max'] * 1e3:7.3f} ms "
-              f"{m['form_median'] * 1e3:9.3f} ms {m['solve_median'] * 1e3:10.3f} ms {m['step_median'] / base:12.2f}x "
+              f"{m['solve_median'] * 1e3:10.3f} ms {m['step_median'] / base:12.2f}x "
               f"{m['run']:6.3f} s")
 
 

@@ -2,7 +2,7 @@
 
 For each scenario, ``--repeat`` closed-loop runs; per control step: ``step`` = preview +
 condensing + forming the hierarchy + solving + advancing the state, ``solve`` = the backend
-calls alone; ``form`` = preview + condensing + hierarchy.  Prints medians over all steps of all
+calls alone.  Prints medians over all steps of all
 runs, the max, and the ratio step / solve (what hmt adds around the backend), all measured
 in this run.  Usage: ``python benchmarks/bench_walking.py [--repeat 5] [--backend daqp]``.
 """
@@ -10,29 +10,14 @@ in this run.  Usage: ``python benchmarks/bench_walking.py [--repeat 5] [--backen
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
+from closed_loop import step_times
+from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
-from humoto_cli.sim.walking import WalkingSimulation
-from humoto_cli.spec.walking_compile import load_scenario
 
 
 def measure(name: str, repeat: int, overrides: list[str]) -> dict:
-    s = load_scenario(specs_dir() / "wpg04" / f"{name}.yaml", overrides)
-    step, solve, form, wall, iterations = [], [], [], [], []
-    for _ in range(repeat):
-        sim = WalkingSimulation(s.config, s.initial, s.references)
-        t0 = time.perf_counter()
-        records, _ = sim.run()
-        wall.append(time.perf_counter() - t0)
-        step += [r.step_s for r in records]
-        solve += [r.solution.backend_time_s for r in records]
-        form += [r.form_s for r in records]
-        iterations += [r.solution.iterations for r in records]
-    return {"steps": len(records), "step_median": statistics.median(step), "step_max": max(step),
-            "solve_median": statistics.median(solve), "form_median": statistics.median(form),
-            "run": statistics.median(wall), "iterations": statistics.mean(iterations)}
+    return step_times(load_scenario(specs_dir() / "wpg04" / f"{name}.yaml", overrides), repeat)
 
 
 def main() -> None:
@@ -45,7 +30,7 @@ def main() -> None:
     overrides += [f"controller.solver.method={args.method}"] if args.method else []
     measure("walk_forward", 1, overrides)  # warm-up (imports, caches of the interval patterns)
     print(f"backend {args.backend}, {args.repeat} runs each; times per control step")
-    print(f"{'scenario':24s} {'steps':>5s} {'step median':>12s} {'step max':>10s} {'form median':>12s} "
+    print(f"{'scenario':24s} {'steps':>5s} {'step median':>12s} {'step max':>10s} "
           f"{'solve median':>13s} {'step/solve':>10s} {'iter/step':>7s} {'run':>8s}")
     for name in ("walk_forward", "long_walk"):
         row(name, measure(name, args.repeat, overrides))
@@ -56,7 +41,7 @@ def main() -> None:
 
 def row(name: str, m: dict) -> None:
     print(f"{name:24s} {m['steps']:5d} {m['step_median'] * 1e3:9.3f} ms {m['step_max'] * 1e3:7.3f} ms "
-          f"{m['form_median'] * 1e3:9.3f} ms {m['solve_median'] * 1e3:10.3f} ms {m['step_median'] / m['solve_median']:9.1f}x "
+          f"{m['solve_median'] * 1e3:10.3f} ms {m['step_median'] / m['solve_median']:9.1f}x "
           f"{m['iterations']:7.2f} {m['run']:6.3f} s")
 
 

@@ -8,9 +8,8 @@ The Python API in one import::
 from .core.hierarchy import Activation, Hierarchy, Solution, Status
 from .core.task import BoundType, Level, Sparsity, Task, WeightedTask
 from .solvers import Solver, solve
+from ._version import __version__
 from .spec import load_problem, problem_from_text
-
-__version__ = "0.1.0"
 
 __all__ = ["Activation", "BoundType", "Hierarchy", "Level", "Solution", "Solver", "Sparsity", "Status", "Task",
            "WeightedTask", "load_problem", "problem_from_text", "solve"]

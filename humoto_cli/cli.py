@@ -17,7 +17,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from . import __version__
+from ._version import __version__
 from .errors import ExitCode, SpecError
 from .paths import resolve_spec, schemas_dir, shipped_specs
 
@@ -123,8 +123,8 @@ def simulate(
     set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a value: key=value (scenario), controller.key=value, robot.key=value.")] = None,
 ) -> None:
     """Run a scenario in closed loop; log every control step to MCAP; print a summary."""
+    from .families import load_scenario
     from .sim.run import simulate as run_scenario
-    from .spec.scenario import load_scenario
 
     path = resolve_spec(scenario)
     if path is None:
@@ -152,7 +152,7 @@ def simulate(
                    f"t = {final.get('t', 0.0):g} s; step median {t['step_median_s'] * 1e3:.3f} ms "
                    f"(max {t['step_max_s'] * 1e3:.3f} ms), solve median {t['solve_median_s'] * 1e3:.3f} ms")
         if final:
-            typer.echo(loaded.messages.final_line(final))
+            typer.echo(loaded.family.final_line(final))
         if result.output is not None:
             typer.echo(f"wrote {result.output}")
     if result.status.value != "optimal":
@@ -163,37 +163,29 @@ def simulate(
 
 @app.command()
 def analyze(
-    spec: Annotated[str, typer.Argument(help="A Pepper scenario (pepper/circle_fast), or a Pepper controller (kind: mpc) run on pepper/circle_fast.")],
-    versions: Annotated[str, typer.Option(help="Comma-separated model versions.")] = "basic,v1,v1_sparse,v2,v3",
-    reference: Annotated[str, typer.Option(help="The version whose trajectory the others are compared with.")] = "v1_sparse",
+    spec: Annotated[str, typer.Argument(help="A scenario whose family has model variants (pepper/circle_fast), or such a controller (kind: mpc), run on the family's analysis scenario.")],
+    versions: Annotated[Optional[str], typer.Option(help="Comma-separated model variants (default: all of the family's).")] = None,
+    reference: Annotated[Optional[str], typer.Option(help="The variant whose trajectory the others are compared with (default: the family's).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
     set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a value, as for simulate.")] = None,
 ) -> None:
-    """Condition numbers of the problems each model version produces over a closed-loop run
-    (objective Hessian, constraint matrix), and how far each version's trajectory gets from
-    the reference version's."""
-    from .models.two_point_mass import VERSIONS
+    """Condition numbers of the problems each model variant (Pepper's versions) produces over
+    a closed-loop run (objective Hessian, constraint matrix), and how far each variant's
+    trajectory gets from the reference variant's."""
+    from .families import with_variants
     from .sim.conditioning import analyze as run_analysis
-    from .spec.documents import load_documents, model_type
-    from .spec.yaml_loader import load_file
 
     path = resolve_spec(spec)
     if path is None:
         raise _fail(ExitCode.INVALID_INPUT, f"{spec}: no such file or shipped spec (see `hmt list`)")
-    chosen = [v.strip() for v in versions.split(",") if v.strip()]
-    bad = [v for v in chosen + [reference] if v not in VERSIONS]
-    if bad or not chosen:
-        raise _fail(ExitCode.INVALID_INPUT, f"--versions/--reference: unknown version '{bad[0] if bad else versions}' (versions: {', '.join(VERSIONS)})")
-    overrides = list(set_ or [])
     try:
-        doc = load_file(path)
-        if isinstance(doc.data, dict) and doc.data.get("kind") == "mpc":  # a controller: run it on the default motion
-            if model_type(doc) != "two_point_mass":
-                raise _fail(ExitCode.INVALID_INPUT, f"{path}: analyze needs a Pepper controller (model.type: two_point_mass)")
-            overrides.insert(0, f"controller={path.resolve()}")
-            path = resolve_spec("pepper/circle_fast")
-        elif model_type(load_documents(path, overrides).controller) != "two_point_mass":
-            raise _fail(ExitCode.INVALID_INPUT, f"{spec}: analyze needs a Pepper scenario (its controller's model.type: two_point_mass)")
+        fam, path, overrides = with_variants(path, list(set_ or []))
+        _, known, default = fam.variants
+        reference = reference or default
+        chosen = [v.strip() for v in versions.split(",") if v.strip()] if versions else list(known)
+        bad = [v for v in chosen + [reference] if v not in known]
+        if bad or not chosen:
+            raise _fail(ExitCode.INVALID_INPUT, f"--versions/--reference: unknown version '{bad[0] if bad else versions}' (versions: {', '.join(known)})")
         reports = run_analysis(path, chosen, reference, overrides)
     except SpecError as exc:
         raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
@@ -222,7 +214,7 @@ def _load_runs(paths: list[Path]):
     except LogError as exc:
         raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
     if len({r.family for r in runs}) > 1:
-        raise _fail(ExitCode.INVALID_INPUT, "runs of walking and of Pepper cannot be overlaid")
+        raise _fail(ExitCode.INVALID_INPUT, f"runs of different model families cannot be overlaid ({', '.join(sorted({r.family for r in runs}))})")
     return runs
 
 
@@ -331,7 +323,7 @@ def schema(
     out_dir: Annotated[Optional[Path], typer.Option("--dir", help="Directory of the schemas (default: the shipped schemas/).")] = None,
 ) -> None:
     """Write the JSON Schemas of the spec kinds (or check that they are up to date)."""
-    from .spec.schema import stale_schemas, write_schemas
+    from .schemas import stale_schemas, write_schemas
 
     directory = out_dir or schemas_dir()
     if check:

@@ -4,10 +4,6 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from .spec.yaml_loader import Mark
 
 
 class ExitCode(enum.IntEnum):
@@ -21,7 +17,7 @@ class ExitCode(enum.IntEnum):
 
 @dataclass(frozen=True)
 class Diagnostic:
-    mark: "Mark"
+    mark: object  # a spec.yaml_loader.Mark (or anything that prints as file:line:column)
     path: str  # dotted path in the document, e.g. tasks.track.equals
     message: str
 
@@ -35,3 +31,8 @@ class SpecError(Exception):
     def __init__(self, diagnostics: list[Diagnostic]) -> None:
         self.diagnostics = diagnostics
         super().__init__("\n".join(str(d) for d in diagnostics))
+
+
+class NonFiniteData(RuntimeError):
+    """The state or a task of a control step is not finite (a diverging model, an absurd
+    gain): the run stops there (exit code 3)."""

@@ -4,7 +4,7 @@ block Kronecker identities (3.29)-(3.32)."""
 import numpy as np
 import pytest
 
-from humoto_cli.models.point_mass import cop_position_model, omega
+from humoto_cli.families.walking.point_mass import cop_position_model, omega
 from humoto_cli.mpc.condensing import (condense, condense_axes, condense_first_varying, condense_output,
                                        condense_time_invariant)
 from humoto_cli.mpc.kronecker import block_diag, block_kron, kron

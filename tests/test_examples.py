@@ -79,11 +79,11 @@ def test_walking_api_example(tmp_path, monkeypatch, capsys):
 
 
 def test_a_controller_variant_in_yaml_only():
-    from humoto_cli.sim.walking import WalkingSimulation
-    from humoto_cli.spec.walking_compile import load_scenario
+    from humoto_cli.sim.loop import collect
+    from humoto_cli.families import load_scenario
 
     s = load_scenario(EXAMPLES / "wpg04_smooth_walk.yaml")
-    records, status = WalkingSimulation(s.config, s.initial, s.references).run()
+    records, status = collect(s)
     assert status.value == "optimal" and len(records[0].solution.levels) == 3
     for r in records:  # the lateral limit holds wherever the higher level leaves room, else least violated
         vy = r.program_step.expressions["com_velocity"].value(r.solution.chi)[1::2]

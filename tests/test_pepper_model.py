@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from humoto_cli.models.frames import rotations
-from humoto_cli.models.two_point_mass import VERSIONS, Horizon, Limits, TwoPointMass, advance, form_step
+from humoto_cli.mpc.frames import rotations
+from humoto_cli.families.pepper.two_point_mass import VERSIONS, Horizon, Limits, TwoPointMass, advance, form_step
 from humoto_cli.mpc.triple_integrator import jerk_matrices
 from humoto_cli.paths import specs_dir
-from humoto_cli.spec.scenario import load_scenario
+from humoto_cli.families import load_scenario
+from humoto_cli.sim.loop import collect
 
 PEPPER = TwoPointMass(16.34234, 12.3389, 0.125564931735602, 0.75, 9.8)
 LIMITS = Limits(0.07 / np.sqrt(2), 0.5 / np.sqrt(2), 1 / np.sqrt(2), np.array([-0.06, -0.03]), np.array([0.06, 0.03]))
@@ -114,7 +115,7 @@ def test_the_original_regression_run_is_reproduced():
     ref = np.array(json.loads((DATA / "pepper_regression_000.json").read_text())["x"])
     s = load_scenario(specs_dir() / "pepper" / "circle.yaml",
                       ["robot.base.support_radius=0.7", "robot.body.com_height=0.750001340031501"])
-    records, status = s.simulation().run(85)
+    records, status = collect(s, 85)
     assert status.value == "optimal" and len(records) == 85
     x = records[-1].solution.chi
     assert np.linalg.norm(x - ref) <= 1e-8 * np.linalg.norm(ref)

@@ -8,11 +8,12 @@ import pytest
 from mcap.reader import make_reader
 
 from cli_helpers import hmt
-from humoto_cli.models.frames import rotations
-from humoto_cli.models.two_point_mass import VERSIONS
+from humoto_cli.mpc.frames import rotations
+from humoto_cli.families.pepper.two_point_mass import VERSIONS
 from humoto_cli.paths import specs_dir
 from humoto_cli.sim.conditioning import condition_numbers
-from humoto_cli.spec.scenario import load_scenario
+from humoto_cli.families import load_scenario
+from humoto_cli.sim.loop import collect
 
 SCENARIOS = ["stand", "line", "circle", "circle_fast", "straight_fast", "circles", "s_curve", "figure_eight",
              "rotate_in_place", "stop", "go_to"]
@@ -23,7 +24,7 @@ def run(name: str, *overrides: str):
     key = (name, overrides)
     if key not in _RUNS:
         s = load_scenario(specs_dir() / "pepper" / f"{name}.yaml", list(overrides))
-        _RUNS[key] = (s, *s.simulation().run())
+        _RUNS[key] = (s, *collect(s))
     return _RUNS[key]
 
 
@@ -105,8 +106,8 @@ def test_version_2_is_numerically_singular_and_the_others_are_not():
     kappa = {}
     for version in VERSIONS:
         s = load_scenario(specs_dir() / "pepper" / "circle.yaml", [f"controller.model.version={version}"])
-        _, step = s.simulation().form()
-        kappa[version] = condition_numbers(s.config.program.hierarchy(step)[0])[0]
+        step = s.model().form()
+        kappa[version] = condition_numbers(s.program.hierarchy(step)[0])[0]
     assert kappa["v2"] > 1 / np.finfo(float).eps
     assert all(kappa[v] < 1e9 for v in VERSIONS if v != "v2")
     assert kappa["v1"] == pytest.approx(kappa["v1_sparse"], rel=1e-6)  # the same problem, permuted
@@ -159,7 +160,7 @@ def test_simulate_writes_the_pepper_state_channel(tmp_path):
             else:
                 plan = json.loads(message.data)
                 assert len(plan["base"]) == len(plan["yaw"]) == 15
-    assert len(states) == 99 and states[-1] == summary["final"]
+    assert len(states) == 99 + 1 and states[-1] == summary["final"] and "solver" not in states[-1]  # + the state after the last step
     st = states[50]
     assert set(st) == {"t", "step", "base", "body", "cop", "wheels", "solver"}
     assert len(st["base"]["position"]) == 2 and len(st["body"]["position"]) == 3 and st["body"]["position"][2] == 0.75
@@ -183,7 +184,7 @@ def test_analyze_reports_condition_numbers_and_agreement():
     (["simulate", "pepper/line", "--set", "controller.model.version=v4"], "model.version"),
     (["simulate", "pepper/line", "--set", "motion.0.position=[1, 2]"], "a velocity or a position, not both"),
     (["simulate", "pepper/line", "--set", "robot.base.support_radius=-1"], "support_radius"),
-    (["analyze", "wpg04/walk_forward"], "Pepper scenario"),
+    (["analyze", "wpg04/walk_forward"], "the walking family has none (families with variants: pepper)"),
     (["analyze", "pepper/line", "--versions", "v7"], "unknown version 'v7'"),
 ])
 def test_bad_input_is_located_and_exits_1(args, message):

@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg
 import sympy as sp
 
-from humoto_cli.models.point_mass import (I_A, I_P, I_PV, I_V, cop_position_model, cop_row, cop_velocity_model,
+from humoto_cli.families.walking.point_mass import (I_A, I_P, I_PV, I_V, cop_position_model, cop_row, cop_velocity_model,
                                           jerk_model, omega)
 
 w, T, t = sp.symbols("omega T t", positive=True)

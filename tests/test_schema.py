@@ -8,7 +8,7 @@ import pytest
 
 from cli_helpers import hmt
 from humoto_cli.paths import schemas_dir, specs_dir
-from humoto_cli.spec.schema import schema_documents, schema_stem
+from humoto_cli.schemas import schema_documents, schema_stem
 from humoto_cli.spec.yaml_loader import load_file
 
 ROOT = Path(__file__).resolve().parent.parent

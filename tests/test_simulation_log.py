@@ -12,7 +12,7 @@ from cli_helpers import hmt
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.paths import specs_dir
 from humoto_cli.sim.run import simulate
-from humoto_cli.spec.walking_compile import load_scenario
+from humoto_cli.families import load_scenario
 from walking_helpers import run
 
 
@@ -37,8 +37,9 @@ def test_walk_forward_log(tmp_path):
     summary = json.loads(r.stdout)
     schemas, messages, meta, attachments = read(out)
     states = messages["/hmt/state"]
-    assert summary["status"] == "optimal" and summary["steps"] == len(states) == 74
-    assert summary["final"] == states[-1][1]
+    # one state per control step, and the state after the last one (no solve on it)
+    assert summary["status"] == "optimal" and summary["steps"] == len(states) - 1 == 74
+    assert summary["final"] == states[-1][1] and "solver" not in states[-1][1] and all("solver" in m for _, m in states[:-1])
     assert set(summary["timing"]) == {"step_median_s", "step_max_s", "solve_median_s"}
     assert 0 < summary["timing"]["solve_median_s"] <= summary["timing"]["step_median_s"] <= summary["timing"]["step_max_s"]
     for topic, msgs in messages.items():
@@ -47,7 +48,7 @@ def test_walk_forward_log(tmp_path):
             validator.validate(m)
     # log times are the simulated times in nanoseconds, one state and one preview per step
     assert [t for t, _ in states] == [round(m["t"] * 1e9) for _, m in states]
-    assert [m["t"] for _, m in states] == pytest.approx(np.arange(74) * 0.1)
+    assert [m["t"] for _, m in states] == pytest.approx(np.arange(75) * 0.1)
     assert len(messages["/hmt/preview"]) == 74 and len(messages["/hmt/preview"][0][1]["cop"]) == 16
     assert messages["/hmt/run"][-1][1]["status"] == "optimal"
     assert meta["hmt"]["scenario"] == "walk_forward" and meta["hmt"]["backend"] == "daqp"
@@ -115,9 +116,9 @@ def test_ctrl_c_through_the_cli_exits_130_without_a_file(tmp_path, monkeypatch):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
-    from humoto_cli.spec.walking_compile import Scenario
+    from humoto_cli.families.walking.compile import WalkingScenario
 
-    monkeypatch.setattr(Scenario, "simulation", lambda self: type("S", (), {"run": interrupted, "t_ms": 0})())
+    monkeypatch.setattr(WalkingScenario, "model", interrupted)
     r = hmt("simulate", "wpg04/walk_forward", "-o", str(tmp_path / "run.mcap"))
     assert r.exit_code == 130 and list(tmp_path.iterdir()) == []
 
@@ -133,9 +134,9 @@ def test_unknown_scenario():
 
 
 def test_non_finite_data_stops_the_run_with_exit_3(tmp_path, monkeypatch):
-    from humoto_cli.sim.walking import WalkingSimulation, WalkingState
+    from humoto_cli.families.walking.model import WalkingModel, WalkingState
 
-    advance = WalkingSimulation._advance
+    advance = WalkingModel.advance
 
     def diverging(self, record):
         advance(self, record)
@@ -143,7 +144,7 @@ def test_non_finite_data_stops_the_run_with_exit_3(tmp_path, monkeypatch):
             st = self.state
             self.state = WalkingState(st.cstate * np.inf, st.com_height, st.feet, st.stance, st.next_stance)
 
-    monkeypatch.setattr(WalkingSimulation, "_advance", diverging)
+    monkeypatch.setattr(WalkingModel, "advance", diverging)
     out = tmp_path / "run.mcap"
     r = hmt("simulate", "wpg04/walk_forward", "-o", str(out), "--json")
     assert r.exit_code == 3 and "step 12 (t = 1.2 s): the CoM state is not finite" in r.stderr

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from humoto_cli.modules.feet import FootParameters
-from humoto_cli.modules.preview_horizon import WalkReferences, preview_horizon
-from humoto_cli.modules.stance_fsm import GaitTiming, StanceFSM, StanceType
+from humoto_cli.families.walking.feet import FootParameters
+from humoto_cli.families.walking.preview_horizon import WalkReferences, preview_horizon
+from humoto_cli.families.walking.stance_fsm import GaitTiming, StanceFSM, StanceType
 
 DS, LSS, RSS, TDS = StanceType.DS, StanceType.LSS, StanceType.RSS, StanceType.TDS
 REFS = WalkReferences(np.array([0.1, 0.0]), np.array([0.1, 0.0]), np.zeros(2))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from humoto_cli.modules.swing_foot import Cubic, swing_step
+from humoto_cli.families.walking.swing_foot import Cubic, swing_step
 
 
 def test_acceleration_and_jerk_are_the_manuals_closed_forms():

@@ -83,7 +83,7 @@ def test_foxglove_channels_of_walking_carry_the_state(logs, name):
 def test_foxglove_channels_of_pepper_carry_the_state(logs):
     channels, states, tf, scene = _read(logs["pepper/circle"])
     assert channels["/tf"][0] == "foxglove.FrameTransform" and channels["/scene"][0] == "foxglove.SceneUpdate"
-    assert len(tf) == len(states) == 99
+    assert len(tf) == len(states) == 99 + 1  # + the state after the last step
     for (ns, transform), (_, update), s in zip(tf, scene, states.values()):
         b = s["base"]
         assert [transform.translation.x, transform.translation.y] == b["position"] and transform.child_frame_id == "base"
@@ -142,9 +142,11 @@ def test_bad_logs_are_clear_errors(logs, tmp_path):
 
 def test_a_run_loads_as_arrays(logs):
     run = load_run(logs["wpg04/walk_forward"])
-    assert run.family == "walking" and run.steps == 74 and run.status == "optimal"
-    assert run.index_at(3.05) == 30 and run.index_at(-1) == 0 and run.index_at(99) == 73
-    assert np.allclose(run.mass_position()[:, 2], 0.814) and run.cop().shape == (74, 2)
+    from humoto_cli.families.walking.viewer import com, cop
+
+    assert run.family == "walking" and run.steps == 74 + 1 and run.status == "optimal"  # + the state after the last step
+    assert run.index_at(3.05) == 30 and run.index_at(-1) == 0 and run.index_at(99) == 74
+    assert np.allclose(com(run)[:, 2], 0.814) and cop(run).shape == (75, 2)
 
 
 # -- in the browser ----------------------------------------------------------------------------
@@ -181,14 +183,14 @@ def test_the_viewer_plays_a_run_in_headless_chromium(logs, tmp_path):
             slider = page.get_by_role("slider").first
             slider.focus()
             slider.press("End")  # the slider to its last step
-            page.get_by_text("step 73").first.wait_for(timeout=10000)  # the displayed step followed the slider
+            page.get_by_text("step 74").first.wait_for(timeout=10000)  # the slider's end: the state after the last step
             page.wait_for_timeout(500)
             assert plot.screenshot() != before  # the plotted marker moved
             for _ in range(3):
                 slider.press("ArrowLeft")
-            page.get_by_text("step 70").first.wait_for(timeout=10000)
-            page.get_by_role("button", name="next step").click()
             page.get_by_text("step 71").first.wait_for(timeout=10000)
+            page.get_by_role("button", name="next step").click()
+            page.get_by_text("step 72").first.wait_for(timeout=10000)
             shot = page.screenshot(path=str(tmp_path / "viewer.png"))
             assert _not_blank(shot)
             assert external == []  # nothing outside loopback
@@ -224,7 +226,7 @@ def test_overlaid_runs_are_shown_at_the_same_time(logs):
     """Two runs in one viewer: moving to a step of the first shows the second at the same
     time (its last step before), each in its own colour; the plots mark that time."""
     from humoto_cli.view.app import Viewer
-    from humoto_cli.view.scene import PALETTE
+    from humoto_cli.draw.geometry import PALETTE
 
     a, b = load_run(logs["wpg04/walk_forward"]), load_run(logs["wpg04/turn"])
     viewer = Viewer([a, b], port=0)

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from humoto_cli.models.point_mass import cop_position_model, omega
-from humoto_cli.models.walking_mpc import form_step
-from humoto_cli.modules.feet import FootParameters, rotation
-from humoto_cli.modules.preview_horizon import WalkReferences, preview_horizon
-from humoto_cli.modules.stance_fsm import GaitTiming, StanceFSM, StanceType
+from humoto_cli.families.walking.point_mass import cop_position_model, omega
+from humoto_cli.families.walking.walking_mpc import form_step
+from humoto_cli.families.walking.feet import FootParameters, rotation
+from humoto_cli.families.walking.preview_horizon import WalkReferences, preview_horizon
+from humoto_cli.families.walking.stance_fsm import GaitTiming, StanceFSM, StanceType
 
 REFS = WalkReferences(np.array([0.1, 0.05]), np.array([0.1, 0.0]), np.zeros(2))
 

@@ -10,8 +10,8 @@ from cli_helpers import hmt
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.errors import SpecError
 from humoto_cli.paths import specs_dir
-from humoto_cli.sim.walking import WalkingSimulation
-from humoto_cli.spec.walking_compile import load_scenario
+from humoto_cli.families import load_scenario
+from humoto_cli.sim.loop import collect
 from walking_helpers import run, trajectory
 
 
@@ -25,8 +25,7 @@ def copied(tmp_path):
 
 def simulate(path, *overrides):
     s = load_scenario(path, list(overrides))
-    sim = WalkingSimulation(s.config, s.initial, s.references)
-    records, status = sim.run()
+    records, status = collect(s)
     assert status is Status.OPTIMAL
     return trajectory(records), records
 
@@ -161,7 +160,7 @@ def test_the_compiler_detects_sparsity_and_bound_types():
     from humoto_cli.core.task import BoundType, Sparsity
 
     r = run("walk_forward")[2][20]  # a single support, with two variable footsteps
-    h, _ = run("walk_forward")[0].config.program.hierarchy(r.program_step)
+    h, _ = run("walk_forward")[0].program.hierarchy(r.program_step)
     tasks = {e.task.name: e.task for lv in h.levels for e in lv.entries}
     assert tasks["cop_bounds"].sparsity is Sparsity.SELECTION and tasks["cop_bounds"].bound_type is BoundType.BOTH
     assert tasks["footstep_bounds"].sparsity is Sparsity.SELECTION and tasks["footstep_bounds"].is_simple
@@ -204,4 +203,5 @@ def test_scheduled_references_initial_state_and_output(copied, tmp_path):
     with open(out, "rb") as f:
         summary = make_reader(f).get_summary()
     counts = {summary.channels[c].topic: n for c, n in summary.statistics.channel_message_counts.items()}
-    assert counts == {"/hmt/state": len(records), "/hmt/run": 1, "/tf": len(records), "/scene": len(records)}  # no preview
+    n = len(records) + 1  # and the state after the last step
+    assert counts == {"/hmt/state": n, "/hmt/run": 1, "/tf": n, "/scene": n}  # no preview

@@ -4,9 +4,9 @@ points, the saturation geometry, and the motion plan's references."""
 import numpy as np
 import pytest
 
-from humoto_cli.models.frames import rotations
-from humoto_cli.modules.motion_plan import MotionPlan, Segment, arc
-from humoto_cli.modules.wheels import Wheel, saturated, wheel_matrix, wheel_speeds
+from humoto_cli.mpc.frames import rotations
+from humoto_cli.families.pepper.motion_plan import MotionPlan, Segment, arc
+from humoto_cli.families.pepper.wheels import Wheel, saturated, wheel_matrix, wheel_speeds
 
 PEPPER_WHEELS = [Wheel((0.09, 0.155), 1.07519348146676, 0.07), Wheel((0.09, -0.155), -1.07519348146676, 0.07),
                  Wheel((-0.17, 0.0), -np.pi, 0.07)]

@@ -10,12 +10,13 @@ import pytest
 from mcap.reader import make_reader
 
 from cli_helpers import hmt
-from humoto_cli.models.point_mass import jerk_model
-from humoto_cli.models.wrench_walking_mpc import cop_of_state
-from humoto_cli.modules.wrench import object_wrench, predict, skew, to_com, yaw_rotation
+from humoto_cli.families.walking.point_mass import jerk_model
+from humoto_cli.families.walking.wrench_walking_mpc import cop_of_state
+from humoto_cli.families.walking.wrench import object_wrench, predict, skew, to_com, yaw_rotation
 from humoto_cli.mpc.condensing import condense
 from humoto_cli.paths import specs_dir
-from humoto_cli.spec.scenario import load_scenario
+from humoto_cli.families import load_scenario
+from humoto_cli.sim.loop import collect
 
 MASS, HEIGHT, G = 38.05487, 0.814, 9.8
 OBJECT = 5.0 * 0.3 / (MASS + 5.0)  # the CoM shift of a 5 kg object 0.3 m away
@@ -24,7 +25,7 @@ OBJECT = 5.0 * 0.3 / (MASS + 5.0)  # the CoM shift of a 5 kg object 0.3 m away
 @lru_cache(maxsize=None)
 def run(name: str, *overrides: str):
     s = load_scenario(specs_dir() / "wpg03" / f"{name}.yaml", list(overrides))
-    return (s, *s.simulation().run())
+    return (s, *collect(s))
 
 
 def test_cop_with_a_wrench_is_where_the_equations_of_motion_put_it():
@@ -183,7 +184,7 @@ def test_the_state_channel_carries_the_wrench(tmp_path):
         states = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=["/hmt/state"])]
     late = [s for s in states if s["t"] >= 8.5]
     assert late and all(s["wrench"]["force"] == pytest.approx([14.0, 0.0, 0.0]) for s in late)
-    assert all(len(s["wrench"]["predicted"]["force"]) == 16 for s in states)
+    assert all(len(s["wrench"]["predicted"]["force"]) == 16 for s in states[:-1]) and "predicted" not in states[-1]["wrench"]
 
 
 @pytest.mark.parametrize("args, message", [

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from humoto_cli.core.hierarchy import Status
-from humoto_cli.log.walking_messages import state_message
-from humoto_cli.modules.feet import rotation
-from humoto_cli.modules.stance_fsm import StanceType
+from humoto_cli.families.walking.messages import state_message
+from humoto_cli.families.walking.feet import rotation
+from humoto_cli.families.walking.stance_fsm import StanceType
 from walking_helpers import SCENARIOS, run, trajectory
 
 

@@ -5,8 +5,8 @@ from functools import lru_cache
 import numpy as np
 
 from humoto_cli.paths import specs_dir
-from humoto_cli.sim.walking import WalkingSimulation
-from humoto_cli.spec.walking_compile import load_scenario
+from humoto_cli.families import load_scenario
+from humoto_cli.sim.loop import Collect, run as run_loop
 
 SCENARIOS = ["walk_forward", "walk_in_place", "stand_still", "stand_lean_forward", "fixed_footsteps", "rotating_feet",
              "hrp4_walk_in_place", "terminal_constraint", "terminal_constraint_3_levels", "long_walk", "turn"]
@@ -18,11 +18,11 @@ def scenario_path(name: str):
 
 @lru_cache(maxsize=None)
 def run(name: str, *overrides: str):
-    """(scenario, simulation after the run, records, status)."""
+    """(scenario, the record of the state after the run, records, status)."""
     s = load_scenario(scenario_path(name), list(overrides))
-    sim = WalkingSimulation(s.config, s.initial, s.references)
-    records, status = sim.run()
-    return s, sim, records, status
+    keep = Collect()
+    status = run_loop(s, [keep]).status
+    return s, keep.last, keep.records, status
 
 
 def trajectory(records) -> np.ndarray:

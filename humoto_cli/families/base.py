@@ -29,7 +29,7 @@ import numpy as np
 from ..mpc.affine import Affine, Layout
 
 if TYPE_CHECKING:
-    from ..core.hierarchy import Solution
+    from ..core.hierarchy import Hierarchy, Solution
     from ..spec.documents import Documents
     from ..spec.program import Program, SolverSettings
     from ..spec.yaml_loader import Document
@@ -51,17 +51,20 @@ class Step(Protocol):
 
 
 class Record(Protocol):
-    """One control step as the sinks see it: the state at ``t`` and the solve (``None`` for
-    the last state, after the last control step)."""
+    """One control step as the sinks see it: the state at ``t``, the step's hierarchy and its
+    solve (both ``None`` for the last state, after the last control step)."""
 
     step: int
     t: float
     solution: Solution | None
+    hierarchy: Hierarchy | None
     step_s: float
 
 
 class Model(Protocol):
-    """The stateful plant and controller model of one run."""
+    """The stateful plant and controller model of one run; ``t`` the current time (s)."""
+
+    t: float
 
     def form(self) -> Step | None:
         """The step at the current state; ``None`` when the run is over.  Raises
@@ -91,12 +94,13 @@ class Scenario:
     controller: Any  # the validated controller spec
     robot: Any = None  # the validated robot spec (None for families without one)
     max_steps: int | None = None  # None: the family's model ends the run
+    control_period: float = 0.0  # T_s (s)
     preview: bool = True  # write /hmt/preview
     metadata: dict[str, str] = field(default_factory=dict)  # what the viewer needs that the messages do not carry
-    build: Any = None  # () -> Model: a fresh model at the initial state
 
     def model(self) -> Model:
-        return self.build()
+        """A fresh model at the initial state (each family's scenario subclass builds its own)."""
+        raise NotImplementedError
 
 
 class Family:
@@ -108,8 +112,16 @@ class Family:
     model_types: tuple[str, ...] = ()
     #: whether its scenarios need a ``kind: robot`` document
     needs_robot: bool = True
-    #: the model variants ``hmt analyze`` compares: (the controller key, its values); empty: none
-    variants: tuple[str, tuple[str, ...]] = ("", ())
+    #: the model variants ``hmt analyze`` compares: (the controller key, its values, the default
+    #: reference); empty: none
+    variants: tuple[str, tuple[str, ...], str] = ("", (), "")
+    #: the shipped scenario a bare controller is analysed on
+    analysis_scenario: str = ""
+
+    @property
+    def schema_prefix(self) -> str:
+        """The prefix of the family's schema files (``pepper-mpc``, ``hmt-pepper-state``)."""
+        return f"{self.name}-"
 
     # -- specs -------------------------------------------------------------------------------
     def spec_models(self) -> dict[str, type]:
@@ -150,6 +162,10 @@ class Family:
     # -- seeing the runs ---------------------------------------------------------------------
     def viewer_scene(self, server, run, index: int):
         """The viser handles of ``run`` under ``/runs/<index>``: an object with ``show(k)``."""
+        raise NotImplementedError
+
+    def plane(self, run) -> np.ndarray:
+        """The points (K, 2) the viewer frames its camera on (the CoP path, a position)."""
         raise NotImplementedError
 
     def status_text(self, state: dict) -> str:

@@ -15,7 +15,7 @@ from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
-from .. import __version__
+from .._version import __version__
 
 
 class McapLog:

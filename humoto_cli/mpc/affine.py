@@ -74,7 +74,8 @@ def shift_rows(old: np.ndarray, layout: Layout, size: int, fill=0.0) -> np.ndarr
       when nothing is known of them (all ``fill``).
     """
     old = np.asarray(old)
-    out = np.full(size, fill, dtype=old.dtype)
+    out = np.empty(size, dtype=old.dtype)
+    out.fill(fill)  # (np.full would turn a str-enum fill of an object array into a string)
     if layout.kind == INTERVAL:
         kept = old[layout.width:]
     elif layout.kind == STEP:

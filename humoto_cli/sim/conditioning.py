@@ -1,6 +1,7 @@
-"""How well conditioned the problems of a controller are, per model version, over a
-scenario's closed loop (``hmt analyze``): the numbers behind the manual's rejection of
-Pepper's versions 2 and 3 (Part III 1.8, 1.9).
+"""How well conditioned the problems of a controller are, per model variant (a family's
+:attr:`~humoto_cli.families.base.Family.variants`, Pepper's versions), over a scenario's
+closed loop (``hmt analyze``): the numbers behind the manual's rejection of Pepper's versions
+2 and 3 (Part III 1.8, 1.9).
 
 For every control step of a run:
 
@@ -22,10 +23,12 @@ from __future__ import annotations
 import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from ..core.hierarchy import Hierarchy, Status
+from .loop import Callback, run
 
 
 def _sigma_ratio(M: np.ndarray) -> float:
@@ -52,7 +55,7 @@ class VersionReport:
     hessian: list[float] = field(default_factory=list)
     constraints: list[float] = field(default_factory=list)
     solve_s: list[float] = field(default_factory=list)
-    trajectory: np.ndarray | None = None  # (steps, 4): base x, y, body x, y
+    trajectory: np.ndarray | None = None  # (steps, k): the family's positions (Pepper: base x, y, body x, y)
     deviation: float | None = None  # max |trajectory - reference| (m)
 
     def to_json(self) -> dict:
@@ -63,15 +66,20 @@ class VersionReport:
                 "max_deviation_m": self.deviation, "solve_median_s": med(self.solve_s)}
 
 
-def analyze(scenario: str | Path, versions: list[str], reference: str, overrides: list[str] | None = None) -> list[VersionReport]:
-    """Run ``scenario`` once per version (``controller.model.version``), record the
-    condition numbers of every step and the largest distance of the base and body positions
-    from those of the ``reference`` version's run."""
-    from ..spec.scenario import load_scenario
+def analyze(scenario: str | Path, versions: list[str], reference: str, overrides: list[str] | None = None,
+            on_version: Callable[[str], None] | None = None) -> list[VersionReport]:
+    """Run ``scenario`` once per variant (the family's variant key, e.g.
+    ``controller.model.version``), record the condition numbers of every step and the largest
+    distance of the family's positions from those of the ``reference`` variant's run;
+    ``on_version(v)`` is called before each run (progress)."""
+    from ..families import load_scenario, with_variants
 
+    key = with_variants(Path(scenario), list(overrides or []))[0].variants[0]
     reports = {}
     for v in dict.fromkeys([reference] + list(versions)):
-        s = load_scenario(scenario, list(overrides or []) + [f"controller.model.version={v}"])
+        if on_version is not None:
+            on_version(v)
+        s = load_scenario(scenario, list(overrides or []) + [f"{key}={v}"])
         rep = VersionReport(v, Status.OPTIMAL.value, 0)
         traj = []
 
@@ -81,11 +89,11 @@ def analyze(scenario: str | Path, versions: list[str], reference: str, overrides
             rep.constraints.append(kc)
             rep.solve_s.append(rec.solution.backend_time_s)
             if rec.solution.status is Status.OPTIMAL:
-                traj.append(np.concatenate([rec.state.base[:, 0], rec.state.body[:, 0]]))
+                traj.append(s.family.trajectory(rec))
 
-        records, status = s.simulation().run(on_step=record)
-        rep.status, rep.steps = status.value, len(records)
-        rep.trajectory = np.array(traj).reshape(-1, 4)
+        outcome = run(s, [Callback(record)])
+        rep.status, rep.steps = outcome.status.value, outcome.steps
+        rep.trajectory = np.array(traj)
         reports[v] = rep
     ref = reports[reference].trajectory
     for rep in reports.values():

@@ -1,37 +1,126 @@
-"""The closed loop shared by the simulations: step until the run is over, a step limit or a
-failed solve.  Python's cyclic garbage collector is paused meanwhile, as real-time loops do
-(a full collection costs tens of milliseconds; the loop's objects are freed by reference
-counting)."""
+"""The one receding-horizon loop of every model family.
+
+Every control period: the family's model forms the step (condensed model, expressions,
+regions, references), the compiled program turns the spec's tasks into the step's hierarchy,
+the previous optimal plan shifted by one period (by the layouts the step declares) is the
+hot start, the solver solves, the model records the state and the decision and advances the
+plant, and every sink receives the record.  The loop keeps only what the next step needs
+(the shifted plan and active set): a run of any length uses the same memory.  The run stops
+at the end of the plan, after ``max_steps`` steps, at a solve that is not optimal (that step
+is still emitted, the state is not advanced) or at non-finite data.
+"""
 
 from __future__ import annotations
 
 import gc
-from typing import Callable, TypeVar
+import time
+from dataclasses import dataclass
+from typing import Callable, Iterable, Protocol
 
 from ..core.hierarchy import Status
+from ..errors import NonFiniteData
+from ..families.base import Record, Scenario
+from ..mpc.shift import HotStart
+from ..solvers import Solver
 
-R = TypeVar("R")
+
+class Sink(Protocol):
+    """Where the steps of a run go (the MCAP log, a summary, a user's callback)."""
+
+    def step(self, record: Record) -> None:
+        """One control step (with its solution and hierarchy)."""
+
+    def finish(self, last: Record | None, status: Status, message: str) -> None:
+        """The run is over: ``last`` is the state after the last control step (``None`` when
+        the last step's solve failed and the state did not move), ``status`` how it ended."""
 
 
-def run_steps(step: Callable[[], R | None], max_steps: int | None = None,
-              on_step: Callable[[R], None] | None = None) -> tuple[list[R], Status]:
-    """Call ``step`` (a record with a ``solution``, or ``None`` when the run is over) until
-    the end, ``max_steps`` records or a record whose solve is not optimal; its status."""
-    records: list[R] = []
-    collecting = gc.isenabled()
-    gc.collect()
-    gc.disable()
+@dataclass
+class Callback:
+    """A sink that calls ``function(record)`` at every step."""
+
+    function: Callable[[Record], None]
+
+    def step(self, record: Record) -> None:
+        self.function(record)
+
+    def finish(self, last: Record | None, status: Status, message: str) -> None:
+        pass
+
+
+@dataclass(frozen=True)
+class Outcome:
+    status: Status
+    steps: int
+    message: str = ""
+
+
+def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = None) -> Outcome:
+    """Run ``scenario`` in closed loop, every step to every sink (``max_steps``: at most that
+    many steps, besides the scenario's own limit)."""
+    sinks = list(sinks)
+    limits = [m for m in (max_steps, scenario.max_steps) if m is not None]
+    limit = min(limits) if limits else None
+    settings = scenario.solver
+    model = scenario.model()
+    solver = Solver(settings.method, settings.backend)
+    hot = HotStart(settings.hot_start)
+    program = scenario.program
+    steps, status, message = 0, Status.OPTIMAL, ""
+    gc.freeze()  # what loading made is never collected: collections scan only the loop's objects
     try:
-        while max_steps is None or len(records) < max_steps:
-            rec = step()
-            if rec is None:
+        while limit is None or steps < limit:
+            t0 = time.perf_counter()
+            step = model.form()
+            if step is None:
                 break
-            records.append(rec)
-            if on_step is not None:
-                on_step(rec)
-            if rec.solution.status is not Status.OPTIMAL:
-                return records, rec.solution.status
-        return records, Status.OPTIMAL
+            try:
+                hierarchy, layouts = program.hierarchy(step)
+            except ValueError as exc:  # a task with non-finite rows
+                raise NonFiniteData(f"step {steps} (t = {model.t:g} s): {exc}") from None
+            guess, active = hot.guesses(step, hierarchy, layouts)
+            solution = solver.solve(hierarchy, guess=guess, active_set_guess=active,
+                                    max_iterations=settings.max_iterations, time_limit=settings.time_limit)
+            record = model.record(step, solution)
+            record.hierarchy = hierarchy
+            optimal = solution.status is Status.OPTIMAL
+            if optimal:
+                hot.remember(step, solution)
+                model.advance(record)
+            record.step_s = time.perf_counter() - t0
+            steps += 1
+            for sink in sinks:
+                sink.step(record)
+            if not optimal:
+                status = solution.status
+                message = f"step {record.step} (t = {record.t:g} s): {solution.message or status.value}"
+                break
+    except NonFiniteData as exc:
+        status, message = Status.FAILED, str(exc)
     finally:
-        if collecting:
-            gc.enable()
+        gc.unfreeze()
+    last = model.last() if status is Status.OPTIMAL else None
+    for sink in sinks:
+        sink.finish(last, status, message)
+    return Outcome(status, steps, message)
+
+
+class Collect:
+    """A sink that keeps every record (tests and small studies: memory grows with the run)."""
+
+    def __init__(self) -> None:
+        self.records: list[Record] = []
+
+    def step(self, record: Record) -> None:
+        self.records.append(record)
+
+    def finish(self, last: Record | None, status: Status, message: str) -> None:
+        self.last = last
+
+
+def collect(scenario: Scenario, max_steps: int | None = None,
+            on_step: Callable[[Record], None] | None = None) -> tuple[list[Record], Status]:
+    """Every record of a run and how it ended."""
+    keep = Collect()
+    outcome = run(scenario, [keep] + ([Callback(on_step)] if on_step else []), max_steps)
+    return keep.records, outcome.status

@@ -1,20 +1,23 @@
-"""Running a scenario end to end: simulate, log to MCAP, summarise.
+"""Running a scenario end to end: the closed loop with its sinks (the MCAP log, the summary,
+a user's callback).
 
-Timing per step (seconds, wall clock): ``step`` = preview + condensing + forming the
-hierarchy + solving + advancing the state; ``solve`` = the backend calls alone.
+Timing per step (seconds, wall clock): ``step`` = forming (preview, condensing, tasks) +
+solving + advancing the state; ``solve`` = the backend calls alone.  The summary keeps one
+float of each per step (8 bytes) for the medians, nothing else.
 """
 
 from __future__ import annotations
 
-import statistics
+from array import array
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from ..core.hierarchy import Status
-from ..log import foxglove_scene
-from ..log.mcap_log import McapLog
-from .program import NonFiniteData
+from ..families.base import Record, Scenario
+from .loop import Callback, Sink, run
 
 
 @dataclass
@@ -22,66 +25,104 @@ class RunResult:
     status: Status
     steps: int
     final: dict | None
-    step_s: list[float] = field(default_factory=list)
-    solve_s: list[float] = field(default_factory=list)
+    step_s: array = field(default_factory=lambda: array("d"))
+    solve_s: array = field(default_factory=lambda: array("d"))
     message: str = ""
     output: Path | None = None
 
     def summary(self, name: str) -> dict:
-        med = lambda v: statistics.median(v) if v else 0.0  # noqa: E731
+        med = lambda v: float(np.median(v)) if len(v) else 0.0  # noqa: E731
         return {"status": self.status.value, "scenario": name, "steps": self.steps, "final": self.final,
                 "timing": {"step_median_s": med(self.step_s), "step_max_s": max(self.step_s, default=0.0),
                            "solve_median_s": med(self.solve_s)},
                 "message": self.message, "output": None if self.output is None else str(self.output)}
 
 
-def simulate(s, output: str | Path | None = None, on_step: Callable | None = None) -> RunResult:
-    """Run the compiled scenario ``s`` (walking or Pepper: it provides ``simulation()``,
-    ``max_steps()``, its log ``messages`` and ``foxglove_scene``); with ``output`` write the
-    MCAP log (complete even when a solve fails: the failure is its last ``/hmt/run`` message)
-    with the Foxglove channels ``/tf`` and ``/scene`` beside the ``/hmt/*`` ones.  Interrupting
-    leaves no file behind."""
-    sim = s.simulation()
-    messages = s.messages
-    result = RunResult(Status.OPTIMAL, 0, None)
-    log = None
-    if output is not None:
-        log = McapLog(output, messages.schemas(),
-                      metadata={"scenario": s.name, "family": s.family,
-                                "method": s.config.solver.method, "backend": s.config.solver.backend, **s.view_metadata()},
-                      attachments={name: path.read_bytes() for name, path in s.files.items()},
-                      protobuf_channels=foxglove_scene.CHANNELS)
-    try:
-        def record(rec) -> None:
-            msg = messages.state_message(rec)
-            result.steps += 1
-            result.final = msg
-            result.step_s.append(rec.step_s)
-            result.solve_s.append(rec.solution.backend_time_s)
-            if log is not None:
-                log.write("/hmt/state", rec.t, msg)
-                preview = messages.preview_message(rec) if s.spec.output.preview else None
-                if preview is not None:
-                    log.write("/hmt/preview", rec.t, preview)
-                tf, scene = s.foxglove_scene(msg, preview)
-                log.write_protobuf("/tf", rec.t, tf)
-                log.write_protobuf("/scene", rec.t, scene)
-            if on_step is not None:
-                on_step(rec)
+class Summary:
+    """The sink of the run's summary: counts, timings, the last state message."""
 
-        try:
-            records, status = sim.run(s.max_steps(), on_step=record)
-            if status is not Status.OPTIMAL:
-                result.message = f"step {records[-1].step} (t = {records[-1].t:g} s): {records[-1].solution.message or status.value}"
-        except NonFiniteData as exc:
-            status, result.message = Status.FAILED, str(exc)
-        result.status = status
-        if log is not None:
-            log.write("/hmt/run", sim.t_ms / 1000, {"t": sim.t_ms / 1000, "step": result.steps,
-                                                     "status": status.value, "message": result.message})
-            result.output = log.close()
+    def __init__(self, scenario: Scenario) -> None:
+        self.family = scenario.family
+        self.result = RunResult(Status.OPTIMAL, 0, None)
+
+    def step(self, record: Record) -> None:
+        r = self.result
+        r.steps += 1
+        r.step_s.append(record.step_s)
+        r.solve_s.append(record.solution.backend_time_s)
+        r.final = self.family.state_message(record)
+
+    def finish(self, last: Record | None, status: Status, message: str) -> None:
+        self.result.status, self.result.message = status, message
+        if last is not None:
+            self.result.final = self.family.state_message(last)
+
+
+class McapSink:
+    """The MCAP log: ``/hmt/state`` (and ``/hmt/preview``) per step from the family's message
+    builders, the Foxglove channels ``/tf`` and ``/scene``, the state after the last step,
+    and ``/hmt/run``.  Written to a temporary name and renamed when complete."""
+
+    def __init__(self, scenario: Scenario, output: str | Path) -> None:
+        from ..draw import foxglove
+        from ..log.mcap_log import McapLog
+        from ..log.messages import RunStatus, channel_schemas
+
+        self.family, self.preview = scenario.family, scenario.preview
+        self.metadata = scenario.metadata
+        channels = channel_schemas({**self.family.channels(), "/hmt/run": RunStatus})
+        self.log = McapLog(output, channels,
+                           metadata={"scenario": scenario.name, "family": self.family.name, "method": scenario.solver.method,
+                                     "backend": scenario.solver.backend, **scenario.metadata},
+                           attachments={name: path.read_bytes() for name, path in scenario.files.items()},
+                           protobuf_channels=foxglove.CHANNELS)
+        self.path: Path | None = None
+        self.t = 0.0
+        self.steps = 0
+
+    def _state(self, record: Record, preview: dict | None) -> None:
+        msg = self.family.state_message(record)
+        self.log.write("/hmt/state", record.t, msg)
+        tf, scene = self.family.foxglove_scene(msg, preview, self.metadata)
+        self.log.write_protobuf("/tf", record.t, tf)
+        self.log.write_protobuf("/scene", record.t, scene)
+        self.t = record.t
+
+    def step(self, record: Record) -> None:
+        preview = self.family.preview_message(record) if self.preview else None
+        if preview is not None:
+            self.log.write("/hmt/preview", record.t, preview)
+        self._state(record, preview)
+        self.steps += 1
+
+    def finish(self, last: Record | None, status: Status, message: str) -> None:
+        if last is not None:
+            self._state(last, None)
+        self.log.write("/hmt/run", self.t, {"t": self.t, "step": self.steps, "status": status.value, "message": message})
+        self.path = self.log.close()
+
+    def abort(self) -> None:
+        self.log.abort()
+
+
+def simulate(scenario: Scenario, output: str | Path | None = None, on_step: Callable[[Record], None] | None = None,
+             max_steps: int | None = None) -> RunResult:
+    """Run the compiled ``scenario``; with ``output`` write the MCAP log (complete even when a
+    solve fails: the failure is its last ``/hmt/run`` message).  Interrupting leaves no file
+    behind."""
+    summary = Summary(scenario)
+    sinks: list[Sink] = [summary]
+    log = McapSink(scenario, output) if output is not None else None
+    if log is not None:
+        sinks.append(log)
+    if on_step is not None:
+        sinks.append(Callback(on_step))
+    try:
+        run(scenario, sinks, max_steps)
     except BaseException:
         if log is not None:
             log.abort()
         raise
+    result = summary.result
+    result.output = None if log is None else log.path
     return result

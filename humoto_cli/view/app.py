@@ -3,8 +3,9 @@ offline HTML export.
 
 GUI: a timeline slider over the control steps of the first run (the others are shown at the
 same time), play/pause, playback speed, previous/next step, a status line, and uPlot plots of
-CoM (or base) and CoP x and y over time and of the solve time per step, each with a marker at
-the current time.  Playback advances by wall-clock time, not by frames.  Plots carry at most
+what the family plots over time (CoM or base and CoP x and y, a linear system's signals) and
+of the solve time per step, each with a marker at the current time.  The 3D scene of each run
+is its family's (:meth:`~humoto_cli.families.base.Family.viewer_scene`).  Playback advances by wall-clock time, not by frames.  Plots carry at most
 ``PLOT_POINTS`` samples per series (decimated evenly), so that scrubbing a 10,000-step log
 sends a few kilobytes per move.
 """
@@ -13,15 +14,14 @@ from __future__ import annotations
 
 import contextlib
 import io
-import json
 import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
+from ..draw.geometry import PALETTE
 from .runs import Run
-from .scene import PALETTE, RunScene
 
 PLOT_POINTS = 600
 SPEEDS = ("0.25", "0.5", "1", "2", "4", "10")
@@ -31,28 +31,19 @@ def _decimated(n: int) -> np.ndarray:
     return np.unique(np.linspace(0, n - 1, min(n, PLOT_POINTS)).round().astype(int))
 
 
-def _scene_options(run: Run) -> dict:
-    meta = run.metadata.get("hmt", {})
-    if run.family == "walking":
-        size = json.loads(meta.get("foot_size", "[0.1372, 0.058]"))
-        return {"foot_size": tuple(size)}
-    wheels = json.loads(meta.get("wheel_positions", "[]"))
-    return {"wheel_positions": np.array(wheels, dtype=float).reshape(-1, 2) if wheels else None}
-
-
-def _setup_scene(server, runs: list[Run]) -> list[RunScene]:
+def _setup_scene(server, runs: list[Run]) -> list:
     server.scene.set_up_direction("+z")
     # no shadows: a headless browser renders in software, where they cost most of a frame
     server.scene.configure_default_lights(enabled=True, cast_shadow=False)
     server.scene.configure_environment_map(None)
-    pts = np.vstack([r.cop() for r in runs])
+    pts = np.vstack([r.owner.plane(r) for r in runs])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     centre, extent = (lo + hi) / 2, max(float(max(hi - lo)), 0.4)
     cx, cy = float(centre[0]), float(centre[1])
     server.scene.add_grid("/ground", width=extent + 1.0, height=extent + 1.0, cell_size=0.1, section_size=0.5, position=(cx, cy, 0.0))
     server.initial_camera.position = (cx - 0.4 * extent - 0.3, cy - 0.8 * extent - 0.6, 0.5 * extent + 0.8)
     server.initial_camera.look_at = (cx, cy, 0.25)
-    return [RunScene(server, r, i, **_scene_options(r)) for i, r in enumerate(runs)]
+    return [r.owner.viewer_scene(server, r, i) for i, r in enumerate(runs)]
 
 
 class Viewer:
@@ -82,27 +73,25 @@ class Viewer:
         threading.Thread(target=self._play, daemon=True).start()
 
     def _add_plots(self, gui) -> list:
+        """The family's time series of every run, sampled at the lead run's (decimated) times,
+        one plot per title, and the solve time per step."""
         lead = self.runs[0]
         t = lead.t[_decimated(lead.steps)]
-        mass = "com" if lead.family == "walking" else "base"
-        sampled = []  # per run, at the plotted times: mass [x, y], CoP [x, y], solve time (ms), colour
+        plots: dict[str, tuple[list, list]] = {}
+        solve = ([t], [{"label": "t (s)"}])
         for i, run in enumerate(self.runs):
             j = np.array([run.index_at(tt) for tt in t])
-            m = run.mass_position() if run.family == "walking" else run.base()
-            sampled.append((run.name, m[j, :2], run.cop()[j], 1e3 * run.solve_time()[j],
-                            "rgb({},{},{})".format(*PALETTE[i % len(PALETTE)])))
-        plots = []
-        for axis, name in ((0, "x"), (1, "y")):
-            data, series = [t], [{"label": "t (s)"}]
-            for run_name, m, cop, _, color in sampled:
-                data += [m[:, axis], cop[:, axis]]
-                series += [{"label": f"{mass} {name} {run_name}", "stroke": color, "width": 2},
-                           {"label": f"CoP {name} {run_name}", "stroke": color, "width": 1, "dash": [4, 4]}]
-            plots.append(self._plot(gui, f"{mass} and CoP {name} (m)", data, series))
-        plots.append(self._plot(gui, "solve time per step (ms)", [t] + [solve for _, _, _, solve, _ in sampled],
-                                [{"label": "t (s)"}] + [{"label": f"solve ms {run_name}", "stroke": color, "width": 1}
-                                                        for run_name, _, _, _, color in sampled]))
-        return plots
+            color = "rgb({},{},{})".format(*PALETTE[i % len(PALETTE)])
+            for title, signals in run.owner.timeseries(run).items():
+                data, series = plots.setdefault(title, ([t], [{"label": "t (s)"}]))
+                for s, (label, values) in enumerate(signals.items()):
+                    data.append(np.asarray(values)[j])
+                    series.append({"label": f"{label} {run.name}", "stroke": color, "width": 2 if s == 0 else 1,
+                                   **({"dash": [4, 4]} if s else {})})
+            solve[0].append(1e3 * run.solve_time()[j])
+            solve[1].append({"label": f"solve ms {run.name}", "stroke": color, "width": 1})
+        return [self._plot(gui, title, data, series) for title, (data, series) in plots.items()] + \
+            [self._plot(gui, "solve time per step (ms)", *solve)]
 
     @staticmethod
     def _marker(data: list, t: float) -> np.ndarray:
@@ -131,9 +120,10 @@ class Viewer:
             for scene, run in zip(self.scenes, self.runs):
                 scene.show(run.index_at(t))
             s = lead.states[k]
-            phase = s["support"]["phase"] if lead.family == "walking" else f"yaw {s['base']['yaw']:.3f} rad"
+            solve = (f"solve {1e3 * s['solver']['time_s']:.2f} ms ({s['solver']['status']})" if "solver" in s
+                     else "the state after the last step")
             self.status.content = (f"<div style='font-size:0.85em'><b>step {s['step']}</b> of {lead.steps - 1} · t = {t:.2f} s · "
-                                   f"{phase} · solve {1e3 * s['solver']['time_s']:.2f} ms ({s['solver']['status']})</div>")
+                                   f"{lead.owner.status_text(s)} · {solve}</div>")
             for handle, data in self._plots:
                 handle.data = tuple(data) + (self._marker(data, t),)
         if int(self.slider.value) != k:

@@ -1,6 +1,6 @@
-"""Reading a run's MCAP log for the viewer and the plots: the ``/hmt/state`` and
-``/hmt/preview`` messages (validated by their pydantic models) as arrays, one row per control
-step.  World frame, metres, seconds, radians."""
+"""Reading a run's MCAP log for the viewer and the plots: the ``/hmt/state`` messages
+(validated by their family's pydantic model, found through the registry by the schema's
+title) and the raw ``/hmt/preview`` of each step.  World frame, metres, seconds, radians."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from mcap.reader import make_reader
 
-from ..log import pepper_messages, walking_messages
+from ..families import Family, families, family
 
 
 class LogError(ValueError):
@@ -21,7 +21,7 @@ class LogError(ValueError):
 @dataclass
 class Run:
     name: str
-    family: str  # "walking" | "pepper"
+    family: str  # the registry's name of the family that wrote it
     t: np.ndarray  # (K,)
     states: list[dict]
     previews: list[bytes | None]  # the raw /hmt/preview message of each step, decoded on demand
@@ -33,25 +33,18 @@ class Run:
         raw = self.previews[k]
         return None if raw is None else json.loads(raw)
 
-    # -- common arrays ----------------------------------------------------------------------
     @property
     def steps(self) -> int:
         return len(self.states)
 
-    def cop(self) -> np.ndarray:
-        return np.array([s["cop"] for s in self.states]).reshape(-1, 2)
+    @property
+    def owner(self) -> Family:
+        """The family that wrote the run (it draws it)."""
+        return family(self.family)
 
     def solve_time(self) -> np.ndarray:
-        return np.array([s["solver"]["time_s"] for s in self.states])
-
-    def mass_position(self) -> np.ndarray:
-        """The CoM (walking) or the body (Pepper) [x, y, z] of every step."""
-        key = "com" if self.family == "walking" else "body"
-        return np.array([s[key]["position"] for s in self.states]).reshape(-1, 3)
-
-    def base(self) -> np.ndarray:
-        """Pepper: [x, y, yaw] of the base of every step."""
-        return np.array([[*s["base"]["position"], s["base"]["yaw"]] for s in self.states]).reshape(-1, 3)
+        """Seconds per step (0 for the last state, which nothing was solved for)."""
+        return np.array([s["solver"]["time_s"] if "solver" in s else 0.0 for s in self.states])
 
     def index_at(self, t: float) -> int:
         """The last step at or before ``t``."""
@@ -67,10 +60,10 @@ def load_run(path: str | Path) -> Run:
             summary = reader.get_summary()
             schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()} if summary else {}
             state_schema = schemas.get("/hmt/state")
-            if state_schema not in ("hmt.walking.State", "hmt.pepper.State"):
+            owner = next((f for f in families() if f.channels()["/hmt/state"].model_config.get("title") == state_schema), None)
+            if owner is None:
                 raise LogError(f"{path}: not an hmt run log (no /hmt/state channel)")
-            family = "walking" if state_schema == "hmt.walking.State" else "pepper"
-            models = (walking_messages if family == "walking" else pepper_messages).CHANNELS
+            family, models = owner.name, owner.channels()
             metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
             states, previews, status = [], {}, "optimal"
             state_model = models["/hmt/state"]

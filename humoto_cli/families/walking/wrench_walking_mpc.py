@@ -41,17 +41,19 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..mpc.condensing import condense
-from ..mpc.kronecker import block_diag, block_kron
-from ..mpc.triple_integrator import integrate_jerk, jerk_matrices
-from ..modules.preview_horizon import PreviewHorizon
-from .affine import Affine, Expressions
+from ...mpc.condensing import condense
+from ...mpc.kronecker import block_diag, block_kron
+from ...mpc.triple_integrator import integrate_jerk, jerk_matrices
+from .preview_horizon import PreviewHorizon
+from ...mpc.affine import INTERVAL, XY_INTERVALS, XY_STEPS, Affine, Expressions, Layout
 from .point_mass import G
-from .walking_mpc import WalkingStep, _selections, footsteps_world, support_geometry, walk_bounds_and_references
+from .walking_mpc import COM_STATE, WalkingStep, _selections, footsteps_world, support_geometry, walk_bounds_and_references
 
 _I2 = np.eye(2)
 #: rows of F_k = (n^y, f^x, n^x, f^y) holding the force [f^x, f^y] and the moment [n^x, n^y]
 FORCE_ROWS, TORQUE_ROWS = (1, 3), (2, 0)
+#: the planar wrench of each interval's end, (n^y, f^x, n^x, f^y)
+WRENCH = Layout(INTERVAL, 4, ("ny", "fx", "nx", "fy"))
 
 
 def planar_terms(wrench: np.ndarray) -> np.ndarray:
@@ -121,11 +123,11 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
         out[:, start:start + M_j.shape[1]] = M_j
         return out
 
-    state = Affine(pad(Uu2, 0), Ux2 @ c0, "interval")  # (3.21), (3.30)
-    rows = lambda sel: Affine(state.M[sel], state.m[sel], "interval")  # noqa: E731
+    state = Affine(pad(Uu2, 0), Ux2 @ c0, COM_STATE)  # (3.21), (3.30)
+    rows = lambda sel: state.rows(sel, XY_INTERVALS)  # noqa: E731
 
     def wrench(e) -> Affine:
-        F = Affine(np.zeros((4 * N, n)), forecast.planar.ravel(), "fixed")
+        F = Affine(np.zeros((4 * N, n)), forecast.planar.ravel(), WRENCH)
         if forecast.carried is not None:  # (3.47)-(3.49): n^y = m g (o^x - c^x), n^x = -m g (o^y - c^y)
             m_o, obj = forecast.carried
             c = e["com_position"]
@@ -134,7 +136,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
             W[4 * k, 2 * k], W[4 * k + 2, 2 * k + 1] = -m_o * g, m_o * g
             offset = np.zeros((N, 4))
             offset[:, 0], offset[:, 2] = m_o * g * obj[:, 0], -m_o * g * obj[:, 1]
-            F = Affine(F.M + W @ c.M, F.m + W @ c.m + offset.ravel(), "fixed")
+            F = Affine(F.M + W @ c.M, F.m + W @ c.m + offset.ravel(), WRENCH)
         if decision_wrench:  # (3.52)
             F = F + e["wrench_decided"]
         return F
@@ -142,21 +144,21 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
     def decided(e) -> Affine:
         if not decision_wrench:
             raise ValueError("the expression wrench_decided needs model.wrench: decision")
-        return Affine(pad(np.eye(nW), nJ + nP), np.zeros(nW), "fixed")
+        return Affine(pad(np.eye(nW), nJ + nP), np.zeros(nW), WRENCH)
 
     def cop(e) -> Affine:  # (3.22)
         F = e["wrench"]
-        return Affine(Dbar @ state.M + Gbar @ F.M, Dbar @ state.m + Gbar @ F.m, "interval")
+        return Affine(Dbar @ state.M + Gbar @ F.M, Dbar @ state.m + Gbar @ F.m, XY_INTERVALS)
 
     V = pad(block_kron(_I2, Ir, (1, 1)) @ Rp_d, nJ) if M else np.zeros((2 * N, n))
 
     def cop_local(e) -> Affine:  # (3.31)
         z = e["cop"]
-        return Affine(Rh_d.T @ (z.M - V), Rh_d.T @ (z.m - np.tile(p0, N)), "interval")
+        return Affine(Rh_d.T @ (z.M - V), Rh_d.T @ (z.m - np.tile(p0, N)), XY_INTERVALS)
 
     def planar_rows(which):
         idx = np.ravel(4 * np.arange(N)[:, None] + list(which))
-        return lambda e: Affine(e["wrench"].M[idx], e["wrench"].m[idx], "interval")
+        return lambda e: e["wrench"].rows(idx, XY_INTERVALS)
 
     references, regions = walk_bounds_and_references(preview)
     v_ref = references["walk_velocity"].reshape(N, 2)
@@ -167,20 +169,20 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
     expressions = Expressions({
         "com_state": lambda e: state,
         "com_position": lambda e: rows(pos), "com_velocity": lambda e: rows(vel), "com_acceleration": lambda e: rows(acc),
-        "com_jerk": lambda e: Affine(np.eye(nJ, n), np.zeros(nJ), "interval"),
+        "com_jerk": lambda e: Affine(np.eye(nJ, n), np.zeros(nJ), XY_INTERVALS),
         "wrench": wrench, "wrench_decided": decided,
         "wrench_force": planar_rows(FORCE_ROWS), "wrench_torque": planar_rows(TORQUE_ROWS),
         "cop": cop, "cop_local": cop_local,
-        "footsteps_local": lambda e: Affine(np.eye(nP, n, nJ), np.zeros(nP), "step"),
+        "footsteps_local": lambda e: Affine(np.eye(nP, n, nJ), np.zeros(nP), XY_STEPS),
         "footsteps": lambda e: footsteps_world(Rp_d, p0, nJ, n),
         # the errors of (3.50): the reference path (world) and its velocity
-        "com_position_error": lambda e: Affine(e["com_position"].M, e["com_position"].m - c_ref.ravel(), "interval"),
-        "com_velocity_error": lambda e: Affine(e["com_velocity"].M, e["com_velocity"].m - v_ref.ravel(), "interval"),
+        "com_position_error": lambda e: Affine(e["com_position"].M, e["com_position"].m - c_ref.ravel(), XY_INTERVALS),
+        "com_velocity_error": lambda e: Affine(e["com_velocity"].M, e["com_velocity"].m - v_ref.ravel(), XY_INTERVALS),
     })
-    variables = {"com_jerk": nJ, "footsteps": nP}
+    variables, layouts = {"com_jerk": nJ, "footsteps": nP}, {"com_jerk": XY_INTERVALS, "footsteps": XY_STEPS}
     if decision_wrench:
-        variables["wrench"] = nW
-    return WalkingStep(N, M, expressions, references, regions, float(np.sqrt(g / com_height)), variables)
+        variables["wrench"], layouts["wrench"] = nW, WRENCH
+    return WalkingStep(N, M, expressions, references, regions, float(np.sqrt(g / com_height)), variables, layouts, preview)
 
 
 def advance(cstate: np.ndarray, jerk: np.ndarray, Ts: float) -> np.ndarray:

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..mpc.triple_integrator import jerk_matrices
+from ...mpc.triple_integrator import jerk_matrices
 
 #: gravity (m/s²) as in the original Humoto (constants.h)
 G = 9.8

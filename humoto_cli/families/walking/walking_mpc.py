@@ -30,15 +30,17 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..modules.preview_horizon import PreviewHorizon
-from ..mpc.condensing import condense, condense_output
-from ..mpc.kronecker import block_diag, block_kron
-from .affine import Affine, Expressions
-from .frames import rotations
+from .preview_horizon import PreviewHorizon
+from ...mpc.condensing import condense, condense_output
+from ...mpc.kronecker import block_diag, block_kron
+from ...mpc.affine import INTERVAL, XY, XY_INTERVALS, XY_STEPS, Affine, Expressions, Layout
+from ...mpc.frames import rotations
 from .point_mass import G, cop_position_axis, omega, two_axes
 
 Bounds2 = tuple[np.ndarray, np.ndarray]
 _I2 = np.eye(2)
+#: the CoM state of each interval's end, [x ẋ ẍ y ẏ ÿ] (1.3)
+COM_STATE = Layout(INTERVAL, 6, ("x", "vx", "ax", "y", "vy", "ay"))
 
 
 def _two_axes(U: np.ndarray, p: int, q: int) -> np.ndarray:
@@ -57,6 +59,8 @@ class WalkingStep:
     regions: dict[str, Bounds2]  # name -> (lower, upper) per row
     omega: float
     variables: dict[str, int]  # name -> size, in the order of chi
+    layouts: dict  # name -> Layout of each variable block (how it shifts by one control period)
+    preview: PreviewHorizon | None = None  # the horizon the step was condensed over
 
     @property
     def n(self) -> int:
@@ -114,36 +118,37 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     last = slice(6 * (N - 1), 6 * N)
 
     def state():  # (2.18)
-        return Affine(np.hstack([C.Uu2 @ Rh_d, _two_axes(C.Uu @ Ir, 3, 1) @ Rp_d]), C.Uu1 @ p0 + C.Ux2 @ c0, "interval")
+        return Affine(np.hstack([C.Uu2 @ Rh_d, _two_axes(C.Uu @ Ir, 3, 1) @ Rp_d]), C.Uu1 @ p0 + C.Ux2 @ c0, COM_STATE)
 
-    def rows(sel, group="interval"):
-        return lambda e: Affine(e["com_state"].M[sel], e["com_state"].m[sel], group)
+    def rows(sel):
+        return lambda e: e["com_state"].rows(sel, XY_INTERVALS)
 
     def cop():  # (2.9), V = (I_R ⊗ I) diag(R_{p_j}) (2.5)
-        return Affine(np.hstack([Rh_d, _two_axes(Ir, 1, 1) @ Rp_d]), np.tile(p0, N), "interval")
+        return Affine(np.hstack([Rh_d, _two_axes(Ir, 1, 1) @ Rp_d]), np.tile(p0, N), XY_INTERVALS)
 
     def cop_velocity():  # (2.19)
-        return Affine(np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d]), C.Ou1 @ p0 + C.Ox2 @ c0, "interval")
+        return Affine(np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d]), C.Ou1 @ p0 + C.Ox2 @ c0, XY_INTERVALS)
 
     def footsteps():  # (2.3)
         return footsteps_world(Rp_d, p0, 2 * N, n)
 
     def capture_point_velocity(e):  # ċ + c̈/ω at the horizon's end
         D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
-        return Affine(D @ e["com_state"].M[last], D @ e["com_state"].m[last], "fixed")
+        return Affine(D @ e["com_state"].M[last], D @ e["com_state"].m[last], XY)
 
     expressions = Expressions({
         "com_state": lambda e: state(),
         "com_position": rows(pos), "com_velocity": rows(vel), "com_acceleration": rows(acc),
-        "cop_local": lambda e: Affine(np.eye(2 * N, n), np.zeros(2 * N), "interval"),
+        "cop_local": lambda e: Affine(np.eye(2 * N, n), np.zeros(2 * N), XY_INTERVALS),
         "cop": lambda e: cop(),
         "cop_velocity": lambda e: cop_velocity(),
-        "footsteps_local": lambda e: Affine(np.eye(2 * M, n, 2 * N), np.zeros(2 * M), "step"),
+        "footsteps_local": lambda e: Affine(np.eye(2 * M, n, 2 * N), np.zeros(2 * M), XY_STEPS),
         "footsteps": lambda e: footsteps(),
         "capture_point_velocity_end": capture_point_velocity,
     })
     references, regions = walk_bounds_and_references(preview)
-    return WalkingStep(N, M, expressions, references, regions, w, {"cop": 2 * N, "footsteps": 2 * M})
+    return WalkingStep(N, M, expressions, references, regions, w, {"cop": 2 * N, "footsteps": 2 * M},
+                       {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview)
 
 
 def support_geometry(preview: PreviewHorizon) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -164,7 +169,7 @@ def footsteps_world(Rp_d: np.ndarray, p0: np.ndarray, start: int, n: int) -> Aff
     M = Rp_d.shape[0] // 2
     Mx = np.zeros((2 * M, n))
     Mx[:, start:start + 2 * M] = _two_axes(np.tril(np.ones((M, M))), 1, 1) @ Rp_d
-    return Affine(Mx, np.tile(p0, M), "step")
+    return Affine(Mx, np.tile(p0, M), XY_STEPS)
 
 
 def walk_bounds_and_references(preview: PreviewHorizon) -> tuple[dict, dict]:

@@ -2,7 +2,8 @@
 
 ``/hmt/state`` one per control step at its time ``t``: base (position [x, y], velocity,
 acceleration, yaw, angular velocity), body (position [x, y, z], velocity, acceleration),
-the CoP (world, from the state), the wheel speeds and which exceed the limit, the solve.
+the CoP (world, from the state), the wheel speeds and which exceed the limit, the solve;
+one more after the last step, the state the run ended in (no solve).
 ``/hmt/preview``: the plan of the step (base, body and CoP at the end of every interval,
 the headings).  ``/hmt/run``: how the run ended (as for walking).
 """
@@ -11,8 +12,9 @@ from __future__ import annotations
 
 from pydantic import ConfigDict, Field
 
-from ..sim.pepper import PepperRecord
-from .walking_messages import RunStatus, SolverInfo, Vec2, Vec3, _l, _M, channel_schemas, solver_info
+from ...log.messages import Message as _M
+from ...log.messages import OptionalSolver, Vec2, Vec3, floats as _l, with_solver
+from .model import PepperRecord
 
 
 class Base(_M):
@@ -42,7 +44,7 @@ class PepperState(_M):
     body: Body
     cop: Vec2 = Field(description="CoP (world, m)")
     wheels: Wheels
-    solver: SolverInfo
+    solver: OptionalSolver = Field(None, description="the solve of this step; absent on the last message, the state after the last step")
 
 
 class PepperPreview(_M):
@@ -56,20 +58,19 @@ class PepperPreview(_M):
     cop: list[Vec2]
 
 
-CHANNELS = {"/hmt/state": PepperState, "/hmt/preview": PepperPreview, "/hmt/run": RunStatus}
+CHANNELS = {"/hmt/state": PepperState, "/hmt/preview": PepperPreview}
 
 
 def state_message(r: PepperRecord) -> dict:
     b, d = r.state.base, r.state.body
-    return {
+    return with_solver({
         "t": r.t, "step": r.step,
         "base": {"position": _l(b[:, 0]), "velocity": _l(b[:, 1]), "acceleration": _l(b[:, 2]),
                  "yaw": float(r.state.yaw), "angular_velocity": float(r.angular_velocity)},
         "body": {"position": _l(d[:, 0]) + [r.body_height], "velocity": _l(d[:, 1]), "acceleration": _l(d[:, 2])},
         "cop": _l(r.cop),
         "wheels": {"velocity": _l(r.wheels), "saturated": [bool(s) for s in r.wheels_saturated]},
-        "solver": solver_info(r.solution),
-    }
+    }, r.solution)
 
 
 def preview_message(r: PepperRecord) -> dict:
@@ -82,7 +83,3 @@ def final_line(final: dict) -> str:
     """The summary's line about the last state."""
     b = final["base"]
     return f"final base [{b['position'][0]:.6f}, {b['position'][1]:.6f}] m, yaw {b['yaw']:.6f} rad"
-
-
-def schemas() -> dict[str, dict]:
-    return channel_schemas(CHANNELS)

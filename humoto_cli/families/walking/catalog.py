@@ -1,13 +1,11 @@
 """What a walking controller (``kind: mpc`` with the point-mass model) offers its tasks: the
-model's expressions, regions and references (:mod:`humoto_cli.sim.program` turns the tasks
-into a hierarchy), and the shift of a solution to the next control step.
+model's expressions, regions and references (:mod:`humoto_cli.spec.program` turns the tasks
+into a hierarchy).
 Simple bounds (the CoP in its support, footsteps) come out as selections of the decision
 vector, so the core detects them as simple bounds.
 """
 
 from __future__ import annotations
-
-import numpy as np
 
 
 #: expressions of the model at every step: name -> (rows, meaning); chi = [cop, footsteps]
@@ -50,23 +48,3 @@ WRENCH_EXPRESSIONS = {
     "com_velocity_error": "CoM velocity minus the velocity reference (2N, m/s)",
 }
 WRENCH_REFERENCES = {**REFERENCES, "com_path": "the reference path: the CoM velocity reference integrated from the start (world, 2N, m)"}
-
-
-def shift_guess(old: np.ndarray, N: int, M_old: int, M: int, wrench_width: int = 0) -> np.ndarray:
-    """The previous solution shifted by one interval (Humoto's ``guessSolution``): the
-    per-interval block (CoP or CoM jerk) loses its first interval (zero appended); footsteps
-    are kept, lose the first (one was made) or gain a zero one at the end (a new one entered
-    the horizon); a decided wrench (``wrench_width`` values per interval, after the footsteps)
-    shifts like the first block."""
-    head, steps, tail = old[: 2 * N], old[2 * N: 2 * N + 2 * M_old], old[2 * N + 2 * M_old:]
-    guess = np.zeros(2 * N + 2 * M + wrench_width * N)
-    guess[: 2 * N - 2] = head[2:]
-    if M == M_old:
-        guess[2 * N: 2 * N + 2 * M] = steps
-    elif M < M_old:
-        guess[2 * N: 2 * N + 2 * M] = steps[2:2 + 2 * M]
-    else:
-        guess[2 * N: 2 * N + 2 * M_old] = steps
-    if wrench_width:
-        guess[2 * N + 2 * M: 2 * N + 2 * M + wrench_width * (N - 1)] = tail[wrench_width:]
-    return guess

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.wrench_walking_mpc import WrenchForecast, planar_terms
-from ..modules.preview_horizon import PreviewHorizon
-from ..modules.wrench import Environment, predict
+from .wrench_walking_mpc import WrenchForecast, planar_terms
+from .preview_horizon import PreviewHorizon
+from .wrench import Environment, predict
 
 
 class WrenchTracker:

@@ -3,9 +3,10 @@
 ``/hmt/state`` one per control step at its time ``t``: the CoM state, the CoP (the end
 point of the previous interval's plan, where the dynamics put it), the feet (the swinging
 foot where its trajectory is), the support that holds the CoP now (frame and CoP bounds in
-it), the swing foot, and the solve of this step.  ``/hmt/preview``: the plan of the step
+it), the swing foot, and the solve of this step; one more after the last step, the state
+the run ended in (no solve).  ``/hmt/preview``: the plan of the step
 (CoP and CoM at the end of every interval, the variable footsteps).  ``/hmt/run``: how the
-run ended.  The pydantic models give the JSON Schemas (in the file and in ``schemas/``);
+run ended (:mod:`humoto_cli.log.messages`).  The pydantic models give the JSON Schemas (in the file and in ``schemas/``);
 messages are written from plain dicts built by the functions below.
 """
 
@@ -13,16 +14,11 @@ from __future__ import annotations
 
 from typing import Literal, Optional
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
-from ..sim.walking import StepRecord
-
-Vec2 = list[float]
-Vec3 = list[float]
-
-
-class _M(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+from ...log.messages import Message as _M
+from ...log.messages import OptionalSolver, Vec2, Vec3, floats as _l, with_solver
+from .model import StepRecord
 
 
 class PointMass(_M):
@@ -69,15 +65,7 @@ class WrenchPrediction(_M):
 class Wrench(_M):
     force: Vec3 = Field(description="on the robot at its CoM, world axes (N)")
     torque: Vec3 = Field(description="about the CoM, world axes (N·m)")
-    predicted: WrenchPrediction = Field(description="the plan's wrench over the horizon")
-
-
-class SolverInfo(_M):
-    status: str
-    time_s: float = Field(description="the whole solve")
-    backend_time_s: float = Field(description="the backend calls alone")
-    iterations: int
-    objectives: list[float] = Field(description="per level: sum of weight * ||violation||²")
+    predicted: Optional[WrenchPrediction] = Field(None, description="the plan's wrench over the horizon (not on the last state)")
 
 
 class WalkingState(_M):
@@ -90,7 +78,7 @@ class WalkingState(_M):
     support: Support
     swing: Optional[Swing] = None
     wrench: Optional[Wrench] = Field(None, description="WPG v.03: the external wrench acting now (measured, with the decided part) and predicted")
-    solver: SolverInfo
+    solver: OptionalSolver = Field(None, description="the solve of this step; absent on the last message, the state after the last step")
 
 
 class WalkingPreview(_M):
@@ -104,25 +92,7 @@ class WalkingPreview(_M):
     footsteps: list[Vec2] = Field(description="planned variable footsteps (world)")
 
 
-class RunStatus(_M):
-    model_config = ConfigDict(title="hmt.Run", extra="forbid")
-    t: float
-    step: int
-    status: str = Field(description="optimal (the run completed) or the status of the failed solve")
-    message: str = ""
-
-
-CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview, "/hmt/run": RunStatus}
-
-
-def _l(a) -> list[float]:
-    return [float(v) for v in a]
-
-
-def solver_info(sol) -> dict:
-    """The ``solver`` part of a state message."""
-    return {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
-            "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives]}
+CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview}
 
 
 def state_message(r: StepRecord) -> dict:
@@ -136,17 +106,17 @@ def state_message(r: StepRecord) -> dict:
         "support": {"phase": r.support.phase.value,
                     "frame": {"position": _l(r.support.position), "yaw": float(r.support.yaw)},
                     "cop_lower": _l(r.support.lower), "cop_upper": _l(r.support.upper)},
-        "solver": solver_info(r.solution),
     }
     if r.wrench is not None:
+        msg["wrench"] = {"force": _l(r.wrench[:3]), "torque": _l(r.wrench[3:])}
         pred = r.wrench_prediction()
-        msg["wrench"] = {"force": _l(r.wrench[:3]), "torque": _l(r.wrench[3:]),
-                         "predicted": {"force": pred[:, :3].tolist(), "torque": pred[:, 3:].tolist()}}
+        if pred is not None:
+            msg["wrench"]["predicted"] = {"force": pred[:, :3].tolist(), "torque": pred[:, 3:].tolist()}
     if r.swing is not None:
         side, sw = r.swing
         msg["swing"] = {"foot": side, "position": _l(sw.position), "velocity": _l(sw.velocity),
                         "acceleration": _l(sw.acceleration), "jerk": _l(sw.jerk)}
-    return msg
+    return with_solver(msg, r.solution)
 
 
 def preview_message(r: StepRecord) -> dict:
@@ -161,11 +131,3 @@ def final_line(final: dict) -> str:
     """The summary's line about the last state."""
     c = final["com"]["position"]
     return f"final CoM [{c[0]:.6f}, {c[1]:.6f}, {c[2]:.6f}] m; phase {final['support']['phase']}"
-
-
-def channel_schemas(channels: dict) -> dict[str, dict]:
-    return {topic: model.model_json_schema() for topic, model in channels.items()}
-
-
-def schemas() -> dict[str, dict]:
-    return channel_schemas(CHANNELS)

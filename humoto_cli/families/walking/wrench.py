@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..models.point_mass import G
+from .point_mass import G
 
 
 def skew(t: np.ndarray) -> np.ndarray:

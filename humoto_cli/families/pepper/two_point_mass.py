@@ -54,13 +54,15 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..mpc.condensing import condense, condense_output, condense_time_invariant
-from ..mpc.kronecker import block_diag, block_kron
-from ..mpc.triple_integrator import from_jerk_law, integrate_jerk, jerk_matrices, triple_integrator, velocity_and_relative_position
-from .affine import Affine, Expressions
-from .frames import rotations
+from ...mpc.condensing import condense, condense_output, condense_time_invariant
+from ...mpc.kronecker import block_diag, block_kron
+from ...mpc.triple_integrator import from_jerk_law, integrate_jerk, jerk_matrices, triple_integrator, velocity_and_relative_position
+from ...mpc.affine import INTERVAL, XY_INTERVALS, Affine, Expressions, Layout
+from ...mpc.frames import rotations
 
 VERSIONS = ("basic", "v1", "v1_sparse", "v2", "v3")
+#: a mass's state at each interval's end, rows (axis, derivative): [x ẋ ẍ y ẏ ÿ]
+MASS_STATE = Layout(INTERVAL, 6, ("x", "vx", "ax", "y", "vy", "ay"))
 _I2 = np.eye(2)
 
 
@@ -233,7 +235,7 @@ REFERENCES = {
 
 @dataclass
 class PepperStep:
-    """Everything one control step's tasks are built from (see :mod:`humoto_cli.sim.program`)."""
+    """Everything one control step's tasks are built from (see :mod:`humoto_cli.spec.program`)."""
 
     N: int
     version: str
@@ -241,6 +243,12 @@ class PepperStep:
     expressions: Expressions
     references: dict[str, np.ndarray]
     regions: dict[str, tuple[np.ndarray, np.ndarray]]
+    horizon: Horizon | None = None  # what the step was condensed over
+
+    @property
+    def layouts(self) -> dict[str, Layout]:
+        """Every variable block holds the controls of each interval: it recedes by one."""
+        return {name: Layout(INTERVAL, size // self.N) for name, size in self.variables.items()}
 
 
 def _variables(version: str, N: int) -> dict[str, int]:
@@ -253,7 +261,7 @@ def _select(rows: np.ndarray, n: int) -> Affine:
     """The variables ``rows`` (a selection: simple bounds for the core)."""
     M = np.zeros((rows.size, n))
     M[np.arange(rows.size), rows] = 1.0
-    return Affine(M, np.zeros(rows.size), "interval")
+    return Affine(M, np.zeros(rows.size), XY_INTERVALS)
 
 
 def form_step(version: str, model: TwoPointMass, horizon: Horizon, base: np.ndarray, body: np.ndarray,
@@ -266,9 +274,9 @@ def form_step(version: str, model: TwoPointMass, horizon: Horizon, base: np.ndar
         S = _separated(T, N)
         xs, xd = base.ravel(), body.ravel()
         zeros = np.zeros((6 * N, 2 * N))
-        base_state = Affine(np.hstack([S.Usu, zeros]), S.Usx @ xs)  # rows (k, axis, derivative)
-        body_state = Affine(np.hstack([zeros, S.Udu]), S.Udx @ xd)
-        base_jerk = Affine(np.hstack([S.Oju, np.zeros((2 * N, 2 * N))]), S.Ojx @ xs, "interval")
+        base_state = Affine(np.hstack([S.Usu, zeros]), S.Usx @ xs, MASS_STATE)  # rows (k, axis, derivative)
+        body_state = Affine(np.hstack([zeros, S.Udu]), S.Udx @ xd, MASS_STATE)
+        base_jerk = Affine(np.hstack([S.Oju, np.zeros((2 * N, 2 * N))]), S.Ojx @ xs, XY_INTERVALS)
         body_jerk = _select(np.arange(2 * N, 4 * N), n)
         controls_base = np.arange(2 * N)  # the base velocities
         controls_body = np.arange(2 * N, 4 * N)
@@ -277,24 +285,24 @@ def form_step(version: str, model: TwoPointMass, horizon: Horizon, base: np.ndar
         x0 = np.concatenate([base[0], body[0], base[1], body[1]])  # (s^x, d^x, s^y, d^y)
         X = Affine(C.Uu, C.Ux @ x0)
         rows = 12 * np.arange(N)[:, None, None] + 6 * np.arange(2)[None, :, None] + np.arange(3)[None, None, :]
-        base_state = Affine(X.M[rows.ravel()], X.m[rows.ravel()])
-        body_state = Affine(X.M[rows.ravel() + 3], X.m[rows.ravel() + 3])
+        base_state = X.rows(rows.ravel(), MASS_STATE)
+        body_state = X.rows(rows.ravel() + 3, MASS_STATE)
         jr = (4 * np.arange(N)[:, None] + 2 * np.arange(2)).ravel()  # jerk rows of s^x, s^y
         J = Affine(C.Ou, C.Ox @ x0)
-        base_jerk = Affine(J.M[jr], J.m[jr], "interval")
-        body_jerk = Affine(J.M[jr + 1], J.m[jr + 1], "interval")
+        base_jerk = J.rows(jr, XY_INTERVALS)
+        body_jerk = J.rows(jr + 1, XY_INTERVALS)
         controls_base, controls_body = jr, jr + 1  # controls are ordered like the jerks
     Dps, Dpd = model.cop_rows()
-    deriv = lambda state, d: Affine(state.M[d::3], state.m[d::3], "interval")  # noqa: E731
+    deriv = lambda state, d: state.rows(slice(d, None, 3), XY_INTERVALS)  # noqa: E731
     Rt = block_diag(np.transpose(rotations(horizon.thetas), (0, 2, 1)))
 
     def cop_offset(e):
         Ps, Pd = np.kron(np.eye(2 * N), Dps[None]), np.kron(np.eye(2 * N), Dpd[None])  # rows (k, axis)
-        return Affine(Ps @ base_state.M + Pd @ body_state.M, Ps @ base_state.m + Pd @ body_state.m, "interval")
+        return Affine(Ps @ base_state.M + Pd @ body_state.M, Ps @ base_state.m + Pd @ body_state.m, XY_INTERVALS)
 
     def body_offset(e):
         rel = e["body_position"] - e["base_position"]
-        return Affine(Rt @ rel.M, Rt @ rel.m, "interval")
+        return Affine(Rt @ rel.M, Rt @ rel.m, XY_INTERVALS)
 
     factories = {
         "base_position": lambda e: deriv(base_state, 0), "base_velocity": lambda e: deriv(base_state, 1),

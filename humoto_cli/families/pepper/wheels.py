@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models.frames import rotations
+from ...mpc.frames import rotations
 
 
 @dataclass(frozen=True)

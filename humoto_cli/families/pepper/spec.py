@@ -12,8 +12,8 @@ from typing import Literal
 
 from pydantic import ConfigDict, Field, PositiveInt, model_validator
 
-from .problem import Entry, Strict
-from .walking import Duration, MpcSolverSpec, MpcTaskSpec, OutputSpec, ScenarioBase, Vec2
+from ...spec.problem import Entry, Strict
+from ...spec.mpc import Duration, MpcSolverSpec, MpcTaskSpec, OutputSpec, ScenarioBase, Vec2
 
 
 # -- robot -----------------------------------------------------------------------------------

@@ -1,39 +1,17 @@
-"""``kind: robot``, ``kind: mpc`` (a walking controller) and ``kind: scenario``.
+"""Walking's spec kinds: ``kind: robot`` (feet), ``kind: mpc`` (the point-mass model, the
+gait) and ``kind: scenario`` (CoM velocity references, an external wrench).
 
-Units: metres, seconds, radians.  Durations are given in seconds and must be whole
-milliseconds (the stance state machine runs on integer milliseconds so that the preview's
-remainders are exact).  A controller names its robot by a path relative to its own file; a
-scenario names its controller the same way (or by a shipped name, ``wpg04/controller``).
+Units: metres, seconds, radians; durations whole milliseconds (:mod:`humoto_cli.spec.mpc`).
 """
 
 from __future__ import annotations
 
-import math
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Literal, Union
 
-from pydantic import BeforeValidator, ConfigDict, Field, PositiveInt, field_validator, model_validator
+from pydantic import ConfigDict, Field, PositiveInt, field_validator, model_validator
 
-from .problem import Entry, SolverSpec, Strict
-
-Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
-Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
-Seconds = Annotated[float, Field(gt=0, allow_inf_nan=False, description="seconds (whole milliseconds)")]
-
-
-def milliseconds(seconds: float) -> int:
-    ms = round(seconds * 1000)
-    if abs(ms - seconds * 1000) > 1e-6:
-        raise ValueError(f"{seconds} s is not a whole number of milliseconds")
-    return ms
-
-
-def _whole_ms(v):
-    if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0:
-        milliseconds(v)
-    return v
-
-
-Duration = Annotated[Seconds, BeforeValidator(_whole_ms)]
+from ...spec.mpc import Duration, MpcSolverSpec, MpcTaskSpec, OutputSpec, ScenarioBase, Seconds, Vec2, Vec3
+from ...spec.problem import Entry, Strict
 
 
 # -- robot -----------------------------------------------------------------------------------
@@ -55,9 +33,19 @@ class FeetSpec(Strict):
 
 
 class PointMassStateSpec(Strict):
+    """The CoM (world frame, m, m/s, m/s²); z of the position is its constant height."""
+
     position: Vec3
     velocity: Vec3 = [0.0, 0.0, 0.0]
     acceleration: Vec3 = [0.0, 0.0, 0.0]
+
+    @field_validator("position")
+    @classmethod
+    def _above_ground(cls, v: list[float]) -> list[float]:
+        if not v[2] > 0:
+            raise ValueError(f"the CoM height z = {v[2]} m must be positive (the point mass walks at that constant "
+                             "height, omega = sqrt(g / z))")
+        return v
 
 
 class FootStateSpec(Strict):
@@ -76,6 +64,7 @@ class InitialStateSpec(Strict):
     stance: Literal["ds", "lss", "rss"] = "ds"
     com: PointMassStateSpec
     feet: FeetStateSpec
+
 
 
 class RobotSpec(Strict):
@@ -145,38 +134,6 @@ class VariablesSpec(Strict):
     footsteps: Literal["previous_footstep_frames"] = "previous_footstep_frames"
 
 
-Target = Union[float, list[float], str]
-
-
-class MpcTaskSpec(Strict):
-    """Rows on an expression: ``within`` a region the model provides (or ``lower`` /
-    ``upper`` numbers), or ``equals`` / ``track`` a target (a number, a list, or a reference
-    the model provides such as ``walk_velocity``).  A task's rows are scaled by ``gain``: the
-    squared norm of its violation is weighted by gain²."""
-
-    expression: str
-    within: str | None = Field(None, description="a region: cop_support, footstep_region, footstep_fixed")
-    lower: float | list[float] | None = None
-    upper: float | list[float] | None = None
-    equals: Target | None = None
-    track: Target | None = None
-    gain: float = Field(1.0, gt=0, allow_inf_nan=False)
-
-    @model_validator(mode="after")
-    def _one_form(self) -> MpcTaskSpec:
-        forms = [self.within is not None, self.lower is not None or self.upper is not None,
-                 self.equals is not None, self.track is not None]
-        if sum(forms) != 1:
-            raise ValueError("a task has exactly one of 'within', 'lower'/'upper', 'equals', 'track'")
-        return self
-
-
-class MpcSolverSpec(SolverSpec):
-    hot_start: Literal["solution_and_active_set", "solution", "active_set", "none"] = Field(
-        "solution_and_active_set", description="what each step starts from: the previous step's solution and/or "
-        "active set, shifted by one interval")
-
-
 class MpcSpec(Strict):
     model_config = ConfigDict(title="hmt mpc", json_schema_extra={"$id": "https://hmt.dev/schemas/mpc.schema.json"})
     kind: Literal["mpc"]
@@ -243,21 +200,6 @@ class PartnerSpec(Strict):
 class ExternalWrenchSpec(Strict):
     object: CarriedObjectSpec | None = None
     partner: PartnerSpec | None = None
-
-
-class OutputSpec(Strict):
-    preview: bool = Field(True, description="write the horizon's plan on /hmt/preview")
-
-
-class ScenarioBase(Strict):
-    """What every scenario has: its controller (and robot) and the overrides of the controller."""
-
-    kind: Literal["scenario"]
-    name: str | None = None
-    description: str | None = None
-    controller: str = Field(description="a kind: mpc file relative to this file, or a shipped name")
-    robot: str | None = Field(None, description="replaces the controller's robot (relative to this file)")
-    overrides: dict[str, Any] = Field({}, description="dotted.key: value, applied to the controller")
 
 
 class ScenarioSpec(ScenarioBase):

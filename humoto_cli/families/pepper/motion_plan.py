@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models.frames import J, rotations
+from ...mpc.frames import J, rotations
 
 
 @dataclass(frozen=True)

@@ -1,91 +1,58 @@
 """Compiling a walking ``kind: scenario`` with its controller (``kind: mpc``, point-mass
-model) and robot (``kind: robot`` with feet) into a simulation: configuration, initial
-state, references.  Loading and overrides: :mod:`humoto_cli.spec.documents`.
+model) and robot (``kind: robot`` with feet): configuration, initial state, references.
+Loading and overrides: :mod:`humoto_cli.spec.documents`.
 """
 
 from __future__ import annotations
 
 import json
 from dataclasses import dataclass, replace
-from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
-from ..errors import Diagnostic, SpecError
-from ..log import foxglove_scene, walking_messages
-from ..modules.feet import FootParameters
-from ..modules.preview_horizon import WalkReferences
-from ..modules.stance_fsm import GaitTiming, StanceFSM, StanceType
-from ..sim.program import Program, SolverSettings
-from ..sim.walking import Foot, WalkingConfig, WalkingSimulation, WalkingState, form
-from ..modules.wrench import Environment, ForceSegment, yaw_rotation
-from ..sim.walking_program import EXPRESSIONS, REFERENCES, REGIONS, WRENCH_EXPRESSIONS, WRENCH_REFERENCES
-from .documents import Catalog, Documents, check_task_rows, compile_program, load_documents
-from .validation import validate
-from .walking import InitialStateSpec, MpcSpec, RobotSpec, ScenarioSpec, milliseconds
-from .yaml_loader import Document
+from ...errors import Diagnostic, SpecError
+from ...families.base import Scenario
+from ...spec.documents import Documents
+from ...spec.mpc import milliseconds, scheduled
+from ...spec.program import Catalog, SolverSettings, check_task_rows, compile_program
+from ...spec.validation import validate
+from ...spec.yaml_loader import Document
+from .catalog import EXPRESSIONS, REFERENCES, REGIONS, WRENCH_EXPRESSIONS, WRENCH_REFERENCES
+from .feet import FootParameters
+from .model import Foot, WalkingConfig, WalkingModel, WalkingState, make_model
+from .preview_horizon import WalkReferences
+from .spec import InitialStateSpec, MpcSpec, ReferencesSpec, RobotSpec, ScenarioSpec
+from .stance_fsm import GaitTiming, StanceType
+from .wrench import Environment, ForceSegment, yaw_rotation
 
 CATALOG = Catalog(EXPRESSIONS, REGIONS, REFERENCES)
 WRENCH_CATALOG = Catalog(WRENCH_EXPRESSIONS, REGIONS, WRENCH_REFERENCES)  # WPG v.03
 
 
 @dataclass
-class Scenario:
-    spec: ScenarioSpec
-    controller: MpcSpec
-    robot: RobotSpec
-    config: WalkingConfig
-    initial: WalkingState
-    documents: dict[str, Document]  # "scenario", "controller", "robot"
-    files: dict[str, Path]  # every file read: scenario.yaml, controller.yaml (.extends.yaml ...), robot.yaml
+class WalkingScenario(Scenario):
+    config: WalkingConfig | None = None
+    initial: WalkingState | None = None
+    #: the CoM velocity references (m/s, each stance's frame) as a function of time (s): the
+    #: scenario's schedules, or a function of the caller's (``dataclasses.replace``)
+    references: Callable[[float], WalkReferences] | None = None
 
-    @property
-    def name(self) -> str:
-        return self.spec.name or self.files["scenario.yaml"].stem
-
-    messages = walking_messages  # the log's channels and messages
-    family = "walking"
-
-    def foxglove_scene(self, state: dict, preview: dict | None):
-        f = self.robot.feet
-        return foxglove_scene.walking_scene(state, preview, (f.foot_length, f.foot_width))
-
-    def view_metadata(self) -> dict[str, str]:
-        """What the viewer draws that the messages do not carry."""
-        return {"foot_size": json.dumps([self.robot.feet.foot_length, self.robot.feet.foot_width])}
-
-    def simulation(self) -> WalkingSimulation:
-        return WalkingSimulation(self.config, self.initial, self.references)
-
-    def max_steps(self) -> int | None:
-        if self.spec.duration == "until_plan_ends":
-            return None
-        return int(round(self.spec.duration * 1000)) // self.config.Ts_ms
-
-    def references(self, t: float) -> WalkReferences:
-        r = self.spec.references
-        at = lambda ref: _scheduled(ref, t)  # noqa: E731
-        v = at(r.com_velocity)
-        return WalkReferences(v, v if r.first_stance_com_velocity is None else at(r.first_stance_com_velocity),
-                              at(r.last_stance_com_velocity))
+    def model(self) -> WalkingModel:
+        return make_model(self.config, self.controller.model.control, self.initial, self.references)
 
 
-def _scheduled(ref, t: float) -> np.ndarray:
-    if ref and not isinstance(ref[0], (int, float)):
-        value = ref[0].value
-        for entry in ref:
-            if entry.at <= t + 1e-12:
-                value = entry.value
-        return np.array(value, dtype=float)
-    return np.array(ref, dtype=float)
+def scheduled_references(spec: ReferencesSpec) -> Callable[[float], WalkReferences]:
+    """The references of a scenario's ``references`` (constants or schedules) at time ``t``."""
+    def at(t: float) -> WalkReferences:
+        v = scheduled(spec.com_velocity, t)
+        first = v if spec.first_stance_com_velocity is None else scheduled(spec.first_stance_com_velocity, t)
+        return WalkReferences(v, first, scheduled(spec.last_stance_com_velocity, t))
+
+    return at
 
 
-def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Scenario:
-    """Load, override, validate, check and compile a walking scenario (raises :class:`SpecError`)."""
-    return compile_scenario(load_documents(source, overrides))
-
-
-def compile_scenario(docs: Documents) -> Scenario:
+def compile_scenario(family, docs: Documents) -> WalkingScenario:
     """Validate, check and compile the documents of a walking scenario."""
     sdoc, cdoc, rdoc = docs.scenario, docs.controller, docs.robot
     scenario = validate(ScenarioSpec, sdoc)
@@ -94,7 +61,7 @@ def compile_scenario(docs: Documents) -> Scenario:
     jerk = controller.model.control == "com_jerk"
     program = compile_program(controller, cdoc, WRENCH_CATALOG if jerk else CATALOG)
     initial_spec = scenario.initial_state or robot.initial_state
-    config = _config(controller, cdoc, robot, program)
+    config = _config(controller, cdoc, robot)
     if jerk:
         if robot.mass is None:
             raise SpecError([rdoc.error(("name",), "a com_jerk controller (WPG v.03) needs the robot's 'mass' (kg)")])
@@ -106,7 +73,16 @@ def compile_scenario(docs: Documents) -> Scenario:
         where = (sdoc, ("initial_state", "stance")) if scenario.initial_state else (rdoc, ("initial_state", "stance"))
         raise SpecError([where[0].error(where[1], f"the initial stance '{initial.stance.value}' differs from the gait's "
                                         f"first stance '{config.timing.first_stance.value}'", prefer_key=False)])
-    out = Scenario(scenario, controller, robot, config, initial, docs.as_dict(), docs.files())
+    files = docs.files()
+    duration = scenario.duration
+    out = WalkingScenario(
+        name=scenario.name or files["scenario.yaml"].stem, family=family, program=program, solver=SolverSettings.of(controller.solver),
+        files=files, documents=docs.as_dict(), spec=scenario, controller=controller, robot=robot,
+        max_steps=None if duration == "until_plan_ends" else int(round(duration * 1000)) // config.Ts_ms,
+        control_period=config.Ts_ms / 1000,
+        preview=scenario.output.preview,
+        metadata={"foot_size": json.dumps([robot.feet.foot_length, robot.feet.foot_width])},
+        config=config, initial=initial, references=scheduled_references(scenario.references))
     _probe(out)
     return out
 
@@ -136,7 +112,7 @@ def initial_state(spec: InitialStateSpec) -> WalkingState:
     return WalkingState(cstate, float(p[2]), feet, StanceType(spec.stance))
 
 
-def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: Program) -> WalkingConfig:
+def _config(c: MpcSpec, doc: Document, robot: RobotSpec) -> WalkingConfig:
     errs: list[Diagnostic] = []
     h, g = c.horizon, c.gait
     T = milliseconds(h.T)
@@ -153,6 +129,12 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: Program) -> Wa
             errs.append(doc.error(("gait", key), f"{getattr(g, key)} s is not a multiple of the sampling interval T = {T / 1000} s", prefer_key=False))
     if Ttds % Ts:
         errs.append(doc.error(("horizon", "T_tds"), f"the TDS interval ({Ttds / 1000} s) is not a multiple of T_s = {Ts / 1000} s"))
+    ss = milliseconds(g.single_support)
+    if g.steps and g.first_single_support != "none" and h.N * T < ss + Ttds:
+        need = -(-(ss + Ttds) // T)
+        errs.append(doc.error(("horizon", "N"), f"the horizon (N·T = {h.N * T / 1000:g} s) must cover a single support and "
+                              f"the double support after it ({(ss + Ttds) / 1000:g} s), so that every landing is planned: "
+                              f"N >= {need}", prefer_key=False))
     if errs:
         raise SpecError(errs)
     f = robot.feet
@@ -165,16 +147,15 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec, program: Program) -> Wa
         feet=FootParameters(f.max_step_length, f.min_feet_distance, f.max_feet_distance, f.default_feet_distance,
                             f.foot_length, f.foot_width),
         timing=timing, N=h.N, T_ms=T, Ts_ms=Ts, Ttds_ms=Ttds, yaw_increment=g.yaw_increment,
-        step_height=g.step_height, gravity=c.model.gravity, program=program, solver=SolverSettings.of(c.solver),
-        control=c.model.control, mass=robot.mass, wrench=c.model.wrench,
+        step_height=g.step_height, gravity=c.model.gravity, mass=robot.mass, wrench=c.model.wrench,
         prediction=c.model.prediction, object_offset=c.model.object_offset)
 
 
-def _probe(s: Scenario) -> None:
+def _probe(s: WalkingScenario) -> None:
     """Form the first control step once, so that size mismatches of targets, bounds and
     regions are reported at their tasks before anything runs."""
-    cfg, doc = s.config, s.documents["controller"]
-    formed = form(cfg, StanceFSM(cfg.timing), s.initial, s.references(0.0))
-    if formed is None:
+    doc = s.documents["controller"]
+    step = s.model().form()
+    if step is None:
         raise SpecError([doc.error(("gait",), "the plan is shorter than one horizon: nothing to simulate")])
-    check_task_rows(cfg.program, formed[1], doc)
+    check_task_rows(s.program, step, doc)

@@ -1,0 +1,3 @@
+"""The version of hmt (one place)."""
+
+__version__ = "0.1.0"

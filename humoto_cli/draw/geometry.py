@@ -1,0 +1,43 @@
+"""Geometry shared by the families' viewer scenes (viser): line segments of a path (decimated
+for long runs), closed loops, rectangles of a frame, yaw rotations, the colours of runs.
+World frame, z up, metres."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: one colour per run when several are overlaid (RGB 0-255)
+PALETTE = ((40, 110, 255), (230, 70, 40), (30, 160, 60), (150, 60, 200), (200, 140, 20))
+#: paths are drawn with at most this many segments (a 10,000-step log is decimated evenly)
+MAX_SEGMENTS = 1500
+
+
+def yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
+    """The rotation by ``yaw`` about z as a quaternion (w, x, y, z)."""
+    return (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+
+
+def segments(points: np.ndarray, z: float) -> np.ndarray:
+    """Consecutive points as line segments (M-1, 2, 3), decimated to ``MAX_SEGMENTS``; 2-D
+    points are put at height ``z``."""
+    if len(points) > MAX_SEGMENTS + 1:
+        points = points[np.unique(np.linspace(0, len(points) - 1, MAX_SEGMENTS + 1).round().astype(int))]
+    p = np.column_stack([points[:, :2], np.full(len(points), z)]) if points.shape[1] == 2 else points
+    if len(p) < 2:
+        p = np.vstack([p, p])
+    return np.stack([p[:-1], p[1:]], axis=1).astype(np.float32)
+
+
+def loop(corners: np.ndarray, z: float) -> np.ndarray:
+    """The closed polygon through ``corners`` (K, 2) at height ``z`` as segments (K, 2, 3)."""
+    p = np.column_stack([corners, np.full(len(corners), z)])
+    return np.stack([p, np.roll(p, -1, axis=0)], axis=1).astype(np.float32)
+
+
+def rectangle(center, yaw: float, lower, upper) -> np.ndarray:
+    """The corners (4, 2) of the box ``lower <= local <= upper`` of a frame at ``center``, ``yaw``."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    local = np.array([(lower[0], lower[1]), (upper[0], lower[1]), (upper[0], upper[1]), (lower[0], upper[1])])
+    return np.asarray(center)[:2] + local @ np.array([[c, s], [-s, c]])

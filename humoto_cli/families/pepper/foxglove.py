@@ -1,0 +1,34 @@
+"""Pepper's Foxglove scene (``/tf``: world -> base; ``/scene``: the base disc with its heading,
+the body, the CoP and its support square, the planned base path)."""
+
+from __future__ import annotations
+
+import math
+
+from foxglove_schemas_protobuf.CylinderPrimitive_pb2 import CylinderPrimitive
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from foxglove_schemas_protobuf.SpherePrimitive_pb2 import SpherePrimitive
+from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
+
+from ...draw import foxglove as fg
+
+
+def pepper_scene(state: dict, preview: dict | None, support_half_side: float, base_radius: float = 0.25) -> tuple[FrameTransform, SceneUpdate]:
+    t, base, body, cop = state["t"], state["base"], state["body"], state["cop"]
+    x, y, yaw = base["position"][0], base["position"][1], base["yaw"]
+    tf = FrameTransform(timestamp=fg.stamp(t), parent_frame_id=fg.WORLD, child_frame_id="base",
+                        translation=Vector3(x=x, y=y, z=0.0), rotation=fg.yaw_quaternion(yaw))
+    h = support_half_side
+    entities = [
+        fg.entity(t, "base", cylinders=[CylinderPrimitive(pose=fg.pose(x, y, 0.05, yaw), size=Vector3(x=2 * base_radius, y=2 * base_radius, z=0.1),
+                                                        bottom_scale=1.0, top_scale=1.0, color=fg.color(fg.MASS))],
+                lines=[fg.line([(x, y, 0.11), (x + base_radius * math.cos(yaw), y + base_radius * math.sin(yaw), 0.11)], fg.COM)]),
+        fg.entity(t, "body", spheres=[SpherePrimitive(pose=fg.pose(*body["position"]), size=Vector3(x=0.08, y=0.08, z=0.08), color=fg.color(fg.BODY))]),
+        fg.entity(t, "cop", spheres=[SpherePrimitive(pose=fg.pose(cop[0], cop[1], 0.0), size=Vector3(x=0.02, y=0.02, z=0.02), color=fg.color(fg.COP))]),
+        # the CoP square is in world axes around the base (the bounds of p - c_s)
+        fg.entity(t, "support", lines=[fg.line(fg.rectangle((x, y), 0.0, (-h, -h), (h, h)), fg.SUPPORT, loop=True)]),
+    ]
+    if preview is not None:
+        entities.append(fg.entity(t, "plan_base", lines=[fg.line([(p[0], p[1], 0.002) for p in preview["base"]], fg.PLAN, thickness=2.0)]))
+    return tf, SceneUpdate(entities=entities)
