@@ -96,3 +96,21 @@ def scheduled(reference, t: float) -> np.ndarray:
                 value = entry.value
         return np.array(value, dtype=float)
     return np.array(reference, dtype=float)
+
+
+#: the largest dense matrix one control step may build, in bytes: the condensed model of the
+#: horizon, (state rows) x (decision variables) doubles.  A horizon beyond it is refused when the
+#: spec is loaded, before anything is allocated: the level QPs of such a horizon cost seconds to
+#: minutes per step (their factorisations grow as the cube of the variables).
+STEP_MATRIX_BUDGET = 32 * 2**20
+
+
+def horizon_error(doc, N: int, rows_per_interval: int, columns_per_interval: int):
+    """A located diagnostic (at ``horizon.N``) when the condensed model of ``N`` intervals
+    exceeds :data:`STEP_MATRIX_BUDGET`; ``None`` otherwise."""
+    size = 8 * (rows_per_interval * N) * (columns_per_interval * N)
+    if size <= STEP_MATRIX_BUDGET:
+        return None
+    largest = int((STEP_MATRIX_BUDGET / (8 * rows_per_interval * columns_per_interval)) ** 0.5)
+    return doc.error(("horizon", "N"), f"N = {N} needs a condensed model of {size / 2**20:.0f} MiB per step, beyond the "
+                     f"budget of {STEP_MATRIX_BUDGET / 2**20:.0f} MiB: N <= {largest}", prefer_key=False)

@@ -14,7 +14,7 @@ import numpy as np
 from ...errors import SpecError
 from ...families.base import Scenario
 from ...spec.documents import Documents
-from ...spec.mpc import milliseconds
+from ...spec.mpc import horizon_error, milliseconds
 from ...spec.program import Catalog, SolverSettings, check_task_rows, compile_program
 from ...spec.validation import validate
 from ...spec.yaml_loader import Document
@@ -55,6 +55,9 @@ def _config(c: PepperMpcSpec, cdoc: Document, robot: WheeledRobotSpec) -> Pepper
     errs = []
     if T % Ts:
         errs.append(cdoc.error(("horizon", "T_s"), f"T = {h.T} s is not a multiple of T_s = {Ts / 1000} s", prefer_key=False))
+    budget = horizon_error(cdoc, h.N, 12, 4)  # base and body states of both axes; four controls per interval
+    if budget is not None:
+        errs.append(budget)
     if errs:
         raise SpecError(errs)
     b, d = robot.base, robot.body

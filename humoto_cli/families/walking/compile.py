@@ -14,7 +14,7 @@ import numpy as np
 from ...errors import Diagnostic, SpecError
 from ...families.base import Scenario
 from ...spec.documents import Documents
-from ...spec.mpc import milliseconds, scheduled
+from ...spec.mpc import horizon_error, milliseconds, scheduled
 from ...spec.program import Catalog, SolverSettings, check_task_rows, compile_program
 from ...spec.validation import validate
 from ...spec.yaml_loader import Document
@@ -135,6 +135,9 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec) -> WalkingConfig:
         errs.append(doc.error(("horizon", "N"), f"the horizon (N·T = {h.N * T / 1000:g} s) must cover a single support and "
                               f"the double support after it ({(ss + Ttds) / 1000:g} s), so that every landing is planned: "
                               f"N >= {need}", prefer_key=False))
+    budget = horizon_error(doc, h.N, 6, 3)  # the CoM state [x ẋ ẍ y ẏ ÿ]; the CoP [x, y] and (at most) a footstep per interval
+    if budget is not None:
+        errs.append(budget)
     if errs:
         raise SpecError(errs)
     f = robot.feet
