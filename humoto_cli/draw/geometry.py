@@ -41,3 +41,28 @@ def rectangle(center, yaw: float, lower, upper) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     local = np.array([(lower[0], lower[1]), (upper[0], lower[1]), (upper[0], upper[1]), (lower[0], upper[1])])
     return np.asarray(center)[:2] + local @ np.array([[c, s], [-s, c]])
+
+
+def cop_of(run) -> np.ndarray:
+    """The CoP [x, y] (world) of every state of a run (a field every legged or wheeled
+    family's state carries)."""
+    return np.array([s["cop"] for s in run.states]).reshape(-1, 2)
+
+
+class RunScene:
+    """What the families' viewer scenes share: the run, its colour, its root ``/runs/<i>``, a
+    label, and the CoP path with the current CoP (viser's scene API on ``server.scene``)."""
+
+    def __init__(self, server, run, index: int) -> None:
+        self.run, self.sc = run, server.scene
+        self.color = PALETTE[index % len(PALETTE)]
+        self.root = f"/runs/{index}"
+        self.label = self.sc.add_label(f"{self.root}/label", text="", position=(0.0, 0.0, 0.0), anchor="bottom-left")
+
+    def add_cop(self) -> None:
+        self.sc.add_line_segments(f"{self.root}/cop_path", segments(cop_of(self.run), 0.002), colors=(30, 160, 60), thickness=2,
+                                  thickness_units="screen")
+        self.cop = self.sc.add_icosphere(f"{self.root}/cop", radius=0.012, color=(30, 160, 60))
+
+    def show_cop(self, state: dict) -> None:
+        self.cop.position = (state["cop"][0], state["cop"][1], 0.0)

@@ -20,6 +20,7 @@ Time is in seconds, lengths in metres, angles in radians, world frame z up.
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Protocol
@@ -104,7 +105,10 @@ class Scenario:
 
 
 class Family:
-    """The interface of a model family; subclasses fill it in (heavy imports inside methods)."""
+    """The interface of a model family.  The defaults below follow the folder's conventions
+    (``compile.py`` with ``compile_scenario(family, docs)``, ``messages.py`` with ``CHANNELS``,
+    ``state_message``, ``preview_message``, ``plot.py`` with ``plot``), each module imported
+    when first used; a subclass overrides what differs."""
 
     #: the family's name (the log's ``family`` metadata, ``hmt list``)
     name: str = ""
@@ -132,20 +136,24 @@ class Family:
         """The schema stem of a document of ``kind`` if it belongs to this family."""
         raise NotImplementedError
 
+    def module(self, name: str):
+        """The family's own module ``name`` (``messages``, ``compile`` ...), imported once."""
+        return importlib.import_module(f"{type(self).__module__}.{name}")
+
     def compile(self, docs: Documents) -> Scenario:
         """Validate, check and compile the documents of a scenario (raises SpecError)."""
-        raise NotImplementedError
+        return self.module("compile").compile_scenario(self, docs)
 
     # -- log ---------------------------------------------------------------------------------
     def channels(self) -> dict[str, type]:
         """Topic -> the pydantic model of its JSON messages (``/hmt/state``, ``/hmt/preview``)."""
-        raise NotImplementedError
+        return self.module("messages").CHANNELS
 
     def state_message(self, record: Record) -> dict:
-        raise NotImplementedError
+        return self.module("messages").state_message(record)
 
     def preview_message(self, record: Record) -> dict | None:
-        raise NotImplementedError
+        return self.module("messages").preview_message(record)
 
     def final_line(self, final: dict) -> str:
         """The summary's line about the last state."""
@@ -165,8 +173,10 @@ class Family:
         raise NotImplementedError
 
     def plane(self, run) -> np.ndarray:
-        """The points (K, 2) the viewer frames its camera on (the CoP path, a position)."""
-        raise NotImplementedError
+        """The points (K, 2) the viewer frames its camera on: the CoP path by default."""
+        from ..draw.geometry import cop_of
+
+        return cop_of(run)
 
     def status_text(self, state: dict) -> str:
         """A few words about a state for the viewer's status line (the phase, the heading)."""
@@ -178,4 +188,4 @@ class Family:
 
     def plot(self, axes, runs: list, colors: tuple[str, ...]) -> None:
         """Draw ``runs`` on three matplotlib axes (the plane, and two over time)."""
-        raise NotImplementedError
+        self.module("plot").plot(axes, runs, colors)

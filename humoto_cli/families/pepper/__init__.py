@@ -34,26 +34,6 @@ class Pepper(Family):
                 "motion" in data if kind == "scenario" else False)
         return f"pepper-{kind}" if mine else None
 
-    def compile(self, docs):
-        from .compile import compile_scenario
-
-        return compile_scenario(self, docs)
-
-    def channels(self) -> dict[str, type]:
-        from .messages import CHANNELS
-
-        return CHANNELS
-
-    def state_message(self, record) -> dict:
-        from .messages import state_message
-
-        return state_message(record)
-
-    def preview_message(self, record) -> dict | None:
-        from .messages import preview_message
-
-        return preview_message(record)
-
     def final_line(self, final: dict) -> str:
         b = final["base"]
         return f"final base [{b['position'][0]:.6f}, {b['position'][1]:.6f}] m, yaw {b['yaw']:.6f} rad"
@@ -72,11 +52,6 @@ class Pepper(Family):
 
         return PepperScene(server, run, index)
 
-    def plane(self, run) -> np.ndarray:
-        from .viewer import cop
-
-        return cop(run)
-
     def status_text(self, state: dict) -> str:
         return f"yaw {state['base']['yaw']:.3f} rad"
 
@@ -85,11 +60,6 @@ class Pepper(Family):
 
         b, z = base(run), cop(run)
         return {f"base and CoP {name} (m)": {f"base {name}": b[:, a], f"CoP {name}": z[:, a]} for a, name in ((0, "x"), (1, "y"))}
-
-    def plot(self, axes, runs: list, colors: tuple[str, ...]) -> None:
-        from .plot import plot
-
-        plot(axes, runs, colors)
 
 
 FAMILY = Pepper()

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from ...draw.geometry import PALETTE, loop, rectangle, segments
+from ...draw.geometry import RunScene, cop_of as cop, loop, rectangle, segments
 
 
 def base(run) -> np.ndarray:
@@ -22,24 +22,16 @@ def body(run) -> np.ndarray:
     return np.array([s["body"]["position"] for s in run.states]).reshape(-1, 3)
 
 
-def cop(run) -> np.ndarray:
-    return np.array([s["cop"] for s in run.states]).reshape(-1, 2)
-
-
 def cop_half_side(run) -> float | None:
     half = run.metadata.get("hmt", {}).get("cop_half_side")
     return float(half) if half else None
 
 
-class PepperScene:
+class PepperScene(RunScene):
     def __init__(self, server, run, index: int) -> None:
-        self.run = run
-        color = PALETTE[index % len(PALETTE)]
-        root = f"/runs/{index}"
-        sc = server.scene
-        self.label = sc.add_label(f"{root}/label", text="", position=(0.0, 0.0, 0.0), anchor="bottom-left")
-        sc.add_line_segments(f"{root}/cop_path", segments(cop(run), 0.002), colors=(30, 160, 60), thickness=2, thickness_units="screen")
-        self.cop = sc.add_icosphere(f"{root}/cop", radius=0.012, color=(30, 160, 60))
+        super().__init__(server, run, index)
+        self.add_cop()
+        color, root, sc = self.color, self.root, self.sc
         sc.add_line_segments(f"{root}/base_path", segments(base(run)[:, :2], 0.0), colors=color, thickness=3, thickness_units="screen")
         self.base = sc.add_cylinder(f"{root}/base", radius=0.25, height=0.1, color=color, opacity=0.7)
         self.heading = sc.add_line_segments(f"{root}/heading", segments(np.zeros((2, 2)), 0.11), colors=(230, 30, 30),
@@ -58,7 +50,7 @@ class PepperScene:
     def show(self, k: int) -> None:
         """Put the scene at step ``k`` of the run."""
         s, run = self.run.states[k], self.run
-        self.cop.position = (s["cop"][0], s["cop"][1], 0.0)
+        self.show_cop(s)
         preview = run.preview(k)
         b, d = s["base"], s["body"]
         x, y, yaw = b["position"][0], b["position"][1], b["yaw"]

@@ -29,26 +29,6 @@ class Walking(Family):
                 else False)
         return kind if mine else None
 
-    def compile(self, docs):
-        from .compile import compile_scenario
-
-        return compile_scenario(self, docs)
-
-    def channels(self) -> dict[str, type]:
-        from .messages import CHANNELS
-
-        return CHANNELS
-
-    def state_message(self, record) -> dict:
-        from .messages import state_message
-
-        return state_message(record)
-
-    def preview_message(self, record) -> dict | None:
-        from .messages import preview_message
-
-        return preview_message(record)
-
     def final_line(self, final: dict) -> str:
         c = final["com"]["position"]
         return f"final CoM [{c[0]:.6f}, {c[1]:.6f}, {c[2]:.6f}] m; phase {final['support']['phase']}"
@@ -69,11 +49,6 @@ class Walking(Family):
 
         return WalkingScene(server, run, index)
 
-    def plane(self, run) -> np.ndarray:
-        from .viewer import cop
-
-        return cop(run)
-
     def status_text(self, state: dict) -> str:
         return state["support"]["phase"]
 
@@ -82,11 +57,6 @@ class Walking(Family):
 
         c, z = com(run), cop(run)
         return {f"com and CoP {name} (m)": {f"com {name}": c[:, a], f"CoP {name}": z[:, a]} for a, name in ((0, "x"), (1, "y"))}
-
-    def plot(self, axes, runs: list, colors: tuple[str, ...]) -> None:
-        from .plot import plot
-
-        plot(axes, runs, colors)
 
 
 FAMILY = Walking()

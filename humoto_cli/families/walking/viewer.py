@@ -9,7 +9,7 @@ import json
 
 import numpy as np
 
-from ...draw.geometry import PALETTE, loop, rectangle, segments, yaw_wxyz
+from ...draw.geometry import RunScene, cop_of as cop, loop, rectangle, segments, yaw_wxyz
 
 _MAX_PLAN_STEPS = 8
 FORCE_SCALE = 0.02  # m per N for the drawn external force
@@ -20,25 +20,17 @@ def com(run) -> np.ndarray:
     return np.array([s["com"]["position"] for s in run.states]).reshape(-1, 3)
 
 
-def cop(run) -> np.ndarray:
-    return np.array([s["cop"] for s in run.states]).reshape(-1, 2)
-
-
 def foot_size(run) -> tuple[float, float]:
     return tuple(json.loads(run.metadata.get("hmt", {}).get("foot_size", "[0.1372, 0.058]")))
 
 
-class WalkingScene:
+class WalkingScene(RunScene):
     """The handles of one run under ``/runs/<i>`` and :meth:`show` to put them at a step."""
 
     def __init__(self, server, run, index: int) -> None:
-        self.run = run
-        color = PALETTE[index % len(PALETTE)]
-        root = f"/runs/{index}"
-        sc = server.scene
-        self.label = sc.add_label(f"{root}/label", text="", position=(0.0, 0.0, 0.0), anchor="bottom-left")
-        sc.add_line_segments(f"{root}/cop_path", segments(cop(run), 0.002), colors=(30, 160, 60), thickness=2, thickness_units="screen")
-        self.cop = sc.add_icosphere(f"{root}/cop", radius=0.012, color=(30, 160, 60))
+        super().__init__(server, run, index)
+        self.add_cop()
+        color, root, sc = self.color, self.root, self.sc
         sc.add_line_segments(f"{root}/com_path", segments(com(run), 0.0), colors=color, thickness=3, thickness_units="screen")
         self.com = sc.add_icosphere(f"{root}/com", radius=0.03, color=(230, 30, 30))
         length, width = foot_size(run)
@@ -62,7 +54,7 @@ class WalkingScene:
     def show(self, k: int) -> None:
         """Put the scene at step ``k`` of the run."""
         s, run = self.run.states[k], self.run
-        self.cop.position = (s["cop"][0], s["cop"][1], 0.0)
+        self.show_cop(s)
         preview = run.preview(k)
         c = s["com"]["position"]
         self.com.position = tuple(c)
