@@ -10,7 +10,7 @@ class ExitCode(enum.IntEnum):
     OK = 0
     INVALID_INPUT = 1  # the message names file:line:column and the path in the document
     USAGE = 2  # typer's own
-    NOT_SOLVED = 3  # infeasible hard level, solver failure, early termination, non-finite data
+    NOT_SOLVED = 3  # a run not completed: fell, diverged (non-finite data), infeasible hard level, solver failure
     SCHEMA_STALE = 4
     INTERRUPTED = 130
 

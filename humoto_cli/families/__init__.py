@@ -72,6 +72,7 @@ def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Sce
     ``model.type`` picks the family (raises :class:`~humoto_cli.errors.SpecError`)."""
     from ..errors import SpecError
     from ..spec.documents import model_type
+    from .disturbances import compile_disturbances
 
     docs = _documents(source, overrides)
     kind = model_type(docs.controller)
@@ -84,4 +85,14 @@ def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Sce
     if scenario.max_steps == 0:
         raise SpecError([docs.scenario.error(("duration",), f"the run would have no control step: its duration is shorter "
                                              f"than one control period (T_s = {scenario.control_period:g} s)", prefer_key=False)])
+    scenario.disturbances = compile_disturbances(scenario, _plant(fam, source, overrides) if scenario.spec.plant else None)
     return scenario
+
+
+def _plant(fam: Family, source, overrides) -> Scenario:
+    """The simulated robot: the documents compiled again with the scenario's ``plant`` keys."""
+    from ..spec.documents import apply_scenario_keys
+
+    docs = _documents(source, overrides)
+    apply_scenario_keys(docs, ("plant",))
+    return fam.compile(docs)

@@ -15,6 +15,10 @@ The closed loop (:mod:`humoto_cli.sim.loop`) drives a family's :class:`Model`::
     model.advance(record)                  # the plant moves by one control period
     sinks <- family.messages(record)       # MCAP, summary, user callback
 
+A scenario with ``disturbances`` or a ``plant`` runs a :class:`Plant` (the simulated robot)
+besides the controller's model (:mod:`humoto_cli.families.disturbances`); how a run ended and its
+metrics come from the family's :meth:`Family.criteria` (:mod:`humoto_cli.sim.outcome`).
+
 Time is in seconds, lengths in metres, angles in radians, world frame z up.
 """
 
@@ -60,6 +64,24 @@ class Record(Protocol):
     solution: Solution | None
     hierarchy: Hierarchy | None
     step_s: float
+    disturbance: dict | None  # what disturbed the robot at this step (:mod:`humoto_cli.families.disturbances`)
+
+
+@dataclass(frozen=True)
+class Forcing:
+    """An extra acceleration ``a = f / m`` (m/s², world [x, y]) of an external force acting
+    over ``[start, end]`` s of the coming control period (``0 <= start < end <= T_s``)."""
+
+    acceleration: np.ndarray
+    start: float
+    end: float
+
+    def effect(self, response, Ts: float) -> np.ndarray:
+        """The state increments ``(2, 3)`` (axis; position, velocity, acceleration) at the end
+        of the period, ``response(tau)`` the state of one axis ``tau`` s after a unit extra
+        acceleration starts from rest (linear dynamics: the force is a step at ``start``
+        minus one at ``end``)."""
+        return np.outer(self.acceleration, response(Ts - self.start) - response(Ts - self.end))
 
 
 class Model(Protocol):
@@ -81,6 +103,30 @@ class Model(Protocol):
         """The state after the last control step, without a solution."""
 
 
+class Plant(Model, Protocol):
+    """A model that disturbances can act on (a family opts in by these methods):
+    ``MEASURED`` names the components of the state the controller measures (each [x, y],
+    SI), ``advance`` takes the command to apply (default: the record's own) and the external
+    forces of the period."""
+
+    MEASURED: tuple[str, ...]
+
+    def command(self, record: Record) -> Any:
+        """What the robot applies from a step's plan (the first interval's control)."""
+
+    def measured(self) -> dict[str, np.ndarray]:
+        """The components of the state the controller measures."""
+
+    def observe(self, measured: dict[str, np.ndarray]) -> None:
+        """The next step is formed from ``measured``."""
+
+    def push(self, velocity: np.ndarray) -> None:
+        """The CoM (Pepper: base) velocity jumps by ``velocity`` [x, y] (m/s)."""
+
+    def advance(self, record: Record, command: Any = None, forcing: tuple[Forcing, ...] = ()) -> None:
+        """One control period under ``command`` and the external ``forcing``."""
+
+
 @dataclass
 class Scenario:
     """A compiled scenario: everything a run needs, built once at load time."""
@@ -98,10 +144,21 @@ class Scenario:
     control_period: float = 0.0  # T_s (s)
     preview: bool = True  # write /hmt/preview
     metadata: dict[str, str] = field(default_factory=dict)  # what the viewer needs that the messages do not carry
+    #: the compiled disturbances and plant (:class:`humoto_cli.families.disturbances.Disturbances`), if any
+    disturbances: Any = None
 
     def model(self) -> Model:
         """A fresh model at the initial state (each family's scenario subclass builds its own)."""
         raise NotImplementedError
+
+    def run_model(self) -> Model:
+        """What the closed loop runs: the model, or with disturbances the controller's model and
+        the disturbed plant together."""
+        return self.model() if self.disturbances is None else self.disturbances.model(self)
+
+    def mass(self) -> tuple[float | None, str]:
+        """The mass (kg) forces and impulses act on, and where it is specified (for errors)."""
+        return None, "this family's robot has no mass"
 
 
 class Family:
@@ -139,6 +196,12 @@ class Family:
     def module(self, name: str):
         """The family's own module ``name`` (``messages``, ``compile`` ...), imported once."""
         return importlib.import_module(f"{type(self).__module__}.{name}")
+
+    def criteria(self, scenario: Scenario):
+        """How a run of ``scenario`` fails and its metrics: an object with ``check(record) ->
+        (outcome, message) | None`` and ``measures(record) -> dict``
+        (:mod:`humoto_cli.sim.outcome`), from the family's ``outcome`` module."""
+        return self.module("outcome").criteria(scenario)
 
     def compile(self, docs: Documents) -> Scenario:
         """Validate, check and compile the documents of a scenario (raises SpecError)."""

@@ -28,8 +28,18 @@ class RunStatus(Message):
     model_config = ConfigDict(title="hmt.Run", extra="forbid")
     t: float
     step: int
-    status: str = Field(description="optimal (the run completed) or the status of the failed solve")
+    status: str = Field(description="the status of the last solve: optimal, or the status of the failed solve")
+    outcome: str = Field(description="completed, fell, diverged, infeasible or solver_failed (humoto_cli.sim.monitor)")
     message: str = ""
+
+
+class DisturbanceInfo(Message):
+    """What disturbed the simulated robot at a step (humoto_cli.families.disturbances)."""
+
+    push: Optional[Vec2] = Field(None, description="the velocity change applied at t (m/s, world)")
+    force: Optional[Vec2] = Field(None, description="the mean external force over [t, t + T_s] (N, world)")
+    noise: Optional[dict[str, Vec2]] = Field(None, description="the noise added to each measured component (SI)")
+    delay: Optional[int] = Field(None, description="the plan applied this many control periods late")
 
 
 #: the ``solver`` field of a state message: absent on the last message (the state after the
@@ -47,10 +57,13 @@ def solver_info(sol) -> dict:
             "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives]}
 
 
-def with_solver(msg: dict, solution) -> dict:
-    """``msg`` with the ``solver`` part of ``solution`` (none for the last state)."""
-    if solution is not None:
-        msg["solver"] = solver_info(solution)
+def with_step(msg: dict, record) -> dict:
+    """``msg`` with the ``solver`` part of the record's solution (none for the last state)
+    and what disturbed the robot at the record's step (if anything)."""
+    if record.solution is not None:
+        msg["solver"] = solver_info(record.solution)
+    if record.disturbance is not None:
+        msg["disturbance"] = record.disturbance
     return msg
 
 

@@ -36,6 +36,13 @@ def jerk_matrices(T: float) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
+def acceleration_response(tau: float) -> np.ndarray:
+    """What a constant extra acceleration of 1 m/s² (an external force over the mass), acting
+    from rest for ``tau`` s, adds to ``(x, dx, ddx)``: ``[tau²/2, tau, 0]``.  The state's
+    acceleration is the one the jerk integrates (the actuated part); the force's comes on top."""
+    return np.array([tau * tau / 2, tau, 0.0])
+
+
 def integrate_jerk(states: np.ndarray, jerk: np.ndarray, t: float) -> np.ndarray:
     """States ``(K, 3)`` (position, velocity, acceleration of ``K`` integrators) after ``t``
     seconds of the constant jerks ``(K,)``: ``x A(t)ᵀ + j B(t)ᵀ`` with ``A, B`` of (3.14)."""

@@ -7,14 +7,16 @@ hot start, the solver solves, the model records the state and the decision and a
 plant, and every sink receives the record.  The loop keeps only what the next step needs
 (the shifted plan and active set): a run of any length uses the same memory.  The run stops
 at the end of the plan, after ``max_steps`` steps, at a solve that is not optimal (that step
-is still emitted, the state is not advanced) or at non-finite data.
+is still emitted, the state is not advanced), at non-finite data, or when the
+:class:`~.monitor.Monitor` finds that the robot fell or diverged (that state is emitted, not
+advanced): every run ends with an outcome (:data:`~.monitor.OUTCOMES`).
 """
 
 from __future__ import annotations
 
 import gc
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Iterable, Protocol
 
 from ..core.hierarchy import Status
@@ -22,6 +24,7 @@ from ..errors import NonFiniteData
 from ..families.base import Record, Scenario
 from ..mpc.shift import HotStart
 from ..solvers import Solver
+from .monitor import Monitor
 
 
 class Sink(Protocol):
@@ -30,9 +33,9 @@ class Sink(Protocol):
     def step(self, record: Record) -> None:
         """One control step (with its solution and hierarchy)."""
 
-    def finish(self, last: Record | None, status: Status, message: str) -> None:
+    def finish(self, last: Record | None, outcome: Outcome) -> None:
         """The run is over: ``last`` is the state after the last control step (``None`` when
-        the last step's solve failed and the state did not move), ``status`` how it ended."""
+        the run stopped at a step's state: a failed solve, a fall), ``outcome`` how it ended."""
 
 
 @dataclass
@@ -44,15 +47,27 @@ class Callback:
     def step(self, record: Record) -> None:
         self.function(record)
 
-    def finish(self, last: Record | None, status: Status, message: str) -> None:
+    def finish(self, last: Record | None, outcome: Outcome) -> None:
         pass
 
 
 @dataclass(frozen=True)
 class Outcome:
+    """How a run ended: the solver's ``status`` of the last solve, the control ``steps``, the
+    ``outcome`` (:data:`~.monitor.OUTCOMES`) at time ``t`` (s) and control step ``step``, and
+    the monitor's ``metrics``."""
+
     status: Status
     steps: int
     message: str = ""
+    outcome: str = "completed"
+    t: float | None = None
+    step: int | None = None
+    metrics: dict = field(default_factory=dict)
+
+
+def _failed(status: Status) -> str:
+    return "infeasible" if status is Status.INFEASIBLE else "solver_failed"
 
 
 def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = None) -> Outcome:
@@ -62,11 +77,12 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
     limits = [m for m in (max_steps, scenario.max_steps) if m is not None]
     limit = min(limits) if limits else None
     settings = scenario.solver
-    model = scenario.model()
+    model = scenario.run_model()
+    monitor = Monitor(scenario)
     solver = Solver(settings.method, settings.backend)
     hot = HotStart(settings.hot_start)
     program = scenario.program
-    steps, status, message = 0, Status.OPTIMAL, ""
+    steps, status, message, end = 0, Status.OPTIMAL, "", None
     gc.freeze()  # what loading made is never collected: collections scan only the loop's objects
     try:
         while limit is None or steps < limit:
@@ -84,7 +100,8 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
             record = model.record(step, solution)
             record.hierarchy = hierarchy
             optimal = solution.status is Status.OPTIMAL
-            if optimal:
+            event = monitor.step(record)
+            if optimal and event is None:
                 hot.remember(step, solution)
                 model.advance(record)
             record.step_s = time.perf_counter() - t0
@@ -94,15 +111,27 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
             if not optimal:
                 status = solution.status
                 message = f"step {record.step} (t = {record.t:g} s): {solution.message or status.value}"
+                end = (_failed(status), record.t, record.step)
+                break
+            if event is not None:
+                message = f"step {record.step} (t = {record.t:g} s): {event.message}"
+                end = (event.outcome, record.t, record.step)
                 break
     except NonFiniteData as exc:
         status, message = Status.FAILED, str(exc)
+        end = ("diverged", model.t, steps)
     finally:
         gc.unfreeze()
-    last = model.last() if status is Status.OPTIMAL else None
+    last = model.last() if end is None else None
+    if last is not None:
+        event = monitor.step(last)
+        end = ("completed", last.t, last.step) if event is None else (event.outcome, last.t, last.step)
+        if event is not None:
+            message = f"step {last.step} (t = {last.t:g} s): {event.message}"
+    outcome = Outcome(status, steps, message, *end, monitor.metrics())
     for sink in sinks:
-        sink.finish(last, status, message)
-    return Outcome(status, steps, message)
+        sink.finish(last, outcome)
+    return outcome
 
 
 class Collect:
@@ -114,7 +143,7 @@ class Collect:
     def step(self, record: Record) -> None:
         self.records.append(record)
 
-    def finish(self, last: Record | None, status: Status, message: str) -> None:
+    def finish(self, last: Record | None, outcome: Outcome) -> None:
         self.last = last
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..core.hierarchy import Status
 from ..families.base import Record, Scenario
-from .loop import Callback, Sink, run
+from .loop import Callback, Outcome, Sink, run
 
 
 @dataclass
@@ -29,17 +29,24 @@ class RunResult:
     solve_s: array = field(default_factory=lambda: array("d"))
     message: str = ""
     output: Path | None = None
+    outcome: Outcome | None = None
 
     def summary(self, name: str) -> dict:
+        """The ``--json`` output: the solver's ``status`` of the last solve, the ``outcome``
+        (:mod:`.monitor`), the time ``outcome_t`` (s) and control step ``outcome_step`` it
+        happened at, the ``metrics``, the last state, timings."""
         med = lambda v: float(np.median(v)) if len(v) else 0.0  # noqa: E731
-        return {"status": self.status.value, "scenario": name, "steps": self.steps, "final": self.final,
+        o = self.outcome
+        return {"status": self.status.value, "outcome": o.outcome, "outcome_t": o.t, "outcome_step": o.step,
+                "metrics": {**o.metrics, "steps": self.steps, "step_median_s": med(self.step_s)},
+                "scenario": name, "steps": self.steps, "final": self.final,
                 "timing": {"step_median_s": med(self.step_s), "step_max_s": max(self.step_s, default=0.0),
                            "solve_median_s": med(self.solve_s)},
                 "message": self.message, "output": None if self.output is None else str(self.output)}
 
 
 class Summary:
-    """The sink of the run's summary: counts, timings, the last state message."""
+    """The sink of the run's summary: counts, timings, the last state message, the outcome."""
 
     def __init__(self, scenario: Scenario) -> None:
         self.family = scenario.family
@@ -52,8 +59,8 @@ class Summary:
         r.solve_s.append(record.solution.backend_time_s)
         r.final = self.family.state_message(record)
 
-    def finish(self, last: Record | None, status: Status, message: str) -> None:
-        self.result.status, self.result.message = status, message
+    def finish(self, last: Record | None, outcome: Outcome) -> None:
+        self.result.status, self.result.message, self.result.outcome = outcome.status, outcome.message, outcome
         if last is not None:
             self.result.final = self.family.state_message(last)
 
@@ -95,10 +102,11 @@ class McapSink:
         self._state(record, preview)
         self.steps += 1
 
-    def finish(self, last: Record | None, status: Status, message: str) -> None:
+    def finish(self, last: Record | None, outcome: Outcome) -> None:
         if last is not None:
             self._state(last, None)
-        self.log.write("/hmt/run", self.t, {"t": self.t, "step": self.steps, "status": status.value, "message": message})
+        self.log.write("/hmt/run", self.t, {"t": self.t, "step": self.steps, "status": outcome.status.value,
+                                            "outcome": outcome.outcome, "message": outcome.message})
         self.path = self.log.close()
 
     def abort(self) -> None:

@@ -70,6 +70,28 @@ def _leaves(node, path: tuple):
         yield path, node
 
 
+def target_of(key: str) -> tuple[str, str]:
+    """The document a dotted override key sets (``controller.``, ``robot.``, else the
+    scenario) and the key inside it."""
+    head, _, rest = key.partition(".")
+    return (head, rest) if head in ("controller", "robot") and rest else ("scenario", key)
+
+
+def apply_scenario_keys(docs: Documents, path: tuple) -> None:
+    """Set the dotted keys found below ``path`` of the scenario (its ``plant``) in the
+    documents, as ``--set`` would; their errors point at the scenario's keys."""
+    node = docs.scenario.data
+    for part in path:
+        node = node.get(part) if isinstance(node, dict) else None
+    for where, value in _leaves(node or {}, path):
+        target, key = target_of(".".join(str(p) for p in where[len(path):]))
+        here = docs.scenario.mark(where, prefer_key=True)
+        doc = getattr(docs, target)
+        if doc is None:
+            raise SpecError([Diagnostic(here, ".".join(map(str, where)), "this controller's model has no robot")])
+        set_value(doc, key, value, here)
+
+
 def load_controller(path: Path, chain: list[Path] | None = None) -> Document:
     """A ``kind: mpc`` document; with ``extends: base.yaml`` the base's document with this
     one's top-level keys replacing the base's, except ``tasks``, which are merged by name (a
@@ -118,9 +140,8 @@ def load_documents(source: str | Path, overrides: list[str] | None = None,
     per_doc: dict[str, list[tuple[str, object, Mark]]] = {"scenario": [], "controller": [], "robot": []}
     for text in overrides or []:
         key, value, here = parse_override(text)
-        head, _, rest = key.partition(".")
-        target = head if head in ("controller", "robot") and rest else "scenario"
-        per_doc[target].append((rest if target != "scenario" else key, value, here))
+        target, rest = target_of(key)
+        per_doc[target].append((rest, value, here))
     sdoc = load_file(source)
     check_kind(sdoc, "scenario")
     for override in per_doc["scenario"]:

@@ -14,6 +14,7 @@ from typing import Annotated, Any, Literal, Union
 import numpy as np
 from pydantic import BeforeValidator, Field, model_validator
 
+from .disturbances import Disturbance, OutcomeSpec
 from .problem import SolverSpec, Strict
 
 Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
@@ -82,8 +83,12 @@ class ScenarioBase(Strict):
     controller: str = Field(description="a kind: mpc file relative to this file, or a shipped name")
     robot: str | None = Field(None, description="replaces the controller's robot (relative to this file)")
     overrides: dict[str, Any] = Field({}, description="dotted.key: value, applied to the controller")
-
-
+    disturbances: list[Disturbance] = Field([], description="pushes, forces, measurement noise, delay "
+                                            "(humoto_cli.spec.disturbances)")
+    plant: dict[str, Any] = Field({}, description="dotted.key: value as --set takes them (robot.mass, "
+                                  "controller.model.gravity, initial_state...): the simulated robot differs from "
+                                  "the controller's model by these")
+    outcome: OutcomeSpec = Field(OutcomeSpec(), description="the thresholds of fell and diverged")
 
 
 def scheduled(reference, t: float) -> np.ndarray:

@@ -36,6 +36,10 @@ class PepperScenario(Scenario):
     def model(self) -> PepperModel:
         return PepperModel(self.config, self.initial, self.plan)
 
+    def mass(self) -> tuple[float | None, str]:
+        """Forces and pushes act on the base's point mass."""
+        return self.robot.base.mass, f"the robot's base.mass (kg, {self.files['robot.yaml']})"
+
 
 def initial_state(spec: PepperInitialStateSpec) -> PepperState:
     state = lambda m: np.array([m.position, m.velocity, m.acceleration], dtype=float).T  # noqa: E731  (axis, derivative)

@@ -10,10 +10,12 @@ the headings).  ``/hmt/run``: how the run ended (as for walking).
 
 from __future__ import annotations
 
+from typing import Optional
+
 from pydantic import ConfigDict, Field
 
 from ...log.messages import Message as _M
-from ...log.messages import OptionalSolver, Vec2, Vec3, floats as _l, with_solver
+from ...log.messages import DisturbanceInfo, OptionalSolver, Vec2, Vec3, floats as _l, with_step
 from .model import PepperRecord
 
 
@@ -45,6 +47,7 @@ class PepperState(_M):
     cop: Vec2 = Field(description="CoP (world, m)")
     wheels: Wheels
     solver: OptionalSolver = Field(None, description="the solve of this step; absent on the last message, the state after the last step")
+    disturbance: Optional[DisturbanceInfo] = Field(None, description="what disturbed the robot at this step (a scenario's disturbances)")
 
 
 class PepperPreview(_M):
@@ -63,14 +66,14 @@ CHANNELS = {"/hmt/state": PepperState, "/hmt/preview": PepperPreview}
 
 def state_message(r: PepperRecord) -> dict:
     b, d = r.state.base, r.state.body
-    return with_solver({
+    return with_step({
         "t": r.t, "step": r.step,
         "base": {"position": _l(b[:, 0]), "velocity": _l(b[:, 1]), "acceleration": _l(b[:, 2]),
                  "yaw": float(r.state.yaw), "angular_velocity": float(r.angular_velocity)},
         "body": {"position": _l(d[:, 0]) + [r.body_height], "velocity": _l(d[:, 1]), "acceleration": _l(d[:, 2])},
         "cop": _l(r.cop),
         "wheels": {"velocity": _l(r.wheels), "saturated": [bool(s) for s in r.wheels_saturated]},
-    }, r.solution)
+    }, r)
 
 
 def preview_message(r: PepperRecord) -> dict:

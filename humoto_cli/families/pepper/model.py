@@ -25,6 +25,8 @@ import numpy as np
 
 from ...core.hierarchy import Hierarchy, Solution
 from ...errors import NonFiniteData
+from ...mpc.triple_integrator import acceleration_response
+from ..base import Forcing
 from .motion_plan import MotionPlan
 from .two_point_mass import Horizon, Limits, PepperStep, TwoPointMass, advance, form_step
 from .wheels import saturated, wheel_speeds
@@ -70,6 +72,7 @@ class PepperRecord:
     program_step: PepperStep | None
     hierarchy: Hierarchy | None = None
     step_s: float = 0.0
+    disturbance: dict | None = None  # what disturbed the robot at t (humoto_cli.families.disturbances)
     _plan: dict | None = field(default=None, repr=False)
 
     def plan(self) -> dict[str, np.ndarray]:
@@ -118,12 +121,43 @@ class PepperModel:
     def record(self, step: PepperStep, solution: Solution) -> PepperRecord:
         return self._record(step, solution)
 
-    def advance(self, record: PepperRecord) -> None:
-        e, chi, Ts = record.program_step.expressions, record.solution.chi, self.config.Ts_ms / 1000
-        base, body = advance(self.state.base, self.state.body, e["base_jerk"].value(chi)[:2], e["body_jerk"].value(chi)[:2], Ts)
+    def advance(self, record: PepperRecord, command: dict | None = None, forcing: tuple[Forcing, ...] = ()) -> None:
+        """Move by ``T_s`` under ``command`` (default: the record's, :meth:`command`); an
+        external force on the base adds :func:`acceleration_response` to it."""
+        command = self.command(record) if command is None else command
+        Ts = self.config.Ts_ms / 1000
+        base, body = advance(self.state.base, self.state.body, command["base_jerk"], command["body_jerk"], Ts)
+        for f in forcing:
+            base = base + f.effect(acceleration_response, Ts)
         self.state = PepperState(base, body, self.state.yaw + self.plan.turned(self.t, self.t + Ts))
         self.t_ms += self.config.Ts_ms
         self.k += 1
+
+    # -- disturbances (humoto_cli.families.disturbances) -------------------------------------------
+    #: the measured state's components, each [x, y] (world)
+    MEASURED = tuple(f"{mass}_{d}" for mass in ("base", "body") for d in ("position", "velocity", "acceleration"))
+
+    def command(self, record: PepperRecord) -> dict:
+        """What the robot applies from a step's plan: the base and body jerks of the first interval."""
+        e, chi = record.program_step.expressions, record.solution.chi
+        return {"base_jerk": e["base_jerk"].value(chi)[:2], "body_jerk": e["body_jerk"].value(chi)[:2]}
+
+    def measured(self) -> dict[str, np.ndarray]:
+        st = self.state
+        return {name: (st.base if i < 3 else st.body)[:, i % 3].copy() for i, name in enumerate(self.MEASURED)}
+
+    def observe(self, measured: dict[str, np.ndarray]) -> None:
+        """Form the next step from ``measured`` (the components of :meth:`measured`)."""
+        base, body = np.empty((2, 3)), np.empty((2, 3))
+        for i, name in enumerate(self.MEASURED):
+            (base if i < 3 else body)[:, i % 3] = measured[name]
+        self.state = PepperState(base, body, self.state.yaw)
+
+    def push(self, velocity: np.ndarray) -> None:
+        """The base velocity jumps by ``velocity`` [x, y] (m/s); the body's does not."""
+        base = self.state.base.copy()
+        base[:, 1] += velocity
+        self.state = PepperState(base, self.state.body, self.state.yaw)
 
     def last(self) -> PepperRecord:
         """The state after the last control step (no solution)."""

@@ -41,6 +41,9 @@ class WalkingScenario(Scenario):
     def model(self) -> WalkingModel:
         return make_model(self.config, self.controller.model.control, self.initial, self.references)
 
+    def mass(self) -> tuple[float | None, str]:
+        return self.robot.mass, f"the robot's 'mass' (kg, {self.files['robot.yaml']})"
+
 
 def scheduled_references(spec: ReferencesSpec) -> Callable[[float], WalkReferences]:
     """The references of a scenario's ``references`` (constants or schedules) at time ``t``."""

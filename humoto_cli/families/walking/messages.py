@@ -17,7 +17,7 @@ from typing import Literal, Optional
 from pydantic import ConfigDict, Field
 
 from ...log.messages import Message as _M
-from ...log.messages import OptionalSolver, Vec2, Vec3, floats as _l, with_solver
+from ...log.messages import DisturbanceInfo, OptionalSolver, Vec2, Vec3, floats as _l, with_step
 from .model import StepRecord
 
 
@@ -79,6 +79,7 @@ class WalkingState(_M):
     swing: Optional[Swing] = None
     wrench: Optional[Wrench] = Field(None, description="WPG v.03: the external wrench acting now (measured, with the decided part) and predicted")
     solver: OptionalSolver = Field(None, description="the solve of this step; absent on the last message, the state after the last step")
+    disturbance: Optional[DisturbanceInfo] = Field(None, description="what disturbed the robot at this step (a scenario's disturbances)")
 
 
 class WalkingPreview(_M):
@@ -116,7 +117,7 @@ def state_message(r: StepRecord) -> dict:
         side, sw = r.swing
         msg["swing"] = {"foot": side, "position": _l(sw.position), "velocity": _l(sw.velocity),
                         "acceleration": _l(sw.acceleration), "jerk": _l(sw.jerk)}
-    return with_solver(msg, r.solution)
+    return with_step(msg, r)
 
 
 def preview_message(r: StepRecord) -> dict:

@@ -20,7 +20,7 @@ milliseconds inside, as the state machine counts).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Callable
 
@@ -28,8 +28,10 @@ import numpy as np
 
 from ...core.hierarchy import Solution
 from ...errors import NonFiniteData
+from ...mpc.triple_integrator import acceleration_response
 from .feet import FootParameters
-from .point_mass import cop_position_model, cop_row, omega
+from ..base import Forcing
+from .point_mass import cop_position_model, cop_row, force_response, omega
 from .preview_horizon import PreviewHorizon, WalkReferences, preview_horizon
 from .stance_fsm import GaitTiming, StanceFSM, StanceType
 from .swing_foot import SwingState, swing_step
@@ -118,6 +120,7 @@ class StepRecord:
     program_step: WalkingStep | None
     step_s: float = 0.0
     wrench: np.ndarray | None = None  # WPG v.03: the wrench acting at t (f, n) on the CoM, world
+    disturbance: dict | None = None  # what disturbed the robot at t (humoto_cli.families.disturbances)
     _plan: dict | None = field(default=None, repr=False)
 
     @property
@@ -182,9 +185,11 @@ class WalkingModel:
     def record(self, step: WalkingStep, solution: Solution) -> StepRecord:
         return StepRecord(self.k, self.t, self.state, self.cop.copy(), self._support_now(step.preview), None, solution, step)
 
-    def advance(self, record: StepRecord) -> None:
+    def advance(self, record: StepRecord, command: dict | None = None, forcing: tuple[Forcing, ...] = ()) -> None:
+        """Move by ``T_s`` under ``command`` (default: the record's, :meth:`command`) and the
+        external ``forcing`` (:meth:`_advance_com`)."""
         cfg, st, fsm = self.config, self.state, self.fsm
-        plan = record.plan()
+        command = self.command(record) if command is None else command
         preview = record.preview
         # the swing foot during a single support (2.7), towards the planned landing
         if fsm.type in _SS:
@@ -193,7 +198,7 @@ class WalkingModel:
             if self._swing is None or self._swing[0] != key:
                 self._swing = (key, side, st.feet[side].position.copy(), np.zeros(3))
             _, _, pos, vel = self._swing
-            landing = self._landing(preview, plan["footsteps"][0], side == "left")
+            landing = self._landing(preview, command["footstep"], side == "left")
             ground = st.feet["left" if side == "right" else "right"].position[2]
             now, pos, vel = swing_step(pos, vel, landing, fsm.time_ms / 1000, fsm.duration_ms / 1000,
                                        cfg.step_height, ground, cfg.Ts_ms / 1000)
@@ -202,19 +207,53 @@ class WalkingModel:
         self.support = self._first_interval_support(preview)
         previous = fsm.type
         fsm.shift_time(cfg.Ts_ms)
-        cstate = self._advance_com(record)
+        cstate = self._advance_com(record, command)
+        for f in forcing:
+            cstate = cstate + f.effect(self._force_response, cfg.Ts_ms / 1000).ravel()
         feet = dict(st.feet)
         if fsm.type is StanceType.TDS and fsm.tds_started and previous in _SS:
             landing_left = previous is StanceType.RSS
             side, support = ("left", "right") if landing_left else ("right", "left")
             s = preview.step_state(0)
-            xy = self._landing(preview, plan["footsteps"][0], landing_left)
+            xy = self._landing(preview, command["footstep"], landing_left)
             feet[side] = Foot(np.array([xy[0], xy[1], feet[support].position[2]]), s.yaw)
             self._swing = None
         self.state = WalkingState(cstate, st.com_height, feet, fsm.type, fsm.next_stance())
-        self.cop = plan["cop"][0].copy()
+        self.cop = command["cop"].copy()
         self.t_ms += cfg.Ts_ms
         self.k += 1
+
+    # -- disturbances (humoto_cli.families.disturbances) -------------------------------------------
+    #: the measured state's components: CoM position, velocity and acceleration [x, y] (world)
+    MEASURED = ("com_position", "com_velocity", "com_acceleration")
+
+    @property
+    def omega(self) -> float:
+        """``ω = sqrt(g / c^z)`` of this model's CoM height (1/s)."""
+        return omega(self.state.com_height, self.config.gravity)
+
+    def command(self, record: StepRecord) -> dict:
+        """What the robot applies from a step's plan: the CoP at the end of the first interval
+        and the first variable footstep (world; ``None`` when the horizon has none)."""
+        plan = record.plan()
+        return {"cop": plan["cop"][0], "footstep": plan["footsteps"][0] if len(plan["footsteps"]) else None}
+
+    def measured(self) -> dict[str, np.ndarray]:
+        c = self.state.cstate
+        return {name: c[[i, 3 + i]].copy() for i, name in enumerate(self.MEASURED)}
+
+    def observe(self, measured: dict[str, np.ndarray]) -> None:
+        """Form the next step from ``measured`` (the components of :meth:`measured`)."""
+        c = np.empty(6)
+        for i, name in enumerate(self.MEASURED):
+            c[[i, 3 + i]] = measured[name]
+        self.state = replace(self.state, cstate=c)
+
+    def push(self, velocity: np.ndarray) -> None:
+        """The CoM velocity jumps by ``velocity`` [x, y] (m/s); position and CoP do not."""
+        c = self.state.cstate.copy()
+        c[[1, 4]] += velocity
+        self.state = replace(self.state, cstate=c)
 
     def last(self) -> StepRecord:
         """The state after the last control step (no solution)."""
@@ -227,11 +266,15 @@ class WalkingModel:
         st = self.state
         return form_step(preview, st.cstate, st.com_height, st.support_position(), self.config.gravity)
 
-    def _advance_com(self, record: StepRecord) -> np.ndarray:
-        """The CoM state after ``T_s`` under the planned CoP of the first interval (1.19)."""
-        cfg = self.config
-        model = _transition(cfg.Ts_ms / 1000, record.program_step.omega, record.preview.intervals[0].T)
-        return model.A @ self.state.cstate + model.B @ record.plan()["cop"][0]
+    def _advance_com(self, record: StepRecord, command: dict) -> np.ndarray:
+        """The CoM state after ``T_s`` under the commanded CoP of the first interval (1.19);
+        an external force adds :meth:`_force_response`."""
+        model = _transition(self.config.Ts_ms / 1000, self.omega, record.preview.intervals[0].T)
+        return model.A @ self.state.cstate + model.B @ command["cop"]
+
+    def _force_response(self, tau: float) -> np.ndarray:
+        """One axis's response to a unit extra acceleration (:func:`~.point_mass.force_response`)."""
+        return force_response(tau, self.omega)
 
     # -- helpers ---------------------------------------------------------------------------
     def _support_now(self, preview: PreviewHorizon) -> Support:
@@ -287,15 +330,16 @@ class WrenchWalkingModel(WalkingModel):
         """The CoP now, from the state and the wrench acting now (3.8), with the leader's
         decision for the first interval."""
         record = super().record(step, solution)
+        self._partner = self._wrench.partner(self.t, self.state.cstate)  # a plant that did not form the step
         w0 = solution.chi[step.n - step.variables["wrench"]:][:4] if "wrench" in step.variables else None
         record.wrench = self._wrench.acting(self._partner, w0)
         record.cop = self._cop(record.wrench)
         return record
 
-    def advance(self, record: StepRecord) -> None:
+    def advance(self, record: StepRecord, command: dict | None = None, forcing: tuple[Forcing, ...] = ()) -> None:
         self._wrench.remember(self._partner)
         self.path = self.path + self.config.Ts_ms / 1000 * record.preview.intervals[0].velocity
-        super().advance(record)
+        super().advance(record, command, forcing)
 
     def last(self) -> StepRecord:
         record = super().last()
@@ -307,9 +351,18 @@ class WrenchWalkingModel(WalkingModel):
         st, cfg = self.state, self.config
         return cop_of_state(st.cstate, wrench, cfg.mass, st.com_height, cfg.gravity)
 
-    def _advance_com(self, record: StepRecord) -> np.ndarray:
-        """The CoM state after ``T_s`` under the jerk of the first interval (3.14)."""
-        return jerk_advance(self.state.cstate, record.solution.chi[:2], self.config.Ts_ms / 1000)
+    def command(self, record: StepRecord) -> dict:
+        """WPG v.03 applies the CoM jerk of the first interval (the CoP follows, 3.8)."""
+        return {**super().command(record), "jerk": record.solution.chi[:2]}
+
+    def _advance_com(self, record: StepRecord, command: dict) -> np.ndarray:
+        """The CoM state after ``T_s`` under the commanded jerk of the first interval (3.14);
+        an external force adds :meth:`_force_response`."""
+        return jerk_advance(self.state.cstate, command["jerk"], self.config.Ts_ms / 1000)
+
+    def _force_response(self, tau: float) -> np.ndarray:
+        """The jerk-integrated CoM under a unit extra acceleration (:func:`acceleration_response`)."""
+        return acceleration_response(tau)
 
 
 def make_model(config: WalkingConfig, control: str, initial: WalkingState,

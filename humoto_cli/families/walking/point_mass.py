@@ -102,3 +102,15 @@ def cop_position_model(T: float, w: float, interval: float | None = None) -> Poi
     :func:`cop_position_axis` for ``interval``)."""
     A, B, D, E = cop_position_axis(T, w, interval)
     return PointMassModel(two_axes(A), two_axes(B), two_axes(D), E * _I2)
+
+
+def force_response(tau: float, w: float) -> np.ndarray:
+    """What a constant horizontal force ``f`` adds to one axis ``(c, dc, ddc)`` of the point
+    mass whose CoP ``z(t)`` is controlled, per unit ``a = f / m`` (m/s²), ``tau`` s after it
+    starts.  With the force, ``ddc = ω² (c - z) + a``; the dynamics are linear, so the effect
+    is the response from rest of ``δ'' = ω² δ + a``: ``δ(τ) = a (ch(ωτ) - 1) / ω²``,
+    ``δ'(τ) = a sh(ωτ) / ω``.  The state's acceleration is the part the CoP makes,
+    ``ω² (c - z)``, so that ``z = c - ddc / ω²`` (1.11) still holds: it grows by ``ω² δ``.
+    Per unit ``a``: ``[(ch - 1) / ω², sh / ω, ch - 1]``."""
+    sh, ch = np.sinh(w * tau), np.cosh(w * tau)
+    return np.array([(ch - 1.0) / w**2, sh / w, ch - 1.0])

@@ -1,0 +1,55 @@
+"""When a Pepper run failed, and its measures (:mod:`humoto_cli.sim.monitor`), world axes, SI.
+
+The support is the base square: the CoP offset from the base CoM ``p - c_s`` within
+``±h`` on both world axes, ``h = support_radius / √2`` (the controller's ``cop_support``).
+
+* ``diverged``: the state is not finite, or the body CoM is farther than
+  ``outcome.divergence_distance`` (0.5 m) from the base CoM;
+* ``fell``: the CoP is out of the base square by more than ``outcome.cop_tolerance`` (0.01 m).
+
+Measures: the CoP margin ``h - max |p - c_s|`` (m, positive inside); the capture point of
+the body ``c_d + ċ_d / ω_d`` (``ω_d = sqrt(g / z_d)``) out of the base square
+(``max(0, max |ξ - c_s| - h)``, m); the base velocity minus the reference of the first
+interval (m/s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .model import PepperRecord
+
+
+class PepperCriteria:
+    def __init__(self, scenario) -> None:
+        o, cfg = scenario.spec.outcome, scenario.config
+        self.tolerance, self.divergence_distance = o.cop_tolerance, o.divergence_distance
+        self.half_side = cfg.limits.cop_half_side
+        self.omega_body = float(np.sqrt(cfg.model.gravity / cfg.model.body_height))
+
+    def check(self, r: PepperRecord) -> tuple[str, str] | None:
+        st = r.state
+        if not (np.all(np.isfinite(st.base)) and np.all(np.isfinite(st.body))):
+            return "diverged", "the state is not finite"
+        d = float(np.linalg.norm(st.body[:, 0] - st.base[:, 0]))
+        if d > self.divergence_distance:
+            return "diverged", f"the body is {d:.3g} m from the base (divergence_distance {self.divergence_distance:g} m)"
+        out = -self._margin(r)
+        if out > self.tolerance:
+            return "fell", f"the CoP is {out:.3g} m out of the base square (cop_tolerance {self.tolerance:g} m)"
+        return None
+
+    def _margin(self, r: PepperRecord) -> float:
+        return float(self.half_side - np.max(np.abs(r.cop - r.state.base[:, 0])))
+
+    def measures(self, r: PepperRecord) -> dict:
+        st = r.state
+        xi = st.body[:, 0] + st.body[:, 1] / self.omega_body
+        tracking = None if r.horizon is None else st.base[:, 1] - r.horizon.velocity_ref[0]
+        return {"cop_margin": self._margin(r),
+                "capture_point_error": max(0.0, float(np.max(np.abs(xi - st.base[:, 0]))) - self.half_side),
+                "tracking_error": tracking}
+
+
+def criteria(scenario) -> PepperCriteria:
+    return PepperCriteria(scenario)

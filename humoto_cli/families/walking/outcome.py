@@ -1,0 +1,89 @@
+"""When a walking run failed, and its measures (:mod:`humoto_cli.sim.monitor`), world frame, SI.
+
+The support region of a record is the rectangle that holds the CoP now: the support's frame
+(position, yaw) and the CoP bounds in it (a foot in a single support, the feet's hull in a
+double support).  With ``ω = sqrt(g / c^z)`` the capture point is ``ξ = c + ċ / ω``: where
+the CoP must go for the CoM to come to rest above it.
+
+* ``diverged``: the CoM state is not finite, or the CoM is farther than
+  ``outcome.divergence_distance`` (0.5 m) from the support region;
+* ``fell``: the CoM is farther than ``outcome.fall_distance`` (0.25 m) from the support
+  region, or the capture point stays farther than ``outcome.reach`` (default the robot's
+  ``feet.max_step_length``: where the next step can still put a foot) from the support region
+  for longer than ``outcome.fall_time`` (default one step: single + transitional double
+  support).
+
+Measures: the CoP's signed distance to the support boundary (positive inside), the capture
+point's distance outside the support, and the CoM velocity minus the reference of the
+step's first interval (m/s, world).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...mpc.frames import rotations
+from .model import StepRecord
+from .point_mass import omega
+
+
+def outside(point: np.ndarray, support) -> float:
+    """The distance (m) of ``point`` (world [x, y]) to the support rectangle, 0 inside."""
+    q = _local(point, support)
+    return float(np.linalg.norm(np.maximum(np.maximum(support.lower - q, q - support.upper), 0.0)))
+
+
+def margin(point: np.ndarray, support) -> float:
+    """The signed distance (m) of ``point`` to the boundary of the support rectangle: positive
+    inside, minus :func:`outside` outside."""
+    q = _local(point, support)
+    inside = float(np.min(np.minimum(q - support.lower, support.upper - q)))
+    return inside if inside >= 0 else -outside(point, support)
+
+
+def _local(point: np.ndarray, support) -> np.ndarray:
+    return rotations([support.yaw])[0].T @ (np.asarray(point, dtype=float) - support.position)
+
+
+class WalkingCriteria:
+    def __init__(self, scenario) -> None:
+        o, cfg = scenario.spec.outcome, scenario.config
+        self.fall_distance, self.divergence_distance = o.fall_distance, o.divergence_distance
+        self.reach = scenario.robot.feet.max_step_length if o.reach is None else o.reach
+        self.fall_time = (cfg.timing.ss_ms + cfg.timing.tds_ms) / 1000 if o.fall_time is None else o.fall_time
+        self.gravity = cfg.gravity
+        self.since: float | None = None  # when the capture point left the reachable region
+
+    def _capture_point(self, r: StepRecord) -> np.ndarray:
+        c = r.state.cstate
+        return c[[0, 3]] + c[[1, 4]] / omega(r.state.com_height, self.gravity)
+
+    def check(self, r: StepRecord) -> tuple[str, str] | None:
+        c = r.state.cstate
+        if not np.all(np.isfinite(c)):
+            return "diverged", "the CoM state is not finite"
+        d = outside(c[[0, 3]], r.support)
+        if d > self.divergence_distance:
+            return "diverged", f"the CoM is {d:.3g} m from the support (divergence_distance {self.divergence_distance:g} m)"
+        if d > self.fall_distance:
+            return "fell", f"the CoM is {d:.3g} m from the support (fall_distance {self.fall_distance:g} m)"
+        xi = outside(self._capture_point(r), r.support)
+        if xi <= self.reach:
+            self.since = None
+            return None
+        self.since = r.t if self.since is None else self.since
+        if r.t - self.since > self.fall_time - 1e-9:
+            return "fell", (f"the capture point has been beyond the reachable region (reach {self.reach:g} m) since "
+                            f"t = {self.since:g} s, longer than fall_time {self.fall_time:g} s")
+        return None
+
+    def measures(self, r: StepRecord) -> dict:
+        tracking = None
+        if r.program_step is not None:
+            tracking = r.state.cstate[[1, 4]] - r.program_step.references["walk_velocity"][:2]
+        return {"cop_margin": margin(r.cop, r.support), "capture_point_error": outside(self._capture_point(r), r.support),
+                "tracking_error": tracking}
+
+
+def criteria(scenario) -> WalkingCriteria:
+    return WalkingCriteria(scenario)

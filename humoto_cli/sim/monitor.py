@@ -1,0 +1,73 @@
+"""How a run ends, watched while it runs: the loop feeds every record to a :class:`Monitor`,
+which asks the family's criteria (:meth:`~humoto_cli.families.base.Family.criteria`, each
+family's ``outcome`` module) whether the robot fell or diverged, and keeps the run's metrics.
+
+Outcomes (:data:`OUTCOMES`):
+
+* ``completed``: the plan or the scenario's duration was reached;
+* ``fell``: the family's fall criterion held (walking: the capture point beyond the region
+  it can still step to for longer than ``outcome.fall_time``, or the CoM farther than
+  ``outcome.fall_distance`` from the support; Pepper: the CoP out of the base square by more
+  than ``outcome.cop_tolerance``);
+* ``diverged``: a non-finite state or task, or the CoM (Pepper: the body) farther than
+  ``outcome.divergence_distance`` from the support;
+* ``infeasible``: a hard level could not be met (method ``qp``);
+* ``solver_failed``: the solver stopped without a solution (iterations, time limit, failure).
+
+Metrics (SI), over the records of the run up to its end:
+
+* ``max_cop_margin``: the smallest signed distance of the CoP to its support boundary (m;
+  positive inside, negative outside): the worst margin of the run;
+* ``max_capture_point_error``: the largest distance of the capture point outside the support (m);
+* ``tracking_rms``: the RMS of the velocity tracking error over the control steps (m/s);
+* ``steps``: control steps; ``step_median_s``: the median wall time of one (s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..families.base import Record, Scenario
+
+OUTCOMES = ("completed", "fell", "diverged", "infeasible", "solver_failed")
+
+
+@dataclass(frozen=True)
+class Event:
+    """The run failed at a record: ``outcome`` (``fell`` or ``diverged``) and why."""
+
+    outcome: str
+    message: str
+
+
+class Monitor:
+    """Fed every record (and the state after the last step); tells when the run failed."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.criteria = scenario.family.criteria(scenario)
+        self.cop_margin = math.inf
+        self.capture_point_error = 0.0
+        self.tracking = [0.0, 0]  # sum of squared errors, count
+
+    def step(self, record: Record) -> Event | None:
+        """The failure at ``record`` if any; the record's measures go into the metrics."""
+        event = self.criteria.check(record)
+        m = self.criteria.measures(record)
+        if np.isfinite(m["cop_margin"]):
+            self.cop_margin = min(self.cop_margin, m["cop_margin"])
+        if np.isfinite(m["capture_point_error"]):
+            self.capture_point_error = max(self.capture_point_error, m["capture_point_error"])
+        e = m.get("tracking_error")
+        if e is not None and np.all(np.isfinite(e)):
+            self.tracking[0] += float(np.dot(e, e))
+            self.tracking[1] += 1
+        return None if event is None else Event(*event)
+
+    def metrics(self) -> dict[str, float | None]:
+        total, n = self.tracking
+        return {"max_cop_margin": None if math.isinf(self.cop_margin) else float(self.cop_margin),
+                "max_capture_point_error": float(self.capture_point_error),
+                "tracking_rms": float(math.sqrt(total / n)) if n else None}
