@@ -148,9 +148,9 @@ def simulate(
     else:
         t = summary["timing"]
         final = summary["final"] or {}
-        typer.echo(f"{summary['scenario']}: {summary['outcome']} ({summary['status']}), {summary['steps']} steps, "
+        typer.echo(f"{summary['scenario']}: {summary['status']}, {summary['steps']} steps, "
                    f"t = {final.get('t', 0.0):g} s; step median {t['step_median_s'] * 1e3:.3f} ms "
-                   f"(max {t['step_max_s'] * 1e3:.3f} ms), solve median {t['solve_median_s'] * 1e3:.3f} ms")
+                   f"(max {t['step_max_s'] * 1e3:.3f} ms), solve median {t['solve_median_s'] * 1e3:.3f} ms; {summary['outcome']}")
         if final:
             typer.echo(loaded.family.final_line(final))
         if result.output is not None:

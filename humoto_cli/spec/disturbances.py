@@ -23,7 +23,7 @@ from pydantic import Field, NonNegativeInt, model_validator
 
 from .problem import Strict
 
-Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
+Vec2 = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
 Time = Annotated[float, Field(ge=0, allow_inf_nan=False, description="s")]
 
 
