@@ -9,9 +9,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from mcap.reader import make_reader
 
 from ..log import pepper_messages, walking_messages
+from ..log.reader import UnreadableLog, read_log
 
 
 class LogError(ValueError):
@@ -63,18 +63,17 @@ def load_run(path: str | Path) -> Run:
     path = Path(path)
     try:
         with open(path, "rb") as f:
-            reader = make_reader(f)
-            summary = reader.get_summary()
-            schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()} if summary else {}
+            log = read_log(f)
+            schemas = log.schema_names()
             state_schema = schemas.get("/hmt/state")
             if state_schema not in ("hmt.walking.State", "hmt.pepper.State"):
                 raise LogError(f"{path}: not an hmt run log (no /hmt/state channel)")
             family = "walking" if state_schema == "hmt.walking.State" else "pepper"
             models = (walking_messages if family == "walking" else pepper_messages).CHANNELS
-            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+            metadata = log.metadata
             states, previews, status = [], {}, "optimal"
             state_model = models["/hmt/state"]
-            for _, channel, message in reader.iter_messages(topics=["/hmt/state", "/hmt/preview", "/hmt/run"]):
+            for channel, message in log.messages(["/hmt/state", "/hmt/preview", "/hmt/run"]):
                 if channel.topic == "/hmt/state":
                     states.append(state_model.model_validate_json(message.data).model_dump(exclude_none=True))
                 elif channel.topic == "/hmt/preview":
@@ -85,6 +84,8 @@ def load_run(path: str | Path) -> Run:
         raise LogError(f"{path}: no such file") from None
     except LogError:
         raise
+    except UnreadableLog as exc:
+        raise LogError(f"{path}: cannot read the log: {exc}") from None
     except Exception as exc:  # a truncated or foreign file
         raise LogError(f"{path}: cannot read the log ({exc})") from None
     if not states:
