@@ -9,23 +9,53 @@ from __future__ import annotations
 import json
 import sys
 import time
+import warnings
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
+from rich import box
 from rich.console import Console
 from rich.table import Table
+from typer.core import TyperArgument, TyperCommand, TyperGroup
 
-from . import __version__
+from . import __version__, signals
 from .errors import ExitCode, SpecError
-from .paths import resolve_spec, schemas_dir, shipped_specs
+from .outputs import OutputRefused, check_output
+from .paths import resolve_spec, schemas_dir, shipped_specs, spec_title
+
+
+class _PlainHelp:
+    """Help without typer's Python types (``<bool>``, ``<str>``, ``<list[str]>``): an
+    option shows its metavar (a flag nothing), an argument its name, and the usage line
+    ``SPEC`` / ``RUNS...``."""
+
+    def get_params(self, ctx):
+        params = super().get_params(ctx)
+        for p in params:
+            argument = isinstance(p, TyperArgument)
+            shown = None if argument or p.is_flag else p.metavar
+            p.display_type_rich = lambda ctx, shown=shown: shown
+            if argument:
+                p.get_usage_pieces = lambda ctx, p=p: [p.display_name_raw + ("..." if p.nargs != 1 else "")]
+        return params
+
+
+class _Command(_PlainHelp, TyperCommand):
+    pass
+
+
+class _Group(_PlainHelp, TyperGroup):
+    pass
+
 
 app = typer.Typer(
     name="hmt",
+    cls=_Group,
     help="Hierarchical least-squares control of robots (the successor of Humoto).",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_show_locals=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
@@ -39,7 +69,28 @@ def _fail(code: ExitCode, message: str) -> typer.Exit:
 
 def _solver_overrides(prefix: str, **options) -> list[str]:
     """Solver options given on the command line as ``--set`` overrides of ``prefix solver.*``."""
-    return [f"{prefix}solver.{key}={value}" for key, value in options.items() if value]
+    return [f"{prefix}solver.{key}={value}" for key, value in options.items() if value is not None]
+
+
+def _positive_seconds(value: float | None) -> float | None:
+    """``--time-limit`` as ``solver.time_limit`` in a file: greater than 0."""
+    if value is not None and not value > 0:
+        raise typer.BadParameter("must be greater than 0 seconds (as solver.time_limit in a spec)")
+    return value
+
+
+def _complete_spec(incomplete: str) -> list[str]:
+    """Shell completion: the shipped specs whose name starts with ``incomplete``."""
+    return [name for name, _ in shipped_specs() if name.startswith(incomplete)]
+
+
+def _checked_output(path: Path | None, inputs=()) -> None:
+    """Refuse (exit 1) an output that would destroy an input or a file that is not a regular one."""
+    if path is not None:
+        try:
+            check_output(path, inputs)
+        except OutputRefused as exc:
+            raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
 
 
 def _version(value: bool) -> None:
@@ -55,15 +106,15 @@ def main(
     """hmt: describe variables, tasks and priorities in YAML; solve them exactly."""
 
 
-@app.command()
+@app.command(cls=_Command)
 def solve(
-    spec: Annotated[str, typer.Argument(help="A spec file, or a shipped spec by name (see `hmt list`).")],
+    spec: Annotated[str, typer.Argument(metavar="SPEC", autocompletion=_complete_spec, help="A spec file, or a shipped spec by name (see `hmt list`).")],
     json_out: Annotated[bool, typer.Option("--json", help="Print the solution as JSON.")] = False,
-    method: Annotated[Optional[str], typer.Option(help="lexicographic (default) or qp.")] = None,
-    backend: Annotated[Optional[str], typer.Option(help="daqp, proxsuite, piqp, quadprog or clarabel.")] = None,
-    set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a spec value: dotted.key=value (repeatable).")] = None,
-    max_iterations: Annotated[Optional[int], typer.Option(min=1, help="Iteration limit per backend call.")] = None,
-    time_limit: Annotated[Optional[float], typer.Option(min=0.0, help="Time limit of the whole solve, seconds.")] = None,
+    method: Annotated[Optional[str], typer.Option(metavar="METHOD", help="lexicographic (default) or qp.")] = None,
+    backend: Annotated[Optional[str], typer.Option(metavar="NAME", help="daqp, proxsuite, piqp, quadprog or clarabel.")] = None,
+    set_: Annotated[Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a spec value: dotted.key=value (repeatable).")] = None,
+    max_iterations: Annotated[Optional[int], typer.Option(min=1, metavar="N", help="Iteration limit per backend call.")] = None,
+    time_limit: Annotated[Optional[float], typer.Option(metavar="SECONDS", callback=_positive_seconds, help="Time limit of the whole solve, seconds (> 0).")] = None,
 ) -> None:
     """Solve a `kind: problem` spec and print levels, violations and status."""
     from .solvers import Solver
@@ -79,7 +130,7 @@ def solve(
         try:
             solver = Solver(problem.solver.method, problem.solver.backend)
         except ImportError as exc:
-            hint = " (GPL: install it with `pip install hmt[quadprog]`)" if problem.solver.backend == "quadprog" else ""
+            hint = " (GPL: install it with `pip install 'humoto-cli[quadprog]'`)" if problem.solver.backend == "quadprog" else ""
             raise _fail(ExitCode.INVALID_INPUT, f"backend '{problem.solver.backend}' is not installed{hint}: {exc}") from None
         solution = solver.solve(hierarchy, max_iterations=problem.solver.max_iterations,
                                 time_limit=problem.solver.time_limit)
@@ -113,14 +164,14 @@ def _print_solution(solution, title: str) -> None:
         out.print(solution.message, markup=False)
 
 
-@app.command()
+@app.command(cls=_Command)
 def simulate(
-    scenario: Annotated[str, typer.Argument(help="A scenario file, or a shipped scenario by name (wpg04/walk_forward).")],
-    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Write the MCAP log here (atomically).")] = None,
+    scenario: Annotated[str, typer.Argument(metavar="SCENARIO", autocompletion=_complete_spec, help="A scenario file, or a shipped scenario by name (wpg04/walk_forward).")],
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="RUN.mcap", help="Write the MCAP log here (atomically; never onto an input or a file that is not a regular one).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
-    method: Annotated[Optional[str], typer.Option(help="lexicographic or qp (default: the controller's).")] = None,
-    backend: Annotated[Optional[str], typer.Option(help="daqp, proxsuite, piqp, quadprog or clarabel.")] = None,
-    set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a value: key=value (scenario), controller.key=value, robot.key=value.")] = None,
+    method: Annotated[Optional[str], typer.Option(metavar="METHOD", help="lexicographic or qp (default: the controller's).")] = None,
+    backend: Annotated[Optional[str], typer.Option(metavar="NAME", help="daqp, proxsuite, piqp, quadprog or clarabel.")] = None,
+    set_: Annotated[Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a value: key=value (scenario), controller.key=value, robot.key=value.")] = None,
 ) -> None:
     """Run a scenario in closed loop; log every control step to MCAP; print a summary."""
     from .sim.run import simulate as run_scenario
@@ -129,9 +180,11 @@ def simulate(
     path = resolve_spec(scenario)
     if path is None:
         raise _fail(ExitCode.INVALID_INPUT, f"{scenario}: no such file or shipped scenario (see `hmt list`)")
+    _checked_output(output)
     overrides = list(set_ or []) + _solver_overrides("controller.", method=method, backend=backend)
     try:
         loaded = load_scenario(path, overrides)
+        _checked_output(output, [path, *loaded.files.values()])
         with _progress() as on_step:
             result = run_scenario(loaded, output, on_step=on_step)
     except SpecError as exc:
@@ -161,17 +214,18 @@ def simulate(
         raise typer.Exit(int(ExitCode.NOT_SOLVED))
 
 
-@app.command()
+@app.command(cls=_Command)
 def analyze(
-    spec: Annotated[str, typer.Argument(help="A Pepper scenario (pepper/circle_fast), or a Pepper controller (kind: mpc) run on pepper/circle_fast.")],
-    versions: Annotated[str, typer.Option(help="Comma-separated model versions.")] = "basic,v1,v1_sparse,v2,v3",
-    reference: Annotated[str, typer.Option(help="The version whose trajectory the others are compared with.")] = "v1_sparse",
+    spec: Annotated[str, typer.Argument(metavar="SPEC", autocompletion=_complete_spec, help="A Pepper scenario (pepper/circle_fast), or a Pepper controller (kind: mpc) run on pepper/circle_fast.")],
+    versions: Annotated[str, typer.Option(metavar="V,V,...", help="Comma-separated model versions.")] = "basic,v1,v1_sparse,v2,v3",
+    reference: Annotated[str, typer.Option(metavar="V", help="The version whose trajectory the others are compared with.")] = "v1_sparse",
     json_out: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
-    set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a value, as for simulate.")] = None,
+    set_: Annotated[Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a value, as for simulate.")] = None,
 ) -> None:
-    """Condition numbers of the problems each model version produces over a closed-loop run
-    (objective Hessian, constraint matrix), and how far each version's trajectory gets from
-    the reference version's."""
+    """Condition numbers and agreement of Pepper's model versions over a closed-loop run.
+
+    For each version: the condition numbers of the problems it produces (objective Hessian,
+    constraint matrix) and how far its trajectory gets from the reference version's."""
     from .models.two_point_mass import VERSIONS
     from .sim.conditioning import analyze as run_analysis
     from .spec.documents import load_documents, model_type
@@ -194,7 +248,8 @@ def analyze(
             path = resolve_spec("pepper/circle_fast")
         elif model_type(load_documents(path, overrides).controller) != "two_point_mass":
             raise _fail(ExitCode.INVALID_INPUT, f"{spec}: analyze needs a Pepper scenario (its controller's model.type: two_point_mass)")
-        reports = run_analysis(path, chosen, reference, overrides)
+        with _spinner(f"analyzing {len(set(chosen) | {reference})} model versions"):
+            reports = run_analysis(path, chosen, reference, overrides)
     except SpecError as exc:
         raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
     except KeyboardInterrupt:
@@ -202,10 +257,11 @@ def analyze(
     if json_out:
         typer.echo(json.dumps({"scenario": str(path), "reference": reference, "versions": [r.to_json() for r in reports]}))
         return
-    table = Table(title=f"{path.stem}: condition numbers over the run's steps; deviation from {reference} (m)",
-                  title_justify="left")
-    for col in ("version", "status", "steps", "κ(H) med", "κ(H) max", "κ(A) med", "κ(A) max", "deviation", "solve ms"):
-        table.add_column(col, justify="left" if col in ("version", "status") else "right")
+    table = Table(title=f"{path.stem}: condition numbers over the run's steps (κ(H) of the objective Hessian, "
+                        f"κ(A) of the constraints); largest distance from {reference}'s trajectory",
+                  title_justify="left", box=box.SIMPLE_HEAD, show_edge=False, collapse_padding=True, pad_edge=False)
+    for col in ("version", "status", "steps", "κ(H)\nmedian", "κ(H)\nmax", "κ(A)\nmedian", "κ(A)\nmax", "distance\n(m)", "solve\n(ms)"):
+        table.add_column(col, justify="left" if col in ("version", "status") else "right", no_wrap=True)
     for r in reports:
         j = r.to_json()
         h, c = j["hessian_condition"], j["constraint_condition"]
@@ -215,28 +271,43 @@ def analyze(
 
 
 def _load_runs(paths: list[Path]):
+    """The runs logged in ``paths`` (exit 1 on anything else); where a log is cut off, a
+    warning on stderr says where."""
+    from .log.reader import TruncatedLog
     from .view.runs import LogError, load_run
 
-    try:
-        runs = [load_run(p) for p in paths]
-    except LogError as exc:
-        raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
+    runs, error = [], None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TruncatedLog)
+        try:
+            runs = [load_run(p) for p in paths]
+        except LogError as exc:
+            error = exc
+    for w in caught:
+        if issubclass(w.category, TruncatedLog):
+            typer.echo(f"warning: {w.message}", err=True)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    if error is not None:
+        raise _fail(ExitCode.INVALID_INPUT, str(error))
     if len({r.family for r in runs}) > 1:
         raise _fail(ExitCode.INVALID_INPUT, "runs of walking and of Pepper cannot be overlaid")
     return runs
 
 
-@app.command()
+@app.command(cls=_Command)
 def view(
-    runs: Annotated[list[Path], typer.Argument(help="One or more MCAP logs of `hmt simulate` (overlaid in distinct colours).")],
-    port: Annotated[int, typer.Option(min=0, max=65535, help="Port (0: any free one; a busy port moves to the next free one).")] = 8080,
-    host: Annotated[str, typer.Option(help="Address to bind (loopback by default).")] = "127.0.0.1",
-    html: Annotated[Optional[Path], typer.Option("--html", help="Write one self-contained HTML file that plays back offline, and exit.")] = None,
-    screenshot: Annotated[Optional[Path], typer.Option("--screenshot", help="Take a PNG of the viewer in headless Chromium, and exit.")] = None,
-    step: Annotated[int, typer.Option(min=0, help="The control step shown first.")] = 0,
+    runs: Annotated[list[Path], typer.Argument(metavar="RUNS", help="One or more MCAP logs of `hmt simulate` (overlaid in distinct colours).")],
+    port: Annotated[int, typer.Option(min=0, max=65535, metavar="PORT", help="Port (0: any free one; a busy port moves to the next free one).")] = 8080,
+    host: Annotated[str, typer.Option(metavar="ADDRESS", help="Address to bind (loopback by default; the viewer has no authentication).")] = "127.0.0.1",
+    html: Annotated[Optional[Path], typer.Option("--html", metavar="FILE", help="Write one self-contained HTML file that plays back offline, and exit.")] = None,
+    screenshot: Annotated[Optional[Path], typer.Option("--screenshot", metavar="PNG", help="Take a PNG of the viewer in headless Chromium, and exit.")] = None,
+    step: Annotated[int, typer.Option(min=0, metavar="K", help="The control step shown first.")] = 0,
 ) -> None:
     """Play runs back in the browser (viser): feet, support, CoM, CoP and the plan, or
     Pepper's base, body and wheels; timeline, play/pause, speed and plots."""
+    for output in (html, screenshot):
+        _checked_output(output, runs)
     loaded = _load_runs(runs)
     if html is not None:
         from .view.app import export_html
@@ -247,11 +318,18 @@ def view(
             raise _fail(ExitCode.INVALID_INPUT, f"cannot write {html}: {exc.strerror}") from None
         typer.echo(f"wrote {html}")
         return
-    from .view.app import Viewer
+    from .view.app import Viewer, check_host
 
-    viewer = Viewer(loaded, host=host, port=port)
-    viewer.show(step)
     try:
+        exposed = check_host(host)
+    except ValueError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
+    if exposed:
+        typer.echo(f"warning: --host {host} listens beyond this machine; the viewer has no authentication: "
+                   f"anyone who reaches the port can watch the runs and drive the playback", err=True)
+    viewer = Viewer(loaded, host=host, port=port)
+    try:
+        viewer.show(step)
         if screenshot is not None:
             from .view.browser import screenshot_viewer
 
@@ -265,16 +343,16 @@ def view(
         sys.stdout.flush()
         while True:
             time.sleep(3600)
-    except KeyboardInterrupt:
-        typer.echo("stopped", err=True)
+    except KeyboardInterrupt as exc:
+        raise _fail(ExitCode.INTERRUPTED, "stopped") from exc
     finally:
         viewer.stop()
 
 
-@app.command()
+@app.command(cls=_Command)
 def plot(
-    runs: Annotated[list[Path], typer.Argument(help="One or more MCAP logs of `hmt simulate` (overlaid).")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="The figure: .png, .pdf or .svg.")],
+    runs: Annotated[list[Path], typer.Argument(metavar="RUNS", help="One or more MCAP logs of `hmt simulate` (overlaid).")],
+    output: Annotated[Path, typer.Option("-o", "--output", metavar="FIGURE", help="The figure: .png, .pdf or .svg (never onto an input or a file that is not a regular one).")],
 ) -> None:
     """Static figures: the plane (CoM, CoP, feet / base, body) and x / y over time with the
     support bounds (Pepper: CoP relative to the base, and the wheel speeds)."""
@@ -282,6 +360,7 @@ def plot(
 
     if output.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise _fail(ExitCode.INVALID_INPUT, f"{output}: the figure must be .png, .pdf or .svg")
+    _checked_output(output, runs)
     loaded = _load_runs(runs)
     try:
         write_figure(loaded, output)
@@ -304,7 +383,19 @@ def _progress():
         yield update
 
 
-@app.command("list")
+@contextmanager
+def _spinner(what: str):
+    """A spinner with the elapsed time on stderr when it is a terminal (nothing otherwise)."""
+    if not sys.stderr.isatty():
+        yield
+        return
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    with Progress(SpinnerColumn(), TextColumn(what), TimeElapsedColumn(), console=Console(stderr=True), transient=True):
+        yield
+
+
+@app.command("list", cls=_Command)
 def list_specs() -> None:
     """List the shipped specs and scenarios (name, kind, title) and the installed backends."""
     from .solvers import available_backends
@@ -312,37 +403,45 @@ def list_specs() -> None:
 
     table = Table(show_header=True, header_style="bold")
     for col in ("name", "kind", "title"):
-        table.add_column(col)
+        table.add_column(col, overflow="fold")
     for name, path in shipped_specs():
         try:
             data = load_file(path).data
-            kind, title = data.get("kind", "?"), data.get("name") or ""
+            kind, title = data.get("kind", "?"), spec_title(path.read_text(encoding="utf-8"), data)
         except SpecError:
             kind, title = "invalid", ""
-        table.add_row(name, str(kind), str(title))
+        table.add_row(name, str(kind), title)
     out = Console(highlight=False)
     out.print(table)
     out.print(f"backends installed: {', '.join(available_backends())}")
 
 
-@app.command()
+@app.command(cls=_Command)
 def schema(
-    check: Annotated[bool, typer.Option("--check", help="Exit 4 if the shipped schemas are stale; write nothing.")] = False,
-    out_dir: Annotated[Optional[Path], typer.Option("--dir", help="Directory of the schemas (default: the shipped schemas/).")] = None,
+    check: Annotated[bool, typer.Option("--check", help="Exit 4 if the schemas in DIR are stale; write nothing.")] = False,
+    out_dir: Annotated[Optional[Path], typer.Option("--dir", metavar="DIR", help="Directory of the schemas (default: write into ./schemas; check the shipped ones).")] = None,
 ) -> None:
     """Write the JSON Schemas of the spec kinds (or check that they are up to date)."""
     from .spec.schema import stale_schemas, write_schemas
 
-    directory = out_dir or schemas_dir()
     if check:
+        directory = out_dir or schemas_dir()
         stale = stale_schemas(directory)
         if stale:
             raise _fail(ExitCode.SCHEMA_STALE, f"stale schemas in {directory}: {', '.join(stale)} (run `hmt schema`)")
         typer.echo(f"schemas in {directory} are up to date")
         return
-    for path in write_schemas(directory):
+    for path in write_schemas(out_dir or Path("schemas")):
         typer.echo(f"wrote {path}")
 
 
 def run() -> None:
-    app()
+    """The console script: SIGTERM and SIGHUP stop a command like Ctrl-C does (outputs
+    removed), and the exit code is the shell's 128 + signal number."""
+    signals.install()
+    try:
+        app(prog_name="hmt")
+    except SystemExit as exc:
+        if signals.received is not None:
+            raise SystemExit(signals.exit_code()) from None
+        raise

@@ -16,14 +16,24 @@ from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
 from .. import __version__
+from ..outputs import partial_path
 
 
 class McapLog:
     def __init__(self, path: str | Path, channels: dict[str, dict], metadata: dict[str, str] | None = None,
                  attachments: dict[str, bytes] | None = None, protobuf_channels: dict[str, type] | None = None) -> None:
         self.path = Path(path)
-        self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.partial")
+        self.tmp = partial_path(self.path)
         self._file = open(self.tmp, "wb")
+        try:
+            self._start(channels, metadata or {}, attachments or {}, protobuf_channels or {})
+        except BaseException:  # an error or a signal before the log is under way: no file left
+            self.abort()
+            raise
+        self.count = 0
+
+    def _start(self, channels: dict[str, dict], metadata: dict[str, str], attachments: dict[str, bytes],
+               protobuf_channels: dict[str, type]) -> None:
         self._writer = Writer(self._file, compression=CompressionType.ZSTD)
         self._writer.start(profile="", library=f"hmt {__version__}")
         self._channels = {}
@@ -31,13 +41,12 @@ class McapLog:
             sid = self._writer.register_schema(schema.get("title", topic), SchemaEncoding.JSONSchema,
                                                json.dumps(schema).encode())
             self._channels[topic] = self._writer.register_channel(topic, MessageEncoding.JSON, sid)
-        for topic, message_type in (protobuf_channels or {}).items():
+        for topic, message_type in protobuf_channels.items():
             sid = register_schema(self._writer, message_type)
             self._channels[topic] = self._writer.register_channel(topic, MessageEncoding.Protobuf, sid)
-        self._writer.add_metadata("hmt", {"version": __version__, **(metadata or {})})
-        for name, data in (attachments or {}).items():
+        self._writer.add_metadata("hmt", {"version": __version__, **metadata})
+        for name, data in attachments.items():
             self._writer.add_attachment(create_time=0, log_time=0, name=name, media_type="application/yaml", data=data)
-        self.count = 0
 
     def write(self, topic: str, t: float, message: dict) -> None:
         ns = int(round(t * 1e9))

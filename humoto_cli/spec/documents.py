@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Diagnostic, SpecError
-from ..paths import resolve_spec
+from ..paths import shipped_like, shipped_spec
 from ..sim.program import Program, TaskProgram
 from .expressions import ExpressionError, Node, names, parse
 from .overrides import parse_override, set_value
@@ -59,16 +59,19 @@ def check_kind(doc: Document, kind: str) -> None:
         raise SpecError([doc.error(("kind",), f"expected kind: {kind}, got {doc.data.get('kind')!r}", prefer_key=False)])
 
 
-def referenced(doc: Document, path: tuple, name: str, shipped: bool) -> Path:
+def referenced(doc: Document, path: tuple, name: str) -> Path:
+    """The file ``name`` that ``doc`` refers to at ``path``: relative to ``doc``'s file, else
+    a shipped spec by name (``robots/hrp2``, ``wpg04/controller``)."""
     base = Path(doc.source).parent
     p = base / name
     if p.is_file():
         return p
-    if shipped:
-        found = resolve_spec(name)
-        if found is not None:
-            return found
-    raise SpecError([doc.error(path, f"no such file: {name} (relative to {base})", prefer_key=False)])
+    found = shipped_spec(name)
+    if found is not None:
+        return found
+    like = shipped_like(name)
+    hint = f"; shipped: {', '.join(like)}" if like else " (nor a shipped spec: see `hmt list`)"
+    raise SpecError([doc.error(path, f"no such file: {name} (relative to {base}){hint}", prefer_key=False)])
 
 
 def _leaves(node, path: tuple):
@@ -95,7 +98,7 @@ def load_controller(path: Path, chain: list[Path] | None = None) -> Document:
         return doc
     if not isinstance(base_name, str):
         raise SpecError([doc.error(("extends",), "expected a file name", prefer_key=False)])
-    base_path = referenced(doc, ("extends",), base_name, shipped=False)
+    base_path = referenced(doc, ("extends",), base_name)
     if base_path.resolve() in {p.resolve() for p in chain}:
         raise SpecError([doc.error(("extends",), "a controller extends itself", prefer_key=False)])
     base = load_controller(base_path, chain)
@@ -139,20 +142,20 @@ def load_documents(source: str | Path, overrides: list[str] | None = None) -> Do
         raise SpecError([sdoc.error(("controller",) if "controller" in sdoc.data else (),
                                     "expected 'controller': a kind: mpc file or a shipped name", prefer_key=False)])
     chain: list[Path] = []
-    cdoc = load_controller(referenced(sdoc, ("controller",), controller, shipped=True), chain)
+    cdoc = load_controller(referenced(sdoc, ("controller",), controller), chain)
     for path, value in _leaves(sdoc.data.get("overrides") or {}, ("overrides",)):
         set_value(cdoc, ".".join(str(p) for p in path[1:]), value, sdoc.mark(path, prefer_key=False))
     for override in per_doc["controller"]:
         set_value(cdoc, *override)
     robot = sdoc.data.get("robot")
     if isinstance(robot, str):
-        rdoc = load_file(referenced(sdoc, ("robot",), robot, shipped=False))
+        rdoc = load_file(referenced(sdoc, ("robot",), robot))
     else:
         name = cdoc.data.get("robot")
         if not isinstance(name, str):
             raise SpecError([cdoc.error(("robot",) if "robot" in cdoc.data else (),
                                         "expected 'robot': a kind: robot file", prefer_key=False)])
-        rdoc = load_file(referenced(cdoc, ("robot",), name, shipped=False))
+        rdoc = load_file(referenced(cdoc, ("robot",), name))
     check_kind(rdoc, "robot")
     for override in per_doc["robot"]:
         set_value(rdoc, *override)

@@ -13,18 +13,39 @@ from __future__ import annotations
 
 import contextlib
 import io
+import ipaddress
 import json
+import socket
 import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
+from ..outputs import atomic_output
 from .runs import Run
 from .scene import PALETTE, RunScene
 
 PLOT_POINTS = 600
 SPEEDS = ("0.25", "0.5", "1", "2", "4", "10")
+
+
+def check_host(host: str) -> bool:
+    """Whether listening on ``host`` reaches beyond this machine (not only loopback);
+    ``ValueError`` when it is no name or address this machine can listen on (viser would
+    otherwise try port after port, silently)."""
+    try:
+        infos = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError) as exc:
+        raise ValueError(f"--host {host}: not an address, nor a name that resolves ({getattr(exc, 'strerror', exc)})") from None
+    for family, kind, proto, _, address in infos:
+        with socket.socket(family, kind, proto) as probe:
+            try:
+                probe.bind((address[0], 0))
+            except OSError as exc:
+                raise ValueError(f"--host {host}: cannot listen on {address[0]} ({exc.strerror}): "
+                                 "not an address of this machine") from None
+    return not all(ipaddress.ip_address(address[0]).is_loopback for *_, address in infos)
 
 
 def _decimated(n: int) -> np.ndarray:
@@ -169,8 +190,6 @@ def export_html(runs: list[Run], output: Path, frames: int = 400) -> Path:
     """One self-contained HTML file that plays the runs back offline (viser's scene
     serializer: its own play / pause / scrub / speed bar), at most ``frames`` frames at the
     runs' own pace.  Written atomically."""
-    import os
-
     import viser
 
     with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: this server is only a recorder
@@ -190,10 +209,6 @@ def export_html(runs: list[Run], output: Path, frames: int = 400) -> Path:
     finally:
         with contextlib.redirect_stdout(io.StringIO()):
             server.stop()
-    tmp = output.with_name(f".{output.name}.{os.getpid()}.partial")
-    try:
+    with atomic_output(output) as tmp:
         tmp.write_text(html, encoding="utf-8")
-        os.replace(tmp, output)
-    finally:
-        tmp.unlink(missing_ok=True)
     return output

@@ -10,6 +10,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from urllib.parse import urlparse
 
+from ..outputs import atomic_output
+
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
 LOCAL_SCHEMES = ("data:", "blob:", "file:")
@@ -30,7 +32,7 @@ def local_page(width: int = 1400, height: int = 900):
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        raise RuntimeError("screenshots need playwright: pip install 'hmt[screenshot]'") from None
+        raise RuntimeError("screenshots need playwright: pip install 'humoto-cli[screenshot]'") from None
     exe = chromium_path()
     if exe is None:
         raise RuntimeError("screenshots need Chromium (Debian: apt-get install chromium; or set HMT_CHROMIUM)")
@@ -72,11 +74,13 @@ def dismiss_notifications(page, wait_ms: int = 4000) -> None:
 
 def screenshot_viewer(url: str, output: Path, step_label: str, timeout_ms: int = 30000) -> list[str]:
     """Open the viewer at ``url``, wait for the scene and the GUI (``step_label`` visible),
-    take a screenshot; the refused external requests."""
+    take a screenshot (written atomically); the refused external requests."""
     with local_page() as (page, external):
         page.goto(url)
         page.wait_for_selector("canvas", timeout=timeout_ms)
         page.get_by_text(step_label).first.wait_for(timeout=timeout_ms)
         dismiss_notifications(page)
-        page.screenshot(path=str(output))
+        png = page.screenshot()
+    with atomic_output(output) as tmp:
+        tmp.write_bytes(png)
     return external
