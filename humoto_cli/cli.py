@@ -441,7 +441,9 @@ def run() -> None:
     signals.install()
     try:
         app(prog_name="hmt")
-    except SystemExit as exc:
+    except KeyboardInterrupt as exc:  # while typer builds the command line, before it handles them
+        raise SystemExit(signals.exit_code(exc)) from None
+    except SystemExit:
         if signals.received is not None:
             raise SystemExit(signals.exit_code()) from None
         raise

@@ -138,7 +138,7 @@ def test_a_signal_during_a_run_leaves_no_file(tmp_path, sig, code):
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
-@pytest.mark.parametrize("delay", [0.02, 0.1, 0.3, 0.6, 1.0])
+@pytest.mark.parametrize("delay", [0.02, 0.06, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0])
 def test_a_signal_while_the_command_starts_exits_quietly(tmp_path, sig, delay):
     # the package is imported first (its import is not the command's: see the note in the
     # report); then the console script's entry point imports the command line, loads and

@@ -52,7 +52,7 @@ def test_a_log_cut_at_any_byte_opens_up_to_its_last_complete_step(log, tmp_path)
             assert not any(w in str(run) for w in LIBRARY_WORDS), (cut, str(run))
             continue
         opened += 1
-        assert len(warned) == 1 and "cut at byte" in warned[0] and f"of {cut}" in warned[0], (cut, warned)
+        assert len(warned) == 1 and f"the log is cut off at byte {cut}" in warned[0], (cut, warned)
         assert 1 <= run.steps <= full.steps and run.states == full.states[:run.steps], cut
         if run.steps < full.steps:
             assert f"read up to t = {run.t[-1]:g} s" in warned[0], warned
@@ -65,10 +65,10 @@ def test_view_and_plot_warn_where_the_log_was_cut(log, tmp_path):
     cut.write_bytes(data[: len(data) * 2 // 3])
     r = hmt("plot", str(cut), "-o", str(tmp_path / "cut.png"))
     assert r.exit_code == 0, r.stderr
-    assert re.search(r"warning: .*cut\.mcap: the log is cut at byte \d+ of \d+ \(the file ends inside a record\): "
+    assert re.search(r"warning: .*cut\.mcap: the log is cut off at byte \d+ \(inside the record that starts at byte \d+\): "
                      r"read up to t = [\d.]+ s", r.stderr), r.stderr
     r = hmt("view", str(cut), "--html", str(tmp_path / "cut.html"))
-    assert r.exit_code == 0 and "the log is cut at byte" in r.stderr
+    assert r.exit_code == 0 and "the log is cut off at byte" in r.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.html", "cut.mcap", "cut.png"]
 
 
@@ -84,10 +84,10 @@ def _damaged(data: bytes) -> bytes:
     (bytes(random.Random(1).randrange(256) for _ in range(4096)), "not an MCAP file"),
     (MAGIC[:5], "the file ends at byte 5, inside the MCAP magic bytes"),
     (MAGIC + bytes(random.Random(2).randrange(256) for _ in range(4096)),
-     "not a readable MCAP log: at byte 8, before its header record, the file ends inside a record"),
+     "not a readable MCAP log: the log is cut off at byte 4104 (inside the record that starts at byte 8), before its header record"),
     (MAGIC + b"\x13" + (4861622028949057486).to_bytes(8, "little"),  # the "unknown (opcode 19) record has length ..."
-     "not a readable MCAP log: at byte 8, before its header record, the file ends inside a record"),
-    (MAGIC + b"\x01\x30\x00", "not a readable MCAP log: at byte 8, before its header record, the file ends inside a record"),
+     "not a readable MCAP log: the log is cut off at byte 17 (inside the record that starts at byte 8), before its header record"),
+    (MAGIC + b"\x01\x30\x00", "not a readable MCAP log: the log is cut off at byte 11 (inside the record that starts at byte 8), before its header record"),
 ])
 def test_what_is_not_a_log_gets_a_message_in_words(tmp_path, content, message):
     bad = tmp_path / "bad.mcap"

@@ -98,26 +98,23 @@ def read_log(f: BinaryIO) -> Log:
     f.seek(0)
     source = _Whole(f)
     records = StreamReader(source, emit_chunks=True, validate_crcs=True, record_size_limit=size).records
-    start, header, data_end, problem = MAGIC_SIZE, False, False, None
+    start, header, data_end, damage = MAGIC_SIZE, False, False, None
     while True:
         try:
             record = next(records)
-        except StopIteration:
-            break
         except (_Cut, RecordLengthLimitExceeded):  # (a record longer than the file: cut off too)
-            problem = "the file ends inside a record"
             f.seek(start)
             for inner in _cut_chunk(f.read()):
                 log.add(inner)
             break
         except (McapError, ValueError, struct.error) as exc:
-            problem = _damage(exc)
+            damage = _damage(exc)
             break
         if isinstance(record, Chunk):
             try:
                 inner_records = breakup_chunk(record, validate_crc=True)
             except Exception as exc:  # noqa: BLE001  (a decompressor's own error types)
-                problem = _damage(exc)
+                damage = _damage(exc)
                 if not isinstance(exc, CRCValidationError):  # what decodes before the damage is whole
                     f.seek(start)
                     for inner in _cut_chunk(f.read(source.offset - start)):
@@ -128,16 +125,20 @@ def read_log(f: BinaryIO) -> Log:
         elif isinstance(record, Footer):
             if f.read() == MAGIC:
                 return log
-            start, problem = source.offset, "its closing magic bytes are missing"
+            start = size  # only the closing magic bytes are missing
             break
         header = header or isinstance(record, Header)
         data_end = data_end or isinstance(record, DataEnd)
         log.add(record)
         start = source.offset
+    if damage:
+        where = f"the log is damaged at byte {start} ({damage})"
+    elif start < size:
+        where = f"the log is cut off at byte {size} (inside the record that starts at byte {start})"
+    else:
+        where = f"the log is cut off at byte {size}"
     if not header:
-        raise UnreadableLog(f"not a readable MCAP log: at byte {start}, before its header record, {problem or 'it ends'}")
-    damaged = problem is not None and problem.startswith("a damaged")
-    where = f"the log is {'damaged' if damaged else 'cut'} at byte {start} of {size} ({problem or 'no footer'})"
+        raise UnreadableLog(f"not a readable MCAP log: {where}, before its header record")
     if data_end:
         warnings.warn(TruncatedLog(f"{path}: {where}, after all its messages"), stacklevel=2)
     else:
