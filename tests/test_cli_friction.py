@@ -4,6 +4,7 @@ completion, help text, and the distribution's name."""
 
 import json
 import os
+import pty
 import re
 import subprocess
 import sys
@@ -114,6 +115,26 @@ def test_analyze_table_fits_80_columns():
     rows = [line.split() for line in lines if line.split()[:1] in (["basic"], ["v1_sparse"], ["v3"])]
     assert [row[:3] for row in rows] == [["basic", "optimal", "99"], ["v1_sparse", "optimal", "99"], ["v3", "optimal", "99"]]
     assert all(len(row) == 9 for row in rows)
+
+
+def test_analyze_shows_progress_on_a_terminal():
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-c", "from humoto_cli.signals import main; main()", "analyze", "pepper/line",
+                             "--versions", "basic"], env={**os.environ, "PYTHONPATH": str(ROOT), "COLUMNS": "80"},
+                            stdout=subprocess.PIPE, stderr=slave)
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # the terminal closed
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(master)
+    assert proc.wait(timeout=120) == 0 and b"analyzing 2 model versions" in seen and b"0:00:0" in seen
+    assert b"v1_sparse" in proc.stdout.read()
 
 
 def test_shell_completion_of_shipped_names():
