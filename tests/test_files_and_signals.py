@@ -154,7 +154,7 @@ def test_a_signal_while_the_command_starts_exits_quietly(tmp_path, sig, delay):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_the_console_script_maps_the_exit_code_of_an_interrupted_command(tmp_path):
+def test_the_console_script_keeps_the_exit_code_of_an_error(tmp_path):
     proc = _hmt_process(["view", str(tmp_path / "missing.mcap")], tmp_path)
     assert proc.wait(timeout=60) == 1  # an ordinary error keeps its exit code
     assert "no such file" in proc.stderr.read()
