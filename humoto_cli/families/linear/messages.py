@@ -1,0 +1,67 @@
+"""Messages of a linear run, SI units, every signal by the name the spec gives it.
+
+``/hmt/state`` one per control step at its time ``t``: the states ``x(t)``, the controls
+``u(t)`` held from ``t`` (the first control of the step's plan; the last state, after the
+last step, shows the last control applied, as a zero-order hold keeps it), the outputs
+``y(t) = C x(t) + D u(t)`` and the solve (none on the last state).  ``/hmt/preview``: the
+plan of the step, every signal at each interval (states and outputs at the interval's end,
+controls over it).  ``/hmt/run``: how the run ended.
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ...log.messages import RunStatus, SolverInfo, solver_info
+from .model import LinearRecord
+from .system import split
+
+Signals = dict[str, list[float]]
+Plans = dict[str, list[list[float]]]
+
+
+class LinearState(BaseModel):
+    model_config = ConfigDict(title="hmt.linear.State", extra="forbid")
+    t: float = Field(description="s")
+    step: int
+    states: Signals = Field(description="name -> the state's values at t")
+    controls: Signals = Field(description="name -> the control held from t")
+    outputs: Signals = Field(description="name -> y = C x + D u at t")
+    solver: SolverInfo | None = Field(None, description="the solve of this step (none after the last step)")
+
+
+class LinearPreview(BaseModel):
+    model_config = ConfigDict(title="hmt.linear.Preview", extra="forbid")
+    t: float
+    step: int
+    T: float = Field(description="interval length (s)")
+    states: Plans = Field(description="name -> the planned state at the end of each interval")
+    controls: Plans = Field(description="name -> the planned control of each interval")
+    outputs: Plans = Field(description="name -> the planned output at the end of each interval")
+
+
+CHANNELS = {"/hmt/state": LinearState, "/hmt/preview": LinearPreview, "/hmt/run": RunStatus}
+
+
+def state_message(r: LinearRecord) -> dict:
+    system = r.plant.system
+    msg = {"t": r.t, "step": r.step, "states": split(r.x, system.states), "controls": split(r.u, system.controls),
+           "outputs": split(system.output(r.x, r.u), system.outputs)}
+    if r.solution is not None:
+        msg["solver"] = solver_info(r.solution)
+    return msg
+
+
+def preview_message(r: LinearRecord) -> dict | None:
+    if r.solution is None:
+        return None
+    system = r.plant.system
+    plan = r.formed.plan(r.solution.chi)
+    pick = lambda sigs: {s.name: plan[s.name].tolist() for s in sigs}  # noqa: E731
+    return {"t": r.t, "step": r.step, "T": r.plant.T_ms / 1000, "states": pick(system.states), "controls": pick(system.controls),
+            "outputs": pick(system.outputs)}
+
+
+def final_line(final: dict) -> str:
+    """The summary's line about the last state: its states."""
+    return "final " + ", ".join(f"{name} [{', '.join(f'{v:.6f}' for v in values)}]" for name, values in final["states"].items())

@@ -1,0 +1,7 @@
+# The oscillator released 1 m from rest: the spring pulls with 4 N, the bounded force (1 N)
+# takes energy out over a few periods until the mass is at rest.
+kind: scenario
+name: mass_spring
+controller: controller_mass_spring.yaml
+initial_state: {position: 1.0}
+duration: 12.0
