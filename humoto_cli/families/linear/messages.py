@@ -10,9 +10,9 @@ controls over it).  ``/hmt/run``: how the run ended.
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
-from ...log.messages import RunStatus, SolverInfo, solver_info
+from ...log.messages import Message, OptionalSolver, RunStatus, with_solver
 from .model import LinearRecord
 from .system import split
 
@@ -20,17 +20,17 @@ Signals = dict[str, list[float]]
 Plans = dict[str, list[list[float]]]
 
 
-class LinearState(BaseModel):
+class LinearState(Message):
     model_config = ConfigDict(title="hmt.linear.State", extra="forbid")
     t: float = Field(description="s")
     step: int
     states: Signals = Field(description="name -> the state's values at t")
     controls: Signals = Field(description="name -> the control held from t")
     outputs: Signals = Field(description="name -> y = C x + D u at t")
-    solver: SolverInfo | None = Field(None, description="the solve of this step (none after the last step)")
+    solver: OptionalSolver = Field(None, description="the solve of this step (none after the last step)")
 
 
-class LinearPreview(BaseModel):
+class LinearPreview(Message):
     model_config = ConfigDict(title="hmt.linear.Preview", extra="forbid")
     t: float
     step: int
@@ -45,11 +45,8 @@ CHANNELS = {"/hmt/state": LinearState, "/hmt/preview": LinearPreview, "/hmt/run"
 
 def state_message(r: LinearRecord) -> dict:
     system = r.plant.system
-    msg = {"t": r.t, "step": r.step, "states": split(r.x, system.states), "controls": split(r.u, system.controls),
-           "outputs": split(system.output(r.x, r.u), system.outputs)}
-    if r.solution is not None:
-        msg["solver"] = solver_info(r.solution)
-    return msg
+    return with_solver({"t": r.t, "step": r.step, "states": split(r.x, system.states), "controls": split(r.u, system.controls),
+                        "outputs": split(system.output(r.x, r.u), system.outputs)}, r.solution)
 
 
 def preview_message(r: LinearRecord) -> dict | None:
