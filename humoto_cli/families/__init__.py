@@ -15,6 +15,7 @@ from .base import Family, Scenario
 REGISTRY: dict[str, str] = {
     "walking": "humoto_cli.families.walking",  # WPG v.04 and v.03 (point-mass models, footsteps)
     "pepper": "humoto_cli.families.pepper",  # the two-point-mass MPC of a wheeled humanoid
+    "linear": "humoto_cli.families.linear",  # a linear system written in YAML
 }
 
 
