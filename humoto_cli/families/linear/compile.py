@@ -7,6 +7,7 @@ predictions and the controller's task program."""
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,6 +23,15 @@ from .spec import LinearMpcSpec, LinearScenarioSpec, ScheduledVector
 from .system import LinearSystem, Signal, signals, zoh
 
 KINDS = ("states", "controls", "outputs")
+
+
+@dataclass
+class LinearScenario(Scenario):
+    plant: LinearPlant | None = None
+    initial: np.ndarray | None = None  # x(0)
+
+    def model(self) -> LinearModel:
+        return LinearModel(self.plant, self.initial)
 
 
 def _names(c: LinearMpcSpec, doc: Document, errs: list[Diagnostic]) -> None:
@@ -184,9 +194,8 @@ def compile_scenario(family: Family, docs: Documents) -> Scenario:
     program = compile_program(controller, cdoc, _catalog(system, controller, scenario))
     plant = LinearPlant(system, h.N, T_ms, Ts_ms, milliseconds(scenario.duration), predictions(system, h.N), regions, references)
     check_task_rows(program, plant.form(0, x0), cdoc)
-    return Scenario(
+    return LinearScenario(
         name=scenario.name or docs.files()["scenario.yaml"].stem, family=family, program=program,
         solver=SolverSettings.of(controller.solver), files=docs.files(), documents=docs.as_dict(),
-        spec=scenario, controller=controller, preview=scenario.output.preview,
-        metadata={"signals": signal_metadata(system), "T": repr(T_ms / 1000)},
-        build=lambda: LinearModel(plant, x0))
+        spec=scenario, controller=controller, control_period=Ts_ms / 1000, preview=scenario.output.preview,
+        metadata={"signals": signal_metadata(system)}, plant=plant, initial=x0)

@@ -63,6 +63,11 @@ class LinearFamily(Family):
 
         return LinearRunScene(server, run, index)
 
+    def plane(self, run):
+        from .scene import plane
+
+        return plane(run)
+
     def status_text(self, state: dict) -> str:
         from .plots import status_text
 

@@ -5,14 +5,14 @@
 last step, shows the last control applied, as a zero-order hold keeps it), the outputs
 ``y(t) = C x(t) + D u(t)`` and the solve (none on the last state).  ``/hmt/preview``: the
 plan of the step, every signal at each interval (states and outputs at the interval's end,
-controls over it).  ``/hmt/run``: how the run ended.
+controls over it).
 """
 
 from __future__ import annotations
 
 from pydantic import ConfigDict, Field
 
-from ...log.messages import Message, OptionalSolver, RunStatus, with_solver
+from ...log.messages import Message, OptionalSolver, with_solver
 from .model import LinearRecord
 from .system import split
 
@@ -40,7 +40,7 @@ class LinearPreview(Message):
     outputs: Plans = Field(description="name -> the planned output at the end of each interval")
 
 
-CHANNELS = {"/hmt/state": LinearState, "/hmt/preview": LinearPreview, "/hmt/run": RunStatus}
+CHANNELS = {"/hmt/state": LinearState, "/hmt/preview": LinearPreview}
 
 
 def state_message(r: LinearRecord) -> dict:

@@ -23,7 +23,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from ...core.hierarchy import Solution
+from ...core.hierarchy import Hierarchy, Solution
 from ...errors import NonFiniteData
 from ...mpc.affine import INTERVAL, Affine, Layout
 from ...mpc.condensing import condense_output, condense_time_invariant
@@ -94,6 +94,7 @@ class LinearRecord:
     u: np.ndarray
     solution: Solution | None
     formed: LinearStep | None
+    hierarchy: Hierarchy | None = None
     step_s: float = 0.0
 
 
@@ -134,11 +135,15 @@ class LinearModel:
     def t_ms(self) -> int:
         return self.k * self.plant.Ts_ms
 
+    @property
+    def t(self) -> float:
+        return self.t_ms / 1000
+
     def form(self) -> LinearStep | None:
         if self.t_ms >= self.plant.duration_ms:
             return None
         if not np.all(np.isfinite(self.x)):
-            raise NonFiniteData(f"step {self.k} (t = {self.t_ms / 1000:g} s): the state is not finite")
+            raise NonFiniteData(f"step {self.k} (t = {self.t:g} s): the state is not finite")
         return self.plant.form(self.t_ms, self.x)
 
     def record(self, step: LinearStep, solution: Solution) -> LinearRecord:
@@ -150,4 +155,4 @@ class LinearModel:
         self.k += 1
 
     def last(self) -> LinearRecord:
-        return LinearRecord(self.plant, self.k, self.t_ms / 1000, self.x, self.u, None, None)
+        return LinearRecord(self.plant, self.k, self.t, self.x, self.u, None, None)

@@ -9,7 +9,7 @@ import json
 
 import numpy as np
 
-from .scene import position
+from .scene import path, position
 
 KINDS = ("states", "controls", "outputs")
 
@@ -45,12 +45,12 @@ def plot(axes, runs: list, colors: tuple[str, ...]) -> None:
     state components against each other (a phase portrait); over time the states and
     outputs, then the controls."""
     plane, ax_x, ax_u = axes
-    planar = position(runs[0].states[0]) is not None
+    planar = path(runs[0]) is not None
     for i, run in enumerate(runs):
         col, suffix = colors[i % len(colors)], f" {run.name}" if len(runs) > 1 else ""
         if planar:
-            path = np.array([position(s) for s in run.states])
-            plane.plot(path[:, 0], path[:, 1], color=col, label=f"position{suffix}")
+            p = path(run)
+            plane.plot(p[:, 0], p[:, 1], color=col, label=f"position{suffix}")
         else:
             states = [(label, values) for series in signals(run, "states").values() for label, values in series.items()]
             (lx, x), (ly, y) = states[0], states[1 % len(states)]

@@ -55,7 +55,7 @@ class LinearRunScene:
         self.run = run
         sc, root = server.scene, f"/runs/{index}"
         color = geometry.PALETTE[index % len(geometry.PALETTE)]
-        self.path = np.array([position(s) for s in run.states]) if position(run.states[0]) is not None else None
+        self.path = path(run)
         self.label = sc.add_label(f"{root}/label", text="", position=(0.0, 0.0, 0.0), anchor="bottom-left")
         if self.path is not None:
             sc.add_line_segments(f"{root}/path", geometry.segments(self.path, 0.0), colors=color, thickness=3, thickness_units="screen")
@@ -74,3 +74,14 @@ class LinearRunScene:
         preview = self.run.preview(k)
         if preview is not None:
             self.plan.points = geometry.segments(np.vstack([p, position(preview)]), 0.0)
+
+
+def path(run) -> np.ndarray | None:
+    """The position (K, 3) of every state of ``run``, or ``None``."""
+    return None if position(run.states[0]) is None else np.array([position(s) for s in run.states])
+
+
+def plane(run) -> np.ndarray:
+    """The points (K, 2) the viewer frames: the position's path, or the origin."""
+    p = path(run)
+    return np.zeros((1, 2)) if p is None else p[:, :2]
