@@ -56,10 +56,12 @@ def _load(tmp_path: Path, controller: str = CONTROLLER, scenario: str = SCENARIO
     return load_scenario(tmp_path / "scenario.yaml")
 
 
-def _error(tmp_path: Path, **texts) -> str:
+def _located(tmp_path: Path, where: str, message: str, **texts) -> None:
+    """Loading ``texts`` fails with ``message`` at ``where`` (file:line:column)."""
     with pytest.raises(SpecError) as exc:
         _load(tmp_path, **texts)
-    return str(exc.value)
+    text = str(exc.value)
+    assert f"{where}:" in text and message in text, text
 
 
 def test_the_base_spec_compiles(tmp_path):
@@ -85,14 +87,12 @@ def test_the_base_spec_compiles(tmp_path):
 ])
 def test_controller_errors_are_located(tmp_path, old, new, where, message):
     assert old in CONTROLLER
-    text = _error(tmp_path, controller=CONTROLLER.replace(old, new))
-    assert f"{where}:" in text and message in text, text
+    _located(tmp_path, where, message, controller=CONTROLLER.replace(old, new))
 
 
 def test_discrete_dynamics_run_at_their_own_period(tmp_path):
-    controller = CONTROLLER.replace("A_c:", "A:").replace("B_c:", "B:")
-    text = _error(tmp_path, controller=controller)
-    assert "controller.yaml:2:30:" in text and "the control period T_s must equal T" in text
+    _located(tmp_path, "controller.yaml:2:30", "the control period T_s must equal T",
+             controller=CONTROLLER.replace("A_c:", "A:").replace("B_c:", "B:"))
 
 
 @pytest.mark.parametrize("old, new, where, message", [
@@ -105,14 +105,12 @@ def test_discrete_dynamics_run_at_their_own_period(tmp_path):
 ])
 def test_scenario_errors_are_located(tmp_path, old, new, where, message):
     assert old in SCENARIO
-    text = _error(tmp_path, scenario=SCENARIO.replace(old, new))
-    assert f"{where}:" in text and message in text, text
+    _located(tmp_path, where, message, scenario=SCENARIO.replace(old, new))
 
 
 def test_a_named_robot_is_refused(tmp_path):
     (tmp_path / "r.yaml").write_text("kind: robot\nname: r\n")
-    text = _error(tmp_path, scenario=SCENARIO + "robot: r.yaml\n")
-    assert "scenario.yaml:7:1:" in text and "a linear model has no robot" in text
+    _located(tmp_path, "scenario.yaml:7:1", "a linear model has no robot", scenario=SCENARIO + "robot: r.yaml\n")
 
 
 @pytest.mark.parametrize("name", ["double_integrator", "quadrotor_hover", "mass_spring"])
