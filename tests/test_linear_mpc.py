@@ -125,7 +125,7 @@ def test_level_one_rows_hold_at_every_step(name):
     quadrotor's speed rows at two steps that a fresh solver meets to 1e-15.)"""
     s = load_scenario(resolve_spec(f"linear/{name}"))
     for r in closed_loop(s):
-        hierarchy, _ = s.program.hierarchy(r.formed)
+        hierarchy, _ = s.program.hierarchy(r.program_step)
         for entry in hierarchy.levels[0].entries:
             task, value = entry.task, entry.task.A @ r.solution.chi
             assert np.all(value >= task.lower - 1e-7) and np.all(value <= task.upper + 1e-7), (r.step, task.name)

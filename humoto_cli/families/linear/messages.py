@@ -53,7 +53,7 @@ def preview_message(r: LinearRecord) -> dict | None:
     if r.solution is None:
         return None
     system = r.plant.system
-    plan = r.formed.plan(r.solution.chi)
+    plan = r.program_step.plan(r.solution.chi)
     pick = lambda sigs: {s.name: plan[s.name].tolist() for s in sigs}  # noqa: E731
     return {"t": r.t, "step": r.step, "T": r.plant.T_ms / 1000, "states": pick(system.states), "controls": pick(system.controls),
             "outputs": pick(system.outputs)}

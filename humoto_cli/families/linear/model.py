@@ -93,7 +93,7 @@ class LinearRecord:
     x: np.ndarray
     u: np.ndarray
     solution: Solution | None
-    formed: LinearStep | None
+    program_step: LinearStep | None
     hierarchy: Hierarchy | None = None
     step_s: float = 0.0
 
