@@ -76,6 +76,7 @@ def test_the_base_spec_compiles(tmp_path):
     ("    - [0, 0, 0, 0]\n    - [0, 0, 0, 0]\n  B_c", "    - [0, 0, 0, .nan]\n    - [0, 0, 0, 0]\n  B_c", "controller.yaml:11:17",
      "finite number"),
     ("T_s: 0.1}", "T_s: 0.15}", "controller.yaml:2:30", "T = 0.2 s is not a multiple of T_s = 0.15 s"),
+    ("{N: 5,", "{N: 100000,", "controller.yaml:2:14", "N = 100000 needs a condensed model of"),
     ("  C: [[0, 0, 1, 0]]\n", "", "controller.yaml:7:3", "outputs need C"),
     ("{position: [x, y], velocity: 2}", "{position: [x, x], velocity: 2}", "controller.yaml:5:22", "repeated component names"),
     ("  outputs: {speed_x: 1}", "  outputs: {position: 1}", "controller.yaml:7:13", "'position' is a name of the states already"),

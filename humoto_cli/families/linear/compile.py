@@ -13,7 +13,7 @@ import numpy as np
 
 from ...errors import Diagnostic, SpecError
 from ...spec.documents import Documents
-from ...spec.mpc import milliseconds, scheduled
+from ...spec.mpc import horizon_error, milliseconds, scheduled
 from ...spec.program import Catalog, SolverSettings, check_task_rows, compile_program
 from ...spec.validation import validate
 from ...spec.yaml_loader import Document
@@ -184,7 +184,11 @@ def compile_scenario(family: Family, docs: Documents) -> Scenario:
     if T_ms % Ts_ms:
         errs.append(cdoc.error(("horizon", "T_s"), f"T = {h.T} s is not a multiple of T_s = {Ts_ms / 1000} s", prefer_key=False))
     system = None if errs else _system(controller, cdoc, T_ms, Ts_ms, errs)
-    if system is None:
+    if system is not None:
+        budget = horizon_error(cdoc, h.N, system.n + system.m + system.p, system.m)  # every signal's rows, the controls
+        if budget is not None:
+            errs.append(budget)
+    if system is None or errs:
         raise SpecError(errs)
     x0 = _initial_state(scenario, sdoc, system.states, errs)
     references = _references(scenario, sdoc, errs)

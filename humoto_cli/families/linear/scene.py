@@ -1,7 +1,7 @@
 """Where a linear run is drawn: the signal named ``position`` (a state or an output of two
 or three components, world frame, z up, metres; a planar one at z = 0), its path over the
 run, its planned path over the horizon.  A system without one is seen in its time series
-(:mod:`.plots`) only.  ``/tf`` puts the frame ``linear`` at the position."""
+(:mod:`.plot`) only.  ``/tf`` puts the frame ``linear`` at the position."""
 
 from __future__ import annotations
 
@@ -47,18 +47,16 @@ def foxglove_scene(state: dict, preview: dict | None):
     return tf, SceneUpdate(entities=entities)
 
 
-class LinearRunScene:
+class LinearRunScene(geometry.RunScene):
     """The viser handles of one run under ``/runs/<index>``: the path of its position, the
     position now and the plan of the step shown (a label only without a position)."""
 
     def __init__(self, server, run, index: int) -> None:
-        self.run = run
-        sc, root = server.scene, f"/runs/{index}"
-        color = geometry.PALETTE[index % len(geometry.PALETTE)]
+        super().__init__(server, run, index)
+        sc, root = self.sc, self.root
         self.path = path(run)
-        self.label = sc.add_label(f"{root}/label", text="", position=(0.0, 0.0, 0.0), anchor="bottom-left")
         if self.path is not None:
-            sc.add_line_segments(f"{root}/path", geometry.segments(self.path, 0.0), colors=color, thickness=3, thickness_units="screen")
+            sc.add_line_segments(f"{root}/path", geometry.segments(self.path, 0.0), colors=self.color, thickness=3, thickness_units="screen")
             self.point = sc.add_icosphere(f"{root}/position", radius=0.04, color=(230, 30, 30))
             self.plan = sc.add_line_segments(f"{root}/plan", geometry.segments(self.path[:2], 0.0), colors=(240, 160, 30),
                                              thickness=2, thickness_units="screen")
