@@ -20,9 +20,7 @@ from ...spec.yaml_loader import Document
 from ..base import Family, Scenario
 from .model import LinearModel, LinearPlant, predictions
 from .spec import LinearMpcSpec, LinearScenarioSpec, ScheduledVector
-from .system import LinearSystem, Signal, signals, zoh
-
-KINDS = ("states", "controls", "outputs")
+from .system import KINDS, LinearSystem, Signal, signals, zoh
 
 
 @dataclass

@@ -10,8 +10,7 @@ import json
 import numpy as np
 
 from .scene import path, position
-
-KINDS = ("states", "controls", "outputs")
+from .system import KINDS
 
 
 def _labels(run, kind: str, name: str, size: int) -> list[str]:

@@ -10,12 +10,12 @@ import numpy as np
 from ...draw import geometry
 
 POSITION = "position"
-KINDS = ("outputs", "states")  # where the position is looked for, in this order
+WHERE = ("outputs", "states")  # where the position is looked for, in this order
 
 
 def position(signals: dict) -> np.ndarray | None:
     """The ``position`` of a state (``(3,)``) or preview (``(N, 3)``) message, or ``None``."""
-    for kind in KINDS:
+    for kind in WHERE:
         p = signals[kind].get(POSITION)
         if p is not None:
             p = np.asarray(p, dtype=float)

@@ -18,6 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 
+#: the kinds of signals, as the spec's ``model`` and the messages name them
+KINDS = ("states", "controls", "outputs")
+
+
 @dataclass(frozen=True)
 class Signal:
     """Rows ``offset .. offset + size`` of its vector, named ``components`` (or unnamed)."""
