@@ -2,8 +2,8 @@
 function) goes to a lower layer or stays inside its own package, and no model family imports
 another.  The layers, lowest first::
 
-    errors, paths, _version  <-  core  <-  solvers  <-  mpc  <-  spec, log, draw
-        <-  families  <-  sim  <-  view, schemas  <-  cli, the package itself
+    errors, paths, _version, outputs, signals  <-  core  <-  solvers  <-  mpc  <-  spec, log, draw
+        <-  families  <-  sim  <-  view, schemas  <-  cli  <-  __main__, the package itself
 """
 
 import ast
@@ -12,8 +12,8 @@ from pathlib import Path
 import humoto_cli
 
 ROOT = Path(humoto_cli.__file__).parent
-LAYERS = [{"errors", "paths", "_version"}, {"core"}, {"solvers"}, {"mpc"}, {"spec", "log", "draw"}, {"families"}, {"sim"},
-          {"view", "schemas"}, {"cli", "__init__"}]
+LAYERS = [{"errors", "paths", "_version", "outputs", "signals"}, {"core"}, {"solvers"}, {"mpc"}, {"spec", "log", "draw"},
+          {"families"}, {"sim"}, {"view", "schemas"}, {"cli"}, {"__main__", "__init__"}]
 RANK = {name: i for i, group in enumerate(LAYERS) for name in group}
 
 
@@ -32,8 +32,11 @@ def imports(path: Path) -> set[tuple[str, ...]]:
             base = package[: len(package) - node.level + 1] if node.level else []
             target = base + (node.module.split(".") if node.module else [])
             if target and target[0] == "humoto_cli":
-                out.add(tuple(target))
-                out.update(tuple(target + [a.name]) for a in node.names if (ROOT.parent.joinpath(*target, a.name)).is_dir())
+                where = ROOT.parent.joinpath(*target)
+                modules = [a.name for a in node.names if (where / a.name).is_dir() or (where / f"{a.name}.py").is_file()]
+                out.update(tuple(target + [m]) for m in modules)  # from . import signals: the module, not the package
+                if len(modules) < len(node.names):
+                    out.add(tuple(target))
         elif isinstance(node, ast.Import):
             out.update(tuple(a.name.split(".")) for a in node.names if a.name.startswith("humoto_cli"))
     return out
