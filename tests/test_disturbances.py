@@ -197,3 +197,18 @@ def test_the_robot_in_the_log_is_the_plant():
     assert heavy[5].state.cstate[4] - plain[5].state.cstate[4] == pytest.approx(4 / 80, abs=1e-15)
     assert light[5].state.cstate[4] - plain[5].state.cstate[4] == pytest.approx(4 / 38.05487, abs=1e-15)
     assert json.dumps(heavy[5].disturbance) == json.dumps({"push": [0.0, 4 / 80]})
+
+
+def test_the_linear_family_takes_pushes_on_its_velocity_state_noise_and_a_plant():
+    plain = records("linear/double_integrator", max_steps=11)
+    pushed = records("linear/double_integrator", disturb("{push: {at: 1.0, velocity: [0.5, -0.25]}}"), max_steps=11)
+    assert np.array_equal(pushed[10].x, plain[10].x + [0, 0, 0.5, -0.25]) and np.array_equal(pushed[9].x, plain[9].x)
+    noisy = records("linear/double_integrator", disturb("{noise: {std: {position: [0.01, 0.02]}, seed: 4}}"), max_steps=3)
+    assert noisy[0].disturbance["noise"]["position"] == list(np.random.default_rng(4).normal(0.0, [0.01, 0.02]))
+    # a plant whose actuation is half as strong: the same control moves it half as fast
+    half = "plant={controller.model.B: [[0.0025, 0], [0, 0.0025], [0.05, 0], [0, 0.05]]}"
+    weak = records("linear/double_integrator", half, max_steps=2)
+    assert np.array_equal(weak[0].u, plain[0].u)
+    assert weak[1].x[2:] == pytest.approx(plain[1].x[2:] / 2, abs=1e-15)
+    with pytest.raises(SpecError, match=r"disturbances\[0\].force: the linear family's model takes no force"):
+        load_scenario(resolve_spec("linear/double_integrator"), [disturb("{force: {from: 0, duration: 1, force: [1, 0]}}")])

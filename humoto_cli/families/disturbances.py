@@ -53,7 +53,7 @@ class Disturbances:
     plant: Scenario  # the simulated robot (the controller's own scenario when no plant overrides)
     pushes: dict[int, np.ndarray]  # control step -> velocity change (m/s)
     forces: tuple[Force, ...]
-    noise: dict[str, np.ndarray]  # measured component -> standard deviations [x, y]
+    noise: dict[str, np.ndarray]  # measured component -> standard deviations (one per component's row)
     seed: int
     delay: int  # control periods
     control_period: float  # T_s (s)
@@ -134,9 +134,10 @@ def compile_disturbances(scenario: Scenario, plant: Scenario | None) -> Disturba
         return None
     plant = scenario if plant is None else plant
     probe = plant.model()
-    if not all(hasattr(probe, name) for name in ("MEASURED", "measured", "observe", "push", "command")):
+    if not all(hasattr(probe, name) for name in ("DISTURBANCES", "MEASURED", "measured", "observe", "command")):
         raise SpecError([doc.error(("disturbances",) if spec.disturbances else ("plant",),
                                    f"the {scenario.family.name} family does not support disturbances or a plant")])
+    sizes = {name: len(v) for name, v in probe.measured().items()}
     Ts = scenario.control_period
     mass, where = plant.mass()
     pushes: dict[int, np.ndarray] = {}
@@ -155,7 +156,10 @@ def compile_disturbances(scenario: Scenario, plant: Scenario | None) -> Disturba
         if kind in ("noise", "delay") and kind in seen:
             errors.append(doc.error(path, f"at most one {kind} per scenario"))
         seen.add(kind)
-        if kind == "push":
+        if kind not in probe.DISTURBANCES:
+            errors.append(doc.error(path, f"the {scenario.family.name} family's model takes no {kind} (it takes: "
+                                    f"{', '.join(sorted(probe.DISTURBANCES))})"))
+        elif kind == "push":
             p = entry.push
             k = round(p.at / Ts)
             if abs(k * Ts - p.at) > _EPS:
@@ -169,10 +173,15 @@ def compile_disturbances(scenario: Scenario, plant: Scenario | None) -> Disturba
             forces.append(Force(f.start, f.start + f.duration, force, per_mass(path + ("force",), f.force)))
         elif kind == "noise":
             for name, std in entry.noise.std.items():
-                if name not in probe.MEASURED:
+                std = np.atleast_1d(np.asarray(std, dtype=float))
+                if name not in sizes:
                     errors.append(doc.error(path + ("std", name), f"no measured component {name!r} (the "
                                             f"{scenario.family.name} family measures {', '.join(probe.MEASURED)})"))
-                noise[name] = np.broadcast_to(np.asarray(std, dtype=float), (2,)).copy()
+                elif len(std) not in (1, sizes[name]):
+                    errors.append(doc.error(path + ("std", name), f"one standard deviation or {sizes[name]} (the size of "
+                                            f"{name!r}), got {len(std)}", prefer_key=False))
+                else:
+                    noise[name] = np.broadcast_to(std, (sizes[name],)).copy()
             seed = entry.noise.seed
         else:
             delay = entry.delay.steps

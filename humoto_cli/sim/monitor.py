@@ -48,26 +48,31 @@ class Monitor:
 
     def __init__(self, scenario: Scenario) -> None:
         self.criteria = scenario.family.criteria(scenario)
-        self.cop_margin = math.inf
-        self.capture_point_error = 0.0
+        self.cop_margin: float | None = None
+        self.capture_point_error: float | None = None
         self.tracking = [0.0, 0]  # sum of squared errors, count
 
     def step(self, record: Record) -> Event | None:
-        """The failure at ``record`` if any; the record's measures go into the metrics."""
+        """The failure at ``record`` if any; the record's measures (those the family has:
+        ``cop_margin``, ``capture_point_error``, ``tracking_error``) go into the metrics."""
         event = self.criteria.check(record)
         m = self.criteria.measures(record)
-        if np.isfinite(m["cop_margin"]):
-            self.cop_margin = min(self.cop_margin, m["cop_margin"])
-        if np.isfinite(m["capture_point_error"]):
-            self.capture_point_error = max(self.capture_point_error, m["capture_point_error"])
-        e = m.get("tracking_error")
-        if e is not None and np.all(np.isfinite(e)):
+        if _finite(m.get("cop_margin")):
+            self.cop_margin = min(m["cop_margin"], self.cop_margin if self.cop_margin is not None else math.inf)
+        if _finite(m.get("capture_point_error")):
+            self.capture_point_error = max(m["capture_point_error"], self.capture_point_error or 0.0)
+        if _finite(m.get("tracking_error")):
+            e = m["tracking_error"]
             self.tracking[0] += float(np.dot(e, e))
             self.tracking[1] += 1
         return None if event is None else Event(*event)
 
     def metrics(self) -> dict[str, float | None]:
+        """The metrics of the records so far; ``None`` for what the family does not measure."""
         total, n = self.tracking
-        return {"max_cop_margin": None if math.isinf(self.cop_margin) else float(self.cop_margin),
-                "max_capture_point_error": float(self.capture_point_error),
-                "tracking_rms": float(math.sqrt(total / n)) if n else None}
+        return {"max_cop_margin": self.cop_margin, "max_capture_point_error": self.capture_point_error,
+                "tracking_rms": math.sqrt(total / n) if n else None}
+
+
+def _finite(value) -> bool:
+    return value is not None and bool(np.all(np.isfinite(value)))

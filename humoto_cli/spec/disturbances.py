@@ -25,11 +25,13 @@ from .problem import Strict
 
 Vec2 = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
 Time = Annotated[float, Field(ge=0, allow_inf_nan=False, description="s")]
+Std = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 
 
 class PushSpec(Strict):
-    """An instantaneous change of the CoM velocity (Pepper: of the base) at ``at``, a whole
-    number of control periods: ``velocity`` (m/s, world) or ``impulse`` (N·s, world) / mass."""
+    """An instantaneous change of the CoM velocity (Pepper: of the base; linear: of the state
+    named ``velocity``, if it has 2 components) at ``at``, a whole number of control periods:
+    ``velocity`` (m/s, world) or ``impulse`` (N·s, world) / mass."""
 
     at: Time
     velocity: Vec2 | None = Field(None, description="the velocity change [x, y] (m/s, world)")
@@ -57,9 +59,10 @@ class NoiseSpec(Strict):
     one generator seeded with ``seed`` (the same seed, the same run).  ``std``: component of
     the measured state (walking: com_position, com_velocity, com_acceleration; Pepper:
     base_position, base_velocity, base_acceleration, body_position, body_velocity,
-    body_acceleration) -> its standard deviation, one number or one per axis [x, y] (SI)."""
+    body_acceleration; linear: every state by its name) -> its standard deviation, one number
+    or one per row ([x, y]), SI."""
 
-    std: dict[str, Union[Annotated[float, Field(ge=0, allow_inf_nan=False)], Vec2]] = Field(min_length=1)
+    std: dict[str, Union[Std, Annotated[list[Std], Field(min_length=1)]]] = Field(min_length=1)
     seed: int = 0
 
 

@@ -10,9 +10,11 @@ controls over it).
 
 from __future__ import annotations
 
+from typing import Optional
+
 from pydantic import ConfigDict, Field
 
-from ...log.messages import Message, OptionalSolver, with_solver
+from ...log.messages import DisturbanceInfo, Message, OptionalSolver, with_step
 from .model import LinearRecord
 from .system import split
 
@@ -28,6 +30,7 @@ class LinearState(Message):
     controls: Signals = Field(description="name -> the control held from t")
     outputs: Signals = Field(description="name -> y = C x + D u at t")
     solver: OptionalSolver = Field(None, description="the solve of this step (none after the last step)")
+    disturbance: Optional[DisturbanceInfo] = Field(None, description="what disturbed the system at this step (a scenario's disturbances)")
 
 
 class LinearPreview(Message):
@@ -45,8 +48,8 @@ CHANNELS = {"/hmt/state": LinearState, "/hmt/preview": LinearPreview}
 
 def state_message(r: LinearRecord) -> dict:
     system = r.plant.system
-    return with_solver({"t": r.t, "step": r.step, "states": split(r.x, system.states), "controls": split(r.u, system.controls),
-                        "outputs": split(system.output(r.x, r.u), system.outputs)}, r.solution)
+    return with_step({"t": r.t, "step": r.step, "states": split(r.x, system.states), "controls": split(r.u, system.controls),
+                        "outputs": split(system.output(r.x, r.u), system.outputs)}, r)
 
 
 def preview_message(r: LinearRecord) -> dict | None:

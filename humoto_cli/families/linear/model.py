@@ -96,6 +96,7 @@ class LinearRecord:
     program_step: LinearStep | None
     hierarchy: Hierarchy | None = None
     step_s: float = 0.0
+    disturbance: dict | None = None  # what disturbed the system at t (humoto_cli.families.disturbances)
 
 
 @dataclass(frozen=True)
@@ -149,10 +150,42 @@ class LinearModel:
     def record(self, step: LinearStep, solution: Solution) -> LinearRecord:
         return LinearRecord(self.plant, self.k, step.t, self.x, solution.chi[:self.plant.system.m].copy(), solution, step)
 
-    def advance(self, record: LinearRecord) -> None:
-        self.x = self.plant.system.step(self.x, record.u)
-        self.u = record.u
+    def advance(self, record: LinearRecord, command: np.ndarray | None = None, forcing: tuple = ()) -> None:
+        """``x ← A_s x + B_s u`` under ``command`` (default: the record's first control)."""
+        u = record.u if command is None else command
+        self.x = self.plant.system.step(self.x, u)
+        self.u = u
         self.k += 1
+
+    # -- disturbances (humoto_cli.families.disturbances): noise on the states, a delay; a push
+    # changes the state named ``velocity`` (2 components) if there is one; no force (no mass)
+    @property
+    def DISTURBANCES(self) -> frozenset[str]:
+        pushable = any(s.name == "velocity" and s.size == 2 for s in self.plant.system.states)
+        return frozenset({"noise", "delay"} | ({"push"} if pushable else set()))
+
+    @property
+    def MEASURED(self) -> tuple[str, ...]:
+        """Every state signal, by its name."""
+        return tuple(s.name for s in self.plant.system.states)
+
+    def command(self, record: LinearRecord) -> np.ndarray:
+        return record.u
+
+    def measured(self) -> dict[str, np.ndarray]:
+        return {s.name: self.x[s.rows].copy() for s in self.plant.system.states}
+
+    def observe(self, measured: dict[str, np.ndarray]) -> None:
+        x = np.empty_like(self.x)
+        for s in self.plant.system.states:
+            x[s.rows] = measured[s.name]
+        self.x = x
+
+    def push(self, velocity: np.ndarray) -> None:
+        """The state ``velocity`` jumps by ``velocity`` (its units)."""
+        x = self.x.copy()
+        x[next(s for s in self.plant.system.states if s.name == "velocity").rows] += velocity
+        self.x = x
 
     def last(self) -> LinearRecord:
         return LinearRecord(self.plant, self.k, self.t, self.x, self.u, None, None)

@@ -136,6 +136,8 @@ class PepperModel:
     # -- disturbances (humoto_cli.families.disturbances) -------------------------------------------
     #: the measured state's components, each [x, y] (world)
     MEASURED = tuple(f"{mass}_{d}" for mass in ("base", "body") for d in ("position", "velocity", "acceleration"))
+    #: the disturbances it takes
+    DISTURBANCES = frozenset({"push", "force", "noise", "delay"})
 
     def command(self, record: PepperRecord) -> dict:
         """What the robot applies from a step's plan: the base and body jerks of the first interval."""

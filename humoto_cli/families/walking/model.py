@@ -226,6 +226,8 @@ class WalkingModel:
     # -- disturbances (humoto_cli.families.disturbances) -------------------------------------------
     #: the measured state's components: CoM position, velocity and acceleration [x, y] (world)
     MEASURED = ("com_position", "com_velocity", "com_acceleration")
+    #: the disturbances it takes
+    DISTURBANCES = frozenset({"push", "force", "noise", "delay"})
 
     @property
     def omega(self) -> float:
