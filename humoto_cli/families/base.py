@@ -157,8 +157,8 @@ class Scenario:
         return self.model() if self.disturbances is None else self.disturbances.model(self)
 
     def mass(self) -> tuple[float | None, str]:
-        """The mass (kg) forces and impulses act on, and where it is specified (for errors)."""
-        return None, "this family's robot has no mass"
+        """The mass (kg) forces and impulses act on, and what to do when it is ``None``."""
+        return None, f"the {self.family.name} family's models have none"
 
 
 class Family:

@@ -145,7 +145,7 @@ def compile_disturbances(scenario: Scenario, plant: Scenario | None) -> Disturba
 
     def per_mass(path: tuple, value: list[float]) -> np.ndarray:
         if mass is None:
-            errors.append(doc.error(path, f"an impulse or a force is divided by the robot's mass: {where} is not given"))
+            errors.append(doc.error(path, f"an impulse or a force is divided by the robot's mass: {where}"))
             return np.zeros(2)
         return np.asarray(value, dtype=float) / mass
 

@@ -96,10 +96,11 @@ class McapSink:
         self.t = record.t
 
     def step(self, record: Record) -> None:
+        """The step's state first: a log cut after any message of a step holds its state."""
         preview = self.family.preview_message(record) if self.preview else None
+        self._state(record, preview)
         if preview is not None:
             self.log.write("/hmt/preview", record.t, preview)
-        self._state(record, preview)
         self.steps += 1
 
     def finish(self, last: Record | None, outcome: Outcome) -> None:

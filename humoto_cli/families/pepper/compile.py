@@ -38,7 +38,7 @@ class PepperScenario(Scenario):
 
     def mass(self) -> tuple[float | None, str]:
         """Forces and pushes act on the base's point mass."""
-        return self.robot.base.mass, f"the robot's base.mass (kg, {self.files['robot.yaml']})"
+        return self.robot.base.mass, f"give the robot's base.mass (kg) in {self.files['robot.yaml']}"
 
 
 def initial_state(spec: PepperInitialStateSpec) -> PepperState:

@@ -42,7 +42,7 @@ class WalkingScenario(Scenario):
         return make_model(self.config, self.controller.model.control, self.initial, self.references)
 
     def mass(self) -> tuple[float | None, str]:
-        return self.robot.mass, f"the robot's 'mass' (kg, {self.files['robot.yaml']})"
+        return self.robot.mass, f"give the robot's 'mass' (kg) in {self.files['robot.yaml']}"
 
 
 def scheduled_references(spec: ReferencesSpec) -> Callable[[float], WalkReferences]:

@@ -10,8 +10,8 @@ the CoP must go for the CoM to come to rest above it.
 * ``fell``: the CoM is farther than ``outcome.fall_distance`` (0.25 m) from the support
   region, or the capture point stays farther than ``outcome.reach`` (default the robot's
   ``feet.max_step_length``: where the next step can still put a foot) from the support region
-  for longer than ``outcome.fall_time`` (default one step: single + transitional double
-  support).
+  for ``outcome.fall_time`` or longer (default one step: single + transitional double
+  support), counted from the first record it is beyond.
 
 Measures: the CoP's signed distance to the support boundary (positive inside), the capture
 point's distance outside the support, and the CoM velocity minus the reference of the
