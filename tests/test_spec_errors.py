@@ -61,10 +61,10 @@ def test_several_errors_are_reported_together(tmp_path):
 
 
 @pytest.mark.parametrize("setting,expected", [
-    ("solver.backend=nope", "--set solver.backend=nope:1:1: solver.backend: Input should be"),
-    ("tasks.track.equals=[1, 2, 3]", "--set tasks.track.equals=[1, 2, 3]:1:1: tasks.track.equals: expected 2 values (A has 2 rows), got 3"),
-    ("hierarchy.5.0=box", "--set hierarchy.5.0=box:1:1: hierarchy.5: no such key or index in the document"),
-    ("novalue", "--set novalue:1:1: expected dotted.key=value"),
+    ("solver.backend=nope", "--set solver.backend=nope: solver.backend: Input should be"),
+    ("tasks.track.equals=[1, 2, 3]", "--set tasks.track.equals=[1, 2, 3]: tasks.track.equals: expected 2 values (A has 2 rows), got 3"),
+    ("hierarchy.5.0=box", "--set hierarchy.5.0=box: hierarchy.5: no such key or index in the document"),
+    ("novalue", "--set novalue: expected dotted.key=value"),
 ])
 def test_bad_overrides_are_located(tmp_path, setting, expected):
     r = hmt("solve", str(write(tmp_path, VALID)), "--set", setting)

@@ -136,11 +136,11 @@ def test_scenario_errors_are_located(copied):
     r = hmt("simulate", str(sc))
     assert r.exit_code == 1 and "walk_forward.yaml:2:13: controller: no such file: missing.yaml" in r.stderr
     r = hmt("simulate", "wpg04/walk_forward", "--set", "overrides.gait.steps=1")
-    assert r.exit_code == 1 and "--set overrides.gait.steps=1:1:1" in r.stderr
+    assert r.exit_code == 1 and "--set overrides.gait.steps=1: " in r.stderr
     r = hmt("simulate", "wpg04/walk_forward", "--backend", "nope")
-    assert r.exit_code == 1 and "--set controller.solver.backend=nope:1:1: solver.backend:" in r.stderr
+    assert r.exit_code == 1 and "--set controller.solver.backend=nope: solver.backend:" in r.stderr
     r = hmt("simulate", "wpg04/walk_forward", "--set", "robot.feet.foot_width=-1")
-    assert r.exit_code == 1 and "--set robot.feet.foot_width=-1:1:1: feet.foot_width: Input should be greater than 0" in r.stderr
+    assert r.exit_code == 1 and "--set robot.feet.foot_width=-1: feet.foot_width: Input should be greater than 0" in r.stderr
 
 
 def test_a_scenario_override_error_points_at_the_override(copied):
