@@ -93,6 +93,23 @@ class ProblemSpec(Strict):
 
 
 # -- semantic checks -----------------------------------------------------------------------
+#: The most memory that the arrays of a ``kind: problem`` may need, as :func:`estimated_bytes`
+#: counts them from the sizes alone, before anything is allocated.  The core stores every
+#: task's matrix dense (m x n, simple bounds too) and the solvers build dense level QPs, so
+#: 10^7 bounded variables would need petabytes; 1 GiB fits any machine that runs hmt and is far
+#: above the problems written as YAML (a dense problem of 1,000 variables and rows needs 70 MB).
+MEMORY_BUDGET = 2**30
+
+#: The largest ``2 w m x^2`` allowed for a number ``x`` of A, a target or a finite bound of a
+#: task of ``m`` rows and weight ``w``: the level QPs form ``H = 2 A'WA`` and objectives
+#: ``w v^2``, whose entries reach that size.  1e300 stays a factor 1e8 below the largest
+#: double (1.8e308): room for the backends' sums and products before they overflow.
+MAX_SCALED = 1e300
+
+_INFINITE = {"coefficient": "an infinite coefficient is not allowed (A must be finite)",
+             "target": "an infinite target can never be reached"}
+
+
 def _vector(value, size: int, what: str) -> tuple[np.ndarray | None, str | None]:
     if isinstance(value, list):
         if len(value) != size:
@@ -101,74 +118,160 @@ def _vector(value, size: int, what: str) -> tuple[np.ndarray | None, str | None]
     return np.full(size, float(value)), None
 
 
-def _nan_paths(value, path: tuple) -> list[tuple]:
-    if isinstance(value, float) and math.isnan(value):
-        return [path]
+def _entries(value, path: tuple):
+    """``(path, number)`` of a number, or of every number in nested lists."""
     if isinstance(value, list):
-        return [p for i, v in enumerate(value) for p in _nan_paths(v, path + (i,))]
-    return []
+        for i, v in enumerate(value):
+            yield from _entries(v, path + (i,))
+    elif isinstance(value, float):
+        yield path, value
+
+
+def _number_errors(doc: Document, value, path: tuple, role: str, rows: int, weight: float) -> list[Diagnostic]:
+    """NaN anywhere; infinities where ``role`` (``coefficient``, ``target`` or ``bound``)
+    forbids them; finite numbers too large for a task of ``rows`` rows and ``weight`` (see
+    :data:`MAX_SCALED`)."""
+    limit = math.sqrt(MAX_SCALED / (2.0 * weight * max(rows, 1)))
+    errs = []
+    for p, x in _entries(value, path):
+        if math.isnan(x):
+            msg = "NaN is not allowed"
+        elif math.isinf(x):
+            if role == "bound":
+                continue
+            msg = _INFINITE[role]
+        elif abs(x) > limit:
+            msg = (f"{x:g} overflows once squared: a task of {rows} rows with weight {weight:g} takes numbers up to "
+                   f"{limit:.3g} (2 weight rows x^2 <= {MAX_SCALED:g}, humoto_cli.spec.problem.MAX_SCALED)")
+        else:
+            continue
+        errs.append(doc.error(p, msg, prefer_key=False))
+    return errs
+
+
+def _task_rows(spec: ProblemSpec, t: TaskSpec) -> int:
+    """The rows of task ``t`` as written (0 where its variable is unknown or it has no terms)."""
+    if t.bounds is not None:
+        return spec.variables.get(t.bounds.variable, 0) if t.bounds.indices is None else len(t.bounds.indices)
+    return len(next(iter(t.terms.values()), []))
+
+
+def estimated_bytes(spec: ProblemSpec) -> int:
+    """An upper estimate of the bytes of the dense float arrays that compiling and solving
+    ``spec`` builds, from its sizes alone (n columns, M rows in all, M_k in the widest level):
+    the tasks' matrices (M n, and a copy of the largest while it is made), the levels'
+    stacked rows (M n), the widest level QP (its Hessian (n + M_k)^2 with a slack per row,
+    its constraints (M + n)(n + M_k): rows retained from the levels above and bounds as
+    rows) and the null-space bases (2 n^2)."""
+    n = sum(spec.variables.values())
+    rows = [_task_rows(spec, t) for t in spec.tasks.values()]
+    by_name = dict(zip(spec.tasks, rows))
+    widest = max((sum(by_name.get(e.task, 0) for e in level) for level in spec.hierarchy), default=0)
+    total = sum(rows)
+    return 8 * (2 * total * n + max(rows, default=0) * n + (n + widest) ** 2 + (total + n) * (n + widest) + 2 * n * n)
+
+
+def _size(nbytes: int) -> str:
+    """``nbytes`` in binary units: ``728 TiB``."""
+    units = ("B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB", "ZiB", "YiB")
+    k, value = 0, float(nbytes)
+    while value >= 1024 and k < len(units) - 1:
+        k, value = k + 1, value / 1024
+    return f"{value:.3g} {units[k]}"
+
+
+def check_budget(spec: ProblemSpec, doc: Document) -> None:
+    """Raise :class:`SpecError` when the arrays of ``spec`` would exceed :data:`MEMORY_BUDGET`,
+    located at its largest variable, or at its task with the most rows when those dominate."""
+    need = estimated_bytes(spec)
+    if need <= MEMORY_BUDGET:
+        return
+    rows = {name: _task_rows(spec, t) for name, t in spec.tasks.items()}
+    var = max(spec.variables, key=spec.variables.get, default=None)
+    task = max(rows, key=rows.get, default=None)
+    if var is not None and (task is None or spec.variables[var] >= rows[task]):
+        path, what = ("variables", var), f"'{var}' of size {spec.variables[var]:,}"
+    else:
+        path, what = ("tasks", task), f"task '{task}' of {rows[task]:,} rows"
+    raise SpecError([doc.error(path, f"the problem is too large: with {what} its arrays need about {_size(need)}, more "
+                               f"than the memory budget of {_size(MEMORY_BUDGET)} (humoto_cli.spec.problem.MEMORY_BUDGET)",
+                               prefer_key=False)])
 
 
 def check(spec: ProblemSpec, doc: Document) -> None:
-    """Raise :class:`SpecError` with every problem of ``spec`` that its model cannot see."""
+    """Raise :class:`SpecError` with every problem of ``spec`` that its model cannot see;
+    sizes first, so that nothing is allocated for a problem beyond the memory budget."""
+    check_budget(spec, doc)
     errs: list[Diagnostic] = []
-    sizes = spec.variables
+    weights = {e.task: e.weight for level in spec.hierarchy for e in level}
     for name, t in spec.tasks.items():
-        base = ("tasks", name)
-        for fld in ("equals", "lower", "upper"):
-            for p in _nan_paths(getattr(t, fld), base + (fld,)):
-                errs.append(doc.error(p, "NaN is not allowed", prefer_key=False))
+        base, rows, weight = ("tasks", name), _task_rows(spec, t), weights.get(name, 1.0)
         if t.bounds is not None:
-            b, bp = t.bounds, base + ("bounds",)
-            for fld in ("lower", "upper"):
-                for p in _nan_paths(getattr(b, fld), bp + (fld,)):
-                    errs.append(doc.error(p, "NaN is not allowed", prefer_key=False))
-            if b.variable not in sizes:
-                errs.append(doc.error(bp + ("variable",), f"unknown variable '{b.variable}' (variables: {', '.join(sizes)})", prefer_key=False))
-                continue
-            size = sizes[b.variable]
-            idx = list(range(size)) if b.indices is None else b.indices
-            seen: set[int] = set()
-            for i, j in enumerate(idx):
-                if not 0 <= j < size:
-                    errs.append(doc.error(bp + ("indices", i), f"index {j} is out of range for '{b.variable}' of size {size}", prefer_key=False))
-                elif j in seen:
-                    errs.append(doc.error(bp + ("indices", i), f"index {j} is repeated", prefer_key=False))
-                seen.add(j)
-            _check_bounds(doc, errs, bp, b.lower, b.upper, len(idx), f"{len(idx)} indices")
-            continue
-        rows = None
-        for var, block in t.terms.items():
-            tp = base + ("terms", var)
-            if var not in sizes:
-                errs.append(doc.error(tp, f"unknown variable '{var}' (variables: {', '.join(sizes)})"))
-                continue
-            if not block:
-                errs.append(doc.error(tp, "a block needs at least one row"))
-                continue
-            for p in _nan_paths(block, tp):
-                errs.append(doc.error(p, "NaN is not allowed", prefer_key=False))
-            for i, row in enumerate(block):
-                if len(row) != len(block[0]):
-                    errs.append(doc.error(tp + (i,), f"row {i} has {len(row)} values, row 0 has {len(block[0])}", prefer_key=False))
-            if len(block[0]) != sizes[var]:
-                errs.append(doc.error(tp, f"expected {sizes[var]} columns ('{var}' has size {sizes[var]}), got {len(block[0])}"))
-            if rows is None:
-                rows = (len(block), var)
-            elif len(block) != rows[0]:
-                errs.append(doc.error(tp, f"has {len(block)} rows, the block of '{rows[1]}' has {rows[0]}"))
-        if rows is None:
-            continue
-        what = f"A has {rows[0]} rows"
-        if t.equals is not None:
-            _, msg = _vector(t.equals, rows[0], what)
-            if msg:
-                errs.append(doc.error(base + ("equals",), msg))
+            _check_bounds_task(spec, doc, errs, base, t.bounds, rows, weight)
         else:
-            _check_bounds(doc, errs, base, t.lower, t.upper, rows[0], what)
+            _check_terms_task(spec, doc, errs, base, t, rows, weight)
     check_hierarchy(spec, doc, errs)
     if errs:
         raise SpecError(errs)
+
+
+def _check_bounds_task(spec: ProblemSpec, doc: Document, errs: list[Diagnostic], base: tuple, b: BoundsSpec,
+                       rows: int, weight: float) -> None:
+    bp = base + ("bounds",)
+    for fld in ("lower", "upper"):
+        errs.extend(_number_errors(doc, getattr(b, fld), bp + (fld,), "bound", rows, weight))
+    sizes = spec.variables
+    if b.variable not in sizes:
+        errs.append(doc.error(bp + ("variable",), f"unknown variable '{b.variable}' (variables: {', '.join(sizes)})", prefer_key=False))
+        return
+    size = sizes[b.variable]
+    idx = list(range(size)) if b.indices is None else b.indices
+    seen: set[int] = set()
+    for i, j in enumerate(idx):
+        if not 0 <= j < size:
+            errs.append(doc.error(bp + ("indices", i), f"index {j} is out of range for '{b.variable}' of size {size}", prefer_key=False))
+        elif j in seen:
+            errs.append(doc.error(bp + ("indices", i), f"index {j} is repeated", prefer_key=False))
+        seen.add(j)
+    _check_bounds(doc, errs, bp, b.lower, b.upper, len(idx), f"{len(idx)} indices")
+
+
+def _check_terms_task(spec: ProblemSpec, doc: Document, errs: list[Diagnostic], base: tuple, t: TaskSpec,
+                      rows: int, weight: float) -> None:
+    for fld, role in (("equals", "target"), ("lower", "bound"), ("upper", "bound")):
+        errs.extend(_number_errors(doc, getattr(t, fld), base + (fld,), role, rows, weight))
+    if not t.terms:
+        errs.append(doc.error(base + ("terms",), "a 'terms' task needs at least one block (a variable and its rows of A)"))
+        return
+    sizes = spec.variables
+    first = None
+    for var, block in t.terms.items():
+        tp = base + ("terms", var)
+        if var not in sizes:
+            errs.append(doc.error(tp, f"unknown variable '{var}' (variables: {', '.join(sizes)})"))
+            continue
+        if not block:
+            errs.append(doc.error(tp, "a block needs at least one row"))
+            continue
+        errs.extend(_number_errors(doc, block, tp, "coefficient", rows, weight))
+        for i, row in enumerate(block):
+            if len(row) != len(block[0]):
+                errs.append(doc.error(tp + (i,), f"row {i} has {len(row)} values, row 0 has {len(block[0])}", prefer_key=False))
+        if len(block[0]) != sizes[var]:
+            errs.append(doc.error(tp, f"expected {sizes[var]} columns ('{var}' has size {sizes[var]}), got {len(block[0])}"))
+        if first is None:
+            first = (len(block), var)
+        elif len(block) != first[0]:
+            errs.append(doc.error(tp, f"has {len(block)} rows, the block of '{first[1]}' has {first[0]}"))
+    if first is None:
+        return
+    what = f"A has {first[0]} rows"
+    if t.equals is not None:
+        _, msg = _vector(t.equals, first[0], what)
+        if msg:
+            errs.append(doc.error(base + ("equals",), msg))
+    else:
+        _check_bounds(doc, errs, base, t.lower, t.upper, first[0], what)
 
 
 def _check_bounds(doc, errs, base, lower, upper, size, what) -> None:

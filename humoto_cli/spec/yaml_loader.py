@@ -266,9 +266,10 @@ class _Measure:
             n, d = self.node(child, level + 1, path + part)
             size, depth = size + n, max(depth, d + 1)
             if size > MAX_NODES:
+                here = f" (*{child.anchor} here)" if isinstance(child, _Alias) else ""
                 raise SpecError([Diagnostic(child.mark, format_path(path + part),
-                                            f"with its aliases expanded the document has more than {MAX_NODES:,} values, "
-                                            "the budget of a spec (humoto_cli.spec.yaml_loader.MAX_NODES)")])
+                                            f"with its aliases expanded{here} the document has more than {MAX_NODES:,} "
+                                            "values, the budget of a spec (humoto_cli.spec.yaml_loader.MAX_NODES)")])
         self.open.discard(id(node))
         self.memo[id(node)] = (size, depth)
         return size, depth
