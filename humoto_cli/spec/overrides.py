@@ -18,15 +18,17 @@ def parse_override(text: str) -> tuple[str, object, Mark]:
     key, sep, raw = text.partition("=")
     if not sep or not key.strip():
         raise SpecError([Diagnostic(here, "", "expected dotted.key=value")])
-    return key.strip(), (_value(raw, here) if raw.strip() else None), here
+    key = key.strip()
+    return key, (_value(key, raw, here) if raw.strip() else None), here
 
 
-def _value(raw: str, here: Mark):
-    """``raw`` read as YAML; its errors point at the override."""
+def _value(key: str, raw: str, here: Mark):
+    """``raw`` read as YAML; its errors point at the override and at their path below ``key``."""
     try:
         return load_text(raw, here.source).data
     except SpecError as exc:
-        raise SpecError([Diagnostic(here, d.path, f"the value: {d.message}") for d in exc.diagnostics]) from None
+        raise SpecError([Diagnostic(here, key + (d.path if d.path.startswith("[") or not d.path else "." + d.path),
+                                    f"the value: {d.message}") for d in exc.diagnostics]) from None
 
 
 def apply_overrides(doc: Document, overrides: list[str]) -> Document:

@@ -182,7 +182,8 @@ def _size(nbytes: int) -> str:
 
 def check_budget(spec: ProblemSpec, doc: Document) -> None:
     """Raise :class:`SpecError` when the arrays of ``spec`` would exceed :data:`MEMORY_BUDGET`,
-    located at its largest variable, or at its task with the most rows when those dominate."""
+    located at the size of its largest variable, or at its task with the most rows when
+    those dominate."""
     need = estimated_bytes(spec)
     if need <= MEMORY_BUDGET:
         return
@@ -195,7 +196,7 @@ def check_budget(spec: ProblemSpec, doc: Document) -> None:
         path, what = ("tasks", task), f"task '{task}' of {rows[task]:,} rows"
     raise SpecError([doc.error(path, f"the problem is too large: with {what} its arrays need about {_size(need)}, more "
                                f"than the memory budget of {_size(MEMORY_BUDGET)} (humoto_cli.spec.problem.MEMORY_BUDGET)",
-                               prefer_key=False)])
+                               prefer_key=path[0] == "tasks")])
 
 
 def check(spec: ProblemSpec, doc: Document) -> None:
