@@ -182,17 +182,18 @@ hierarchy:
 
 def too_large(stderr: str, where: str) -> None:
     """``stderr`` is one budget error at ``where`` (the estimate's value is the model's)."""
-    assert re.fullmatch(re.escape(where) + r" its arrays need about [0-9.e+]+ [KMGTPEZY]iB, more than the memory "
+    assert re.fullmatch(re.escape(where) + r" its arrays need about ([0-9.]+ [KMGTPEZY]?i?B|10\^[0-9]+ B), more than the memory "
                         r"budget of 1 GiB \(humoto_cli\.spec\.problem\.MEMORY_BUDGET\)\n", stderr), stderr
 
 
-@pytest.mark.parametrize("size", ["10000000", "1000000000000", "100000000000000000000000000"])
-def test_a_huge_variable_is_refused_before_anything_is_allocated(tmp_path, size):
+@pytest.mark.parametrize("size,shown", [("10000000", "10,000,000"), ("1000000000000", "1,000,000,000,000"),
+                                        ("100000000000000000000000000", "~10^26"), ("1" + "0" * 4000, "~10^4000")])
+def test_a_huge_variable_is_refused_before_anything_is_allocated(tmp_path, size, shown):
     path = write(tmp_path, BOUNDS_ONLY.replace("SIZE", size))
     start = time.perf_counter()
     r = hmt("solve", str(path))
     assert r.exit_code == 1 and time.perf_counter() - start < 2.0 and isinstance(r.exception, SystemExit)
-    too_large(r.stderr, f"{path}:2:16: variables.x: the problem is too large: with 'x' of size {int(size):,}")
+    too_large(r.stderr, f"{path}:2:16: variables.x: the problem is too large: with 'x' of size {shown}")
     assert [p.name for p in tmp_path.iterdir()] == ["spec.yaml"]
 
 

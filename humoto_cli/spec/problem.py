@@ -171,13 +171,25 @@ def estimated_bytes(spec: ProblemSpec) -> int:
     return 8 * (2 * total * n + max(rows, default=0) * n + (n + widest) ** 2 + (total + n) * (n + widest) + 2 * n * n)
 
 
+def _decimal_exponent(n: int) -> int:
+    """About ``log10(n)`` of a positive integer of any length."""
+    return int(n.bit_length() * math.log10(2))
+
+
+def _count(n: int) -> str:
+    """``n`` with thousands separators, or its order of magnitude when that is all that reads."""
+    return f"{n:,}" if n < 10**15 else f"~10^{_decimal_exponent(n)}"
+
+
 def _size(nbytes: int) -> str:
-    """``nbytes`` in binary units: ``728 TiB``."""
+    """``nbytes`` in binary units (``728 TiB``), or its order of magnitude beyond them."""
     units = ("B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB", "ZiB", "YiB")
-    k, value = 0, float(nbytes)
-    while value >= 1024 and k < len(units) - 1:
-        k, value = k + 1, value / 1024
-    return f"{value:.3g} {units[k]}"
+    if nbytes >= 1024 ** len(units):
+        return f"10^{_decimal_exponent(nbytes)} B"
+    k = 0
+    while nbytes >= 1024 ** (k + 1):
+        k += 1
+    return f"{nbytes / 1024**k:.3g} {units[k]}"
 
 
 def check_budget(spec: ProblemSpec, doc: Document) -> None:
@@ -191,9 +203,9 @@ def check_budget(spec: ProblemSpec, doc: Document) -> None:
     var = max(spec.variables, key=spec.variables.get, default=None)
     task = max(rows, key=rows.get, default=None)
     if var is not None and (task is None or spec.variables[var] >= rows[task]):
-        path, what = ("variables", var), f"'{var}' of size {spec.variables[var]:,}"
+        path, what = ("variables", var), f"'{var}' of size {_count(spec.variables[var])}"
     else:
-        path, what = ("tasks", task), f"task '{task}' of {rows[task]:,} rows"
+        path, what = ("tasks", task), f"task '{task}' of {_count(rows[task])} rows"
     raise SpecError([doc.error(path, f"the problem is too large: with {what} its arrays need about {_size(need)}, more "
                                f"than the memory budget of {_size(MEMORY_BUDGET)} (humoto_cli.spec.problem.MEMORY_BUDGET)",
                                prefer_key=path[0] == "tasks")])

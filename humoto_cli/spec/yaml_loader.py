@@ -390,6 +390,9 @@ def _compose(text: str, source: str):
         if exc.context and exc.context_mark and exc.problem_mark:
             message += f" ({exc.context} that starts at line {exc.context_mark.line + 1}, column {exc.context_mark.column + 1})"
         raise SpecError([Diagnostic(where, "", message)]) from None
+    except yaml.reader.ReaderError as exc:
+        where = _position(text, source, exc.position)
+        raise SpecError([Diagnostic(where, "", f"unacceptable character #x{exc.character:04x}: {exc.reason}")]) from None
     except yaml.YAMLError as exc:
         raise SpecError([Diagnostic(Mark(source, 1, 1), "", f"YAML error: {exc}")]) from None
     finally:
@@ -397,6 +400,11 @@ def _compose(text: str, source: str):
     if root is not None and composer.has_aliases:
         _Measure().node(root, 1, ())
     return root
+
+
+def _position(text: str, source: str, offset: int) -> Mark:
+    """The mark of the character at ``offset`` of ``text``."""
+    return Mark(source, text.count("\n", 0, offset) + 1, offset - text.rfind("\n", 0, offset))
 
 
 def load_text(text: str, source: str) -> Document:
