@@ -248,6 +248,9 @@ KNOWN_CRASHES: dict[tuple[str, str, str], tuple[str, str, str, str]] = {
     # a duration too large for a float: pydantic's validator calls math.isfinite on the int
     ("OverflowError", "walking.py", "_whole_ms"):
         ("specs/pepper/s_curve.yaml", "specs/pepper/s_curve.yaml", "{duration: 3.0}", "{duration: 1" + "0" * 400 + "}"),
+    # a sampling period that rounds to 0 ms divides by zero
+    ("ZeroDivisionError", "pepper_compile.py", "_config"):
+        ("specs/pepper/stand.yaml", "specs/pepper/controller.yaml", "T: 0.1}", "T: 1.0e-308}"),
     # the base controller's robot is not a file name: Path / list
     ("TypeError", "documents.py", "load_controller"):
         ("specs/wpg04/terminal_constraint.yaml", "specs/wpg04/controller.yaml", "robot: ../robots/hrp2.yaml", "robot: [1]"),

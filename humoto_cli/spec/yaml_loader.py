@@ -275,6 +275,8 @@ class _Measure:
         return size, depth
 
     def alias(self, alias: _Alias, level: int, path: Path_) -> tuple[int, int]:
+        """The size and depth of the node ``alias`` names, which must not contain it nor,
+        expanded here, nest the document too deep."""
         target = alias.target
         if id(target) in self.open:
             raise SpecError([Diagnostic(alias.mark, format_path(path),
@@ -285,11 +287,7 @@ class _Measure:
             raise SpecError([Diagnostic(alias.mark, format_path(path),
                                         f"with alias *{alias.anchor} expanded the document is nested more than {MAX_DEPTH} deep "
                                         "(humoto_cli.spec.yaml_loader.MAX_DEPTH)")])
-        if size > MAX_NODES:
-            raise SpecError([Diagnostic(alias.mark, format_path(path),
-                                        f"alias *{alias.anchor} expands to {size:,} values, more than the budget of a spec "
-                                        f"({MAX_NODES:,}, humoto_cli.spec.yaml_loader.MAX_NODES)")])
-        return size, depth
+        return size, depth  # (a target over the node budget raised while it was measured)
 
 
 def _children(node):
