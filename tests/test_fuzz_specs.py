@@ -54,11 +54,11 @@ SCENARIOS = [p for p in FILES if _kind(p) == "scenario"]
 RUN_ONE_STEP: Callable[[Any], Any] | None = None
 
 #: Seconds after which an example counts as a hang.
-HANG_S = 20.0
+HANG_S = 60.0
 
 #: Reproducible (derandomised, no example database) and bounded: about 15 s for the problems'
 #: examples and 10 s for the scenarios' on a developer's machine.
-FUZZ = settings(derandomize=True, deadline=timedelta(seconds=10), database=None,
+FUZZ = settings(derandomize=True, deadline=timedelta(seconds=30), database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 

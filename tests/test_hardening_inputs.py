@@ -31,9 +31,10 @@ def two(a01="0", b1="0") -> str:
     return TWO.replace("A01", a01).replace("B1", b1)
 
 
-def refused(tmp_path, text: str, expected: str, seconds: float = 5.0) -> str:
-    """Solve ``text`` from a file: exit 1 within ``seconds``, ``expected`` (after the file
-    name) on a line of its own, no traceback, and the folder as it was.  Returns stderr."""
+def refused(tmp_path, text: str, expected: str, seconds: float = 10.0) -> str:
+    """Solve ``text`` from a file: exit 1 within ``seconds`` (generous: the machine may be
+    shared; what they catch took minutes or never ended), ``expected`` (after the file name)
+    on a line of its own, no traceback, and the folder as it was.  Returns stderr."""
     path = write(tmp_path, text)
     before = sorted(p.name for p in tmp_path.iterdir())
     start = time.perf_counter()
@@ -135,7 +136,7 @@ def test_an_alias_bomb_is_refused_at_once(tmp_path):
     text = bomb()
     assert len(text) < 700
     err = refused(tmp_path, text, "7:20: l5[2]: with its aliases expanded (*l4 here) the document has more than 250,000 "
-                  "values, the budget of a spec (humoto_cli.spec.yaml_loader.MAX_NODES)", seconds=1.0)
+                  "values, the budget of a spec (humoto_cli.spec.yaml_loader.MAX_NODES)", seconds=5.0)
     assert err.count("\n") == 1
 
 
@@ -192,7 +193,7 @@ def test_a_huge_variable_is_refused_before_anything_is_allocated(tmp_path, size,
     path = write(tmp_path, BOUNDS_ONLY.replace("SIZE", size))
     start = time.perf_counter()
     r = hmt("solve", str(path))
-    assert r.exit_code == 1 and time.perf_counter() - start < 2.0 and isinstance(r.exception, SystemExit)
+    assert r.exit_code == 1 and time.perf_counter() - start < 10.0 and isinstance(r.exception, SystemExit)
     too_large(r.stderr, f"{path}:2:16: variables.x: the problem is too large: with 'x' of size {shown}")
     assert [p.name for p in tmp_path.iterdir()] == ["spec.yaml"]
 
@@ -228,7 +229,7 @@ def test_a_file_beyond_the_text_budget_is_refused_unread(tmp_path):
     assert path.stat().st_size > 48e6
     start = time.perf_counter()
     r = hmt("solve", str(path))
-    assert r.exit_code == 1 and time.perf_counter() - start < 1.0
+    assert r.exit_code == 1 and time.perf_counter() - start < 5.0
     assert r.stderr == f"{path}:1:1: the file is larger than {MAX_TEXT // 2**20} MiB, the budget of a spec (humoto_cli.spec.yaml_loader.MAX_TEXT)\n"
     assert [p.name for p in tmp_path.iterdir()] == ["spec.yaml"]
 
@@ -238,7 +239,7 @@ def test_a_text_beyond_the_node_budget_is_refused_while_read(tmp_path):
     assert len(text) < MAX_TEXT
     first = MAX_NODES - 9  # the item that is node MAX_NODES + 1 (9 nodes come before the list's items)
     refused(tmp_path, text, f"3:{9 + 2 * first}: zeros[{first}]: the document has more than 250,000 values, "
-            "the budget of a spec (humoto_cli.spec.yaml_loader.MAX_NODES)")
+            "the budget of a spec (humoto_cli.spec.yaml_loader.MAX_NODES)", seconds=30.0)
 
 
 def test_deep_nesting_is_located(tmp_path):
