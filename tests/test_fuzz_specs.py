@@ -201,9 +201,9 @@ def located(exc: SpecError) -> bool:
 
 def signature(exc: BaseException) -> tuple[str, str, str]:
     """``(exception, file, function)`` of the innermost frame of humoto_cli that raised it."""
-    frames = [f for f in traceback.extract_tb(exc.__traceback__) if "humoto_cli" in f.filename]
-    last = frames[-1] if frames else traceback.extract_tb(exc.__traceback__)[-1]
-    return type(exc).__name__, Path(last.filename).name, last.name
+    frames = traceback.extract_tb(exc.__traceback__)
+    ours = [f for f in frames if "humoto_cli" in f.filename] or frames
+    return (type(exc).__name__, Path(ours[-1].filename).name, ours[-1].name) if ours else (type(exc).__name__, "", "")
 
 
 def run_scenario(scenario: Path) -> None:

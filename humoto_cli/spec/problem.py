@@ -1,8 +1,10 @@
 """``kind: problem``: a one-shot hierarchical least-squares problem (design.md).
 
 Structure is checked by the pydantic models; everything that needs the whole document
-(names, sizes, row counts, ``lower <= upper``, NaN) by :func:`check`, which reports every
-problem it finds with its location.  :func:`compile_problem` turns a checked spec into a
+(names, sizes, row counts, ``lower <= upper``, NaN, infinite targets and coefficients,
+numbers that overflow once squared) by :func:`check`, which reports every problem it finds
+with its location, after checking the sizes against :data:`MEMORY_BUDGET` so that nothing is
+allocated for a problem too large.  :func:`compile_problem` turns a checked spec into a
 :class:`~humoto_cli.core.hierarchy.Hierarchy`.
 """
 
