@@ -251,6 +251,12 @@ KNOWN_CRASHES: dict[tuple[str, str, str], tuple[str, str, str, str]] = {
     # a sampling period that rounds to 0 ms divides by zero
     ("ZeroDivisionError", "pepper_compile.py", "_config"):
         ("specs/pepper/stand.yaml", "specs/pepper/controller.yaml", "T: 0.1}", "T: 1.0e-308}"),
+    # a period of 1e308 s overflows to infinity once in milliseconds (round(inf))
+    ("OverflowError", "walking.py", "milliseconds"):
+        ("specs/wpg04/stand_lean_forward.yaml", "specs/wpg04/controller.yaml", "T: 0.1}", "T: 1.0e+308}"),
+    # a walking period that rounds to 0 ms: integer modulo by zero
+    ("ZeroDivisionError", "walking_compile.py", "_config"):
+        ("specs/wpg04/stand_lean_forward.yaml", "specs/wpg04/controller.yaml", "T: 0.1}", "T: 1.0e-308}"),
     # the base controller's robot is not a file name: Path / list
     ("TypeError", "documents.py", "load_controller"):
         ("specs/wpg04/terminal_constraint.yaml", "specs/wpg04/controller.yaml", "robot: ../robots/hrp2.yaml", "robot: [1]"),
