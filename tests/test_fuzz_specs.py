@@ -5,13 +5,11 @@ outcome is a result or a located error (a :class:`SpecError` whose diagnostics p
 file, or ``hmt`` exit code 1 or 3 with a message and no traceback), never another exception,
 never a hang.  Reproducible (derandomised) and bounded to well under a minute in all.
 
-Scenarios are fuzzed through :func:`humoto_cli.spec.scenario.load_scenario`: each mutant
+Scenarios are fuzzed through :func:`humoto_cli.families.load_scenario`: each mutant
 changes one of the documents a scenario reads (the scenario, its controller chain or its
-robot).  :data:`RUN_ONE_STEP` is where running one control step of the compiled scenario
-plugs in.  Crashes found outside the YAML layer and ``kind: problem`` (in the walking and
-Pepper spec models and compilers) are listed in :data:`KNOWN_CRASHES`: the fuzz test
-tolerates exactly those, and :func:`test_known_crashes_still_crash` fails once one is fixed,
-so that its entry is removed and the fuzz test covers it again.
+robot), and the compiled scenario runs one control step (:data:`RUN_ONE_STEP`).  The crashes
+the fuzzer found in the families' spec models and compilers are fixed; they stay as explicit
+cases in :data:`FORMER_CRASHES`.
 """
 
 from __future__ import annotations
@@ -33,8 +31,8 @@ from hypothesis import strategies as st
 
 from cli_helpers import hmt
 from humoto_cli.errors import SpecError
-from humoto_cli.spec.documents import load_documents
-from humoto_cli.spec.scenario import load_scenario
+from humoto_cli.families import load_documents, load_scenario
+from humoto_cli.sim.loop import run as run_loop
 from humoto_cli.spec.yaml_loader import load_file
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -49,9 +47,8 @@ def _kind(relative: Path) -> str | None:
 PROBLEMS = [p for p in FILES if _kind(p) == "problem"]
 SCENARIOS = [p for p in FILES if _kind(p) == "scenario"]
 
-#: One control step of a compiled scenario (the simulation's entry point, plugged in once the
-#: restructuring settles it); ``None``: scenarios are loaded and compiled only.
-RUN_ONE_STEP: Callable[[Any], Any] | None = None
+#: One control step of a compiled scenario (``None``: scenarios are loaded and compiled only).
+RUN_ONE_STEP: Callable[[Any], Any] | None = lambda compiled: run_loop(compiled, [], max_steps=1)
 
 #: Seconds after which an example counts as a hang.
 HANG_S = 60.0
@@ -199,13 +196,6 @@ def located(exc: SpecError) -> bool:
     return all(d.mark.line >= 1 and Path(d.mark.source).is_file() for d in exc.diagnostics)
 
 
-def signature(exc: BaseException) -> tuple[str, str, str]:
-    """``(exception, file, function)`` of the innermost frame of humoto_cli that raised it."""
-    frames = traceback.extract_tb(exc.__traceback__)
-    ours = [f for f in frames if "humoto_cli" in f.filename] or frames
-    return (type(exc).__name__, Path(ours[-1].filename).name, ours[-1].name) if ours else (type(exc).__name__, "", "")
-
-
 def run_scenario(scenario: Path) -> None:
     """Load and compile ``scenario`` (and run one step where :data:`RUN_ONE_STEP` is set)."""
     compiled = load_scenario(scenario)
@@ -242,16 +232,17 @@ def test_problem_mutants_solve_or_are_located(tree, data):
         assert lines and all(line.startswith(f"{path}:") for line in lines), r.stderr
 
 
-#: (exception, file, function) of crashes outside this test's scope -> (scenario, file to
-#: change, text replaced, replacement) that shows it.  See the module docstring.
-KNOWN_CRASHES: dict[tuple[str, str, str], tuple[str, str, str, str]] = {
-    # a duration too large for a float: pydantic's validator calls math.isfinite on the int
+#: Inputs that crashed the families' spec models or compilers before (the exception, file and
+#: function it was) -> (scenario, file to change, text replaced, replacement): now each is a
+#: result or a located error.
+FORMER_CRASHES: dict[tuple[str, str, str], tuple[str, str, str, str]] = {
+    # a duration too large for a float: pydantic's validator called math.isfinite on the int
     ("OverflowError", "walking.py", "_whole_ms"):
         ("specs/pepper/s_curve.yaml", "specs/pepper/s_curve.yaml", "{duration: 3.0}", "{duration: 1" + "0" * 400 + "}"),
-    # a sampling period that rounds to 0 ms divides by zero
+    # a sampling period that rounds to 0 ms divided by zero
     ("ZeroDivisionError", "pepper_compile.py", "_config"):
         ("specs/pepper/stand.yaml", "specs/pepper/controller.yaml", "T: 0.1}", "T: 1.0e-308}"),
-    # a period of 1e308 s overflows to infinity once in milliseconds (round(inf))
+    # a period of 1e308 s overflowed to infinity once in milliseconds (round(inf))
     ("OverflowError", "walking.py", "milliseconds"):
         ("specs/wpg04/stand_lean_forward.yaml", "specs/wpg04/controller.yaml", "T: 0.1}", "T: 1.0e+308}"),
     # a walking period that rounds to 0 ms: integer modulo by zero
@@ -276,16 +267,16 @@ def test_scenario_mutants_compile_or_are_located(tree, data):
     text = data.draw(mutant(target.read_text()))
     with mutated(target, text):
         exc = scenario_outcome(scenario)
-    if exc is not None and signature(exc) not in KNOWN_CRASHES:
+    if exc is not None:
         raise exc
 
 
-@pytest.mark.parametrize("crash", KNOWN_CRASHES)
-def test_known_crashes_still_crash(tree, crash):
-    scenario, changed, old, new = KNOWN_CRASHES[crash]
+@pytest.mark.parametrize("crash", FORMER_CRASHES)
+def test_former_crashes_are_results_or_located_errors(tree, crash):
+    scenario, changed, old, new = FORMER_CRASHES[crash]
     target = tree / changed
     original = target.read_text()
     assert old in original
     with mutated(target, original.replace(old, new, 1)):
         exc = scenario_outcome(tree / scenario)
-    assert exc is not None and signature(exc) == crash, f"fixed? remove {crash} from KNOWN_CRASHES"
+    assert exc is None, "".join(traceback.format_exception(exc))

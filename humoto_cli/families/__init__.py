@@ -53,7 +53,7 @@ def with_variants(source: Path, overrides: list[str]) -> tuple[Family, Path, lis
             return fam, resolve_spec(fam.analysis_scenario), [f"controller={Path(source).resolve()}"] + list(overrides)
         controller = doc
     else:
-        controller = _documents(source, overrides).controller
+        controller = load_documents(source, overrides).controller
         fam = for_model_type(model_type(controller))
         if fam is not None and fam.variants[0]:
             return fam, Path(source), list(overrides)
@@ -62,10 +62,12 @@ def with_variants(source: Path, overrides: list[str]) -> tuple[Family, Path, lis
                                       f"(families with variants: {', '.join(f.name for f in families() if f.variants[0])})")])
 
 
-def _documents(source, overrides):
-    from ..spec.documents import load_documents
+def load_documents(source: str | Path, overrides: list[str] | None = None):
+    """The documents of a scenario (:func:`humoto_cli.spec.documents.load_documents`), with a
+    robot where the controller's family has robots."""
+    from ..spec import documents
 
-    return load_documents(source, overrides, needs_robot=lambda t: getattr(for_model_type(t), "needs_robot", True))
+    return documents.load_documents(source, overrides, needs_robot=lambda t: getattr(for_model_type(t), "needs_robot", True))
 
 
 def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Scenario:
@@ -74,7 +76,7 @@ def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Sce
     from ..errors import SpecError
     from ..spec.documents import model_type
 
-    docs = _documents(source, overrides)
+    docs = load_documents(source, overrides)
     kind = model_type(docs.controller)
     fam = for_model_type(kind)
     if fam is None:

@@ -16,21 +16,30 @@ from pydantic import BeforeValidator, Field, model_validator
 
 from .problem import SolverSpec, Strict
 
-Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
-Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2)]
+Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 Seconds = Annotated[float, Field(gt=0, allow_inf_nan=False, description="seconds (whole milliseconds)")]
 
 
 def milliseconds(seconds: float) -> int:
-    ms = round(seconds * 1000)
-    if abs(ms - seconds * 1000) > 1e-6:
+    ms = seconds * 1000
+    if not math.isfinite(ms):
+        raise ValueError(f"{seconds} s is beyond any number of milliseconds")
+    if abs(round(ms) - ms) > 1e-6:
         raise ValueError(f"{seconds} s is not a whole number of milliseconds")
-    return ms
+    return round(ms)
 
 
 def _whole_ms(v):
-    if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0:
-        milliseconds(v)
+    """A positive duration must be a whole number of milliseconds, at least one."""
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        try:
+            seconds = float(v)
+        except OverflowError:
+            raise ValueError("a duration beyond any floating-point number") from None
+        if math.isfinite(seconds) and seconds > 0 and milliseconds(seconds) == 0:
+            raise ValueError(f"{v} s is shorter than a millisecond")
     return v
 
 
