@@ -96,6 +96,6 @@ def _plant(fam: Family, source, overrides) -> Scenario:
     """The simulated robot: the documents compiled again with the scenario's ``plant`` keys."""
     from ..spec.documents import apply_scenario_keys
 
-    docs = _documents(source, overrides)
+    docs = load_documents(source, overrides)
     apply_scenario_keys(docs, ("plant",))
     return fam.compile(docs)

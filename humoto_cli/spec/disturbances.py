@@ -22,8 +22,8 @@ from typing import Annotated, Union
 from pydantic import Field, NonNegativeInt, model_validator
 
 from .problem import Strict
+from .vectors import Vec2
 
-Vec2 = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
 Time = Annotated[float, Field(ge=0, allow_inf_nan=False, description="s")]
 Std = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 

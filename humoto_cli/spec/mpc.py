@@ -16,10 +16,7 @@ from pydantic import BeforeValidator, Field, model_validator
 
 from .disturbances import Disturbance, OutcomeSpec
 from .problem import SolverSpec, Strict
-
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2)]
-Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+from .vectors import Vec2, Vec3  # noqa: F401  (the families' specs import them from here)
 Seconds = Annotated[float, Field(gt=0, allow_inf_nan=False, description="seconds (whole milliseconds)")]
 
 
