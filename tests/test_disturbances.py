@@ -162,6 +162,7 @@ def test_the_log_records_the_disturbance_at_its_step(tmp_path):
     ([disturb("{push: {at: 1, velocity: [1, 0], impulse: [1, 0]}}")], "disturbances[0]", "exactly one"),
     ([disturb("{noise: {std: {com_jerk: 1}}}")], "disturbances[0].noise.std.com_jerk", "com_position"),
     ([disturb("{delay: {steps: 1}}", "{delay: {steps: 2}}")], "disturbances[1].delay", "at most one"),
+    (["plant={controller.horizon.T_s: 0.05}"], "plant", "the plant runs at the controller's control period"),
 ])
 def test_bad_disturbances_are_located_errors(overrides, where, message):
     with pytest.raises(SpecError) as exc:

@@ -3,7 +3,9 @@ model (spec: :mod:`humoto_cli.spec.disturbances`).
 
 A scenario with ``disturbances`` or ``plant`` runs two models of its family: the controller's
 (compiled from the documents) forms every step; the plant (compiled again with the ``plant``
-overrides, else the same documents) is the robot that moves.  Every control period ``k``
+overrides, else the same documents) is the robot that moves.  Both step through the same
+control periods and gait: the ``plant`` keys change the robot (masses, heights, feet, the
+initial state, a linear system's matrices), not the horizon's timing.  Every control period ``k``
 (``t_k = k T_s``):
 
 1. a ``push`` due at ``t_k`` changes the plant's CoM (Pepper: base) velocity by ``velocity``
@@ -132,6 +134,9 @@ def compile_disturbances(scenario: Scenario, plant: Scenario | None) -> Disturba
     spec, doc = scenario.spec, scenario.documents["scenario"]
     if not spec.disturbances and plant is None:
         return None
+    if plant is not None and plant.control_period != scenario.control_period:
+        raise SpecError([doc.error(("plant",), f"the plant runs at the controller's control period: T_s = "
+                                   f"{plant.control_period:g} s in the plant, {scenario.control_period:g} s in the controller")])
     plant = scenario if plant is None else plant
     probe = plant.model()
     if not all(hasattr(probe, name) for name in ("DISTURBANCES", "MEASURED", "measured", "observe", "command")):
