@@ -60,7 +60,7 @@ def solve(
     spec: Annotated[str, typer.Argument(help="A spec file, or a shipped spec by name (see `hmt list`).")],
     json_out: Annotated[bool, typer.Option("--json", help="Print the solution as JSON.")] = False,
     method: Annotated[Optional[str], typer.Option(help="lexicographic (default) or qp.")] = None,
-    backend: Annotated[Optional[str], typer.Option(help="daqp, proxsuite, piqp, quadprog or clarabel.")] = None,
+    backend: Annotated[Optional[str], typer.Option(help="daqp, proxsuite, piqp, quadprog, clarabel, cvxpy[:SOLVER] or qpsolvers:SOLVER.")] = None,
     set_: Annotated[Optional[list[str]], typer.Option("--set", help="Override a spec value: dotted.key=value (repeatable).")] = None,
     max_iterations: Annotated[Optional[int], typer.Option(min=1, help="Iteration limit per backend call.")] = None,
     time_limit: Annotated[Optional[float], typer.Option(min=0.0, help="Time limit of the whole solve, seconds.")] = None,
@@ -77,9 +77,11 @@ def solve(
     try:
         problem, hierarchy = load_problem(path, overrides)
         try:
-            solver = Solver(problem.solver.method, problem.solver.backend)
+            solver = Solver(problem.solver.method, problem.solver.backend, options=problem.solver.options)
         except ImportError as exc:
-            hint = " (GPL: install it with `pip install hmt[quadprog]`)" if problem.solver.backend == "quadprog" else ""
+            hints = {"quadprog": " (GPL: install it with `pip install hmt[quadprog]`)",
+                     "qpsolvers": " (LGPL: install it with `pip install hmt[qpsolvers]`)"}
+            hint = hints.get(problem.solver.backend.partition(":")[0], "")
             raise _fail(ExitCode.INVALID_INPUT, f"backend '{problem.solver.backend}' is not installed{hint}: {exc}") from None
         solution = solver.solve(hierarchy, max_iterations=problem.solver.max_iterations,
                                 time_limit=problem.solver.time_limit)
@@ -91,7 +93,10 @@ def solve(
         typer.echo(json.dumps(solution.to_json()))
     else:
         _print_solution(solution, problem.name or path.stem)
-    if solution.status.value != "optimal":
+    for warning in solution.warnings:
+        typer.echo(f"warning: {warning}", err=True)
+    if not solution.certified:
+        typer.echo(f"not solved: status {solution.status.value}: {solution.uncertified_reason}", err=True)
         raise typer.Exit(int(ExitCode.NOT_SOLVED))
 
 

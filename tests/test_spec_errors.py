@@ -31,7 +31,7 @@ CASES = {
     "no is not false": ("      upper: 1.0\n", "      upper: no\n", "12:14: tasks.box.bounds.upper: expected a number or a list of numbers, got 'no'"),
     "index out of range": ("      indices: [0, 2]\n", "      indices: [0, 3]\n", "10:20: tasks.box.bounds.indices[1]: index 3 is out of range for 'x' of size 3"),
     "bad kind": ("kind: problem\n", "kind: problme\n", "1:7: kind: unknown or missing kind 'problme' (known: problem)"),
-    "unknown backend": ("  - [{task: track, weight: 10.0}, small]\n", "  - [{task: track, weight: 10.0}, small]\nsolver: {backend: cplex}\n", "27:19: solver.backend: Input should be 'daqp', 'proxsuite', 'piqp', 'quadprog' or 'clarabel'"),
+    "unknown backend": ("  - [{task: track, weight: 10.0}, small]\n", "  - [{task: track, weight: 10.0}, small]\nsolver: {backend: cplex}\n", "27:19: solver.backend: unknown backend 'cplex' (choose from daqp, proxsuite, piqp, quadprog, clarabel, cvxpy, cvxpy:SOLVER or qpsolvers:SOLVER)"),
     "qp with three levels": ("  - [{task: track, weight: 10.0}, small]\n", "  - [track]\n  - [small]\nsolver: {method: qp}\n", "28:18: solver.method: method 'qp' needs exactly two levels, the hierarchy has 3"),
     "YAML syntax": ("    upper: [1.0]\n", "    upper: [1.0\n", "21:8: YAML syntax error: did not find expected ',' or ']' (while parsing a flow sequence that starts at line 20, column 12)"),
 }
@@ -61,7 +61,7 @@ def test_several_errors_are_reported_together(tmp_path):
 
 
 @pytest.mark.parametrize("setting,expected", [
-    ("solver.backend=nope", "--set solver.backend=nope:1:1: solver.backend: Input should be"),
+    ("solver.backend=nope", "--set solver.backend=nope:1:1: solver.backend: unknown backend 'nope'"),
     ("tasks.track.equals=[1, 2, 3]", "--set tasks.track.equals=[1, 2, 3]:1:1: tasks.track.equals: expected 2 values (A has 2 rows), got 3"),
     ("hierarchy.5.0=box", "--set hierarchy.5.0=box:1:1: hierarchy.5: no such key or index in the document"),
     ("novalue", "--set novalue:1:1: expected dotted.key=value"),

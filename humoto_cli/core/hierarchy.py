@@ -26,7 +26,10 @@ class Activation(str, enum.Enum):
 
 
 class Status(str, enum.Enum):
-    OPTIMAL = "optimal"
+    """How a solve ended.  Only ``optimal`` is a certified answer."""
+
+    OPTIMAL = "optimal"  # solved, every level certified to the solver's tolerances
+    UNCERTIFIED = "uncertified"  # solved, but a level's answer carries no KKT certificate
     INFEASIBLE = "infeasible"  # method ``qp`` only: the hard level cannot be satisfied
     MAX_ITERATIONS = "max_iterations"
     TIME_LIMIT = "time_limit"
@@ -76,7 +79,7 @@ class Hierarchy:
         """``chi`` as a dict of named variables."""
         return {name: chi[s] for name, s in self.slices().items()}
 
-    def active_set(self, chi: np.ndarray, tol: float = 1e-9) -> ActiveSet:
+    def active_set(self, chi: np.ndarray, tol: float) -> ActiveSet:
         """The activation of every row at ``chi``, with a tolerance (not exact comparisons).
 
         A row is ``lower`` when ``r <= lower + tol*(1 + |lower|)`` (this includes violated
@@ -127,7 +130,15 @@ class LevelResult:
 
 @dataclass
 class Solution:
-    """What a solver returns: ``chi``, per-level objectives and per-task violations."""
+    """What a solver returns: ``chi``, per-level objectives and per-task violations.
+
+    ``certified`` is true exactly when ``status`` is ``optimal``: every level's answer is
+    exact by construction or carries a KKT certificate, to the solver's tolerances
+    (:class:`humoto_cli.solvers.tolerances.Tolerances`).  ``uncertified_reason`` says why
+    not otherwise.  ``widening`` is the largest relative widening of the retained rows of
+    higher levels that a backend needed (0 when none; the higher levels then hold to
+    within ``2 widening (1 + |b|)``).  ``warnings`` are things the caller should know even
+    about a certified answer (weights beyond double precision, a widening)."""
 
     chi: np.ndarray
     status: Status
@@ -140,15 +151,22 @@ class Solution:
     backend_time_s: float  # wall time of the backend calls alone
     iterations: int
     message: str = ""
-    extra: dict = field(default_factory=dict)
+    uncertified_reason: str = ""
+    widening: float = 0.0
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def certified(self) -> bool:
+        return self.status == Status.OPTIMAL
 
     @property
     def objectives(self) -> list[float]:
         return [lv.objective for lv in self.levels]
 
     @classmethod
-    def evaluate(cls, hierarchy: Hierarchy, chi: np.ndarray, status: Status, **info) -> Solution:
-        """Violations, objectives and the active set of ``hierarchy`` at ``chi``."""
+    def evaluate(cls, hierarchy: Hierarchy, chi: np.ndarray, status: Status, *, active_tol: float, **info) -> Solution:
+        """Violations, objectives and the active set (within ``active_tol``, see
+        :meth:`Hierarchy.active_set`) of ``hierarchy`` at ``chi``."""
         levels = []
         for lv in hierarchy.levels:  # one product per level, split into its tasks
             M, lo, hi, w = lv.stacked
@@ -159,7 +177,7 @@ class Solution:
             chi=chi,
             status=status,
             levels=levels,
-            active_set=hierarchy.active_set(chi),
+            active_set=hierarchy.active_set(chi, active_tol),
             variables=hierarchy.split(chi),
             **info,
         )
@@ -182,6 +200,10 @@ class Solution:
                 "time_s": self.time_s,
                 "backend_time_s": self.backend_time_s,
                 "iterations": self.iterations,
+                "certified": self.certified,
+                **({"uncertified_reason": self.uncertified_reason} if self.uncertified_reason else {}),
+                "widening": self.widening,
+                "warnings": list(self.warnings),
                 **({"message": self.message} if self.message else {}),
             },
             "active_set": {k: [a.value for a in v] for k, v in self.active_set.items()},

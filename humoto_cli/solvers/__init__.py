@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from ..core.hierarchy import ActiveSet, Hierarchy, Solution
-from .backends import BACKEND_NAMES, available_backends, make_backend
+from .backends import BACKEND_NAMES, available_backends, backend_name_error, make_backend
 from .backends.base import Backend
 from .lexicographic import solve_lexicographic
+from .tolerances import DEFAULT_TOLERANCES, Tolerances
 from .two_level_qp import solve_two_level_qp
 
 METHODS = {"lexicographic": solve_lexicographic, "qp": solve_two_level_qp}
@@ -13,13 +14,18 @@ METHODS = {"lexicographic": solve_lexicographic, "qp": solve_two_level_qp}
 
 class Solver:
     """A method and a backend object; keep one across the steps of an MPC loop so that the
-    backend's workspaces are reused (and warm started) instead of set up anew."""
+    backend's workspaces are reused (and warm started) instead of set up anew.
 
-    def __init__(self, method: str = "lexicographic", backend: str | Backend = "daqp") -> None:
+    ``backend``: a name (see :func:`make_backend`; ``options`` go to the cvxpy and qpsolvers
+    backends) or a backend object.  ``tolerances``: what the answers are certified to."""
+
+    def __init__(self, method: str = "lexicographic", backend: str | Backend = "daqp", *,
+                 tolerances: Tolerances = DEFAULT_TOLERANCES, options: dict | None = None) -> None:
         if method not in METHODS:
             raise ValueError(f"unknown method {method!r} (choose from {', '.join(METHODS)})")
         self.method = method
-        self.backend = make_backend(backend) if isinstance(backend, str) else backend
+        self.tolerances = tolerances
+        self.backend = make_backend(backend, tolerances, options) if isinstance(backend, str) else backend
 
     def solve(
         self,
@@ -33,7 +39,7 @@ class Solver:
         """Solve ``hierarchy``: ``guess`` a solution guess (chi), ``active_set_guess`` as
         returned in :attr:`Solution.active_set`, ``time_limit`` in seconds."""
         return METHODS[self.method](hierarchy, self.backend, guess=guess, active_set_guess=active_set_guess,
-                                    max_iterations=max_iterations, time_limit=time_limit)
+                                    max_iterations=max_iterations, time_limit=time_limit, tol=self.tolerances)
 
 
 def solve(hierarchy: Hierarchy, method: str = "lexicographic", backend: str | Backend = "daqp", **options) -> Solution:
@@ -41,4 +47,5 @@ def solve(hierarchy: Hierarchy, method: str = "lexicographic", backend: str | Ba
     return Solver(method, backend).solve(hierarchy, **options)
 
 
-__all__ = ["BACKEND_NAMES", "METHODS", "Solver", "available_backends", "make_backend", "solve"]
+__all__ = ["BACKEND_NAMES", "DEFAULT_TOLERANCES", "METHODS", "Solver", "Tolerances", "available_backends",
+           "backend_name_error", "make_backend", "solve"]

@@ -69,7 +69,7 @@ class FeasibleSet:
         return self.x + (z if self.Z is None else self.Z @ z)
 
     # -- changing the set -----------------------------------------------------------------
-    def pin(self, P: np.ndarray, rank_tol: float = 1e-9) -> None:
+    def pin(self, P: np.ndarray, rank_tol: float) -> None:
         """Keep ``P x`` at its current value: remove the directions ``P`` sees from ``Z``.
 
         A direction counts when its singular value exceeds ``rank_tol`` times the largest
@@ -110,11 +110,12 @@ class FeasibleSet:
         np.maximum(self.ub, x, out=self.ub)
 
     # -- the retained set in reduced coordinates ------------------------------------------
-    def constraints(self, relax: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, Origins, np.ndarray, np.ndarray, Origins, Origins]:
+    def constraints(self, live_tol: float, relax: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, Origins, np.ndarray, np.ndarray, Origins, Origins]:
         """The retained set as constraints on ``z``: general rows ``(C, l, u, origins)`` and
         bounds ``(lb, ub, lb_origins, ub_origins)``.  With ``Z`` the identity the bounds on
         ``x`` stay bounds; otherwise they become rows ``Z_j z``.  Rows that ``Z`` makes
-        constant (``||R_i Z|| ~ 0``, already implied by pinned rows) are dropped.
+        constant (``||R_i Z|| <= live_tol`` times the largest, already implied by pinned
+        rows) are dropped.
 
         ``relax > 0`` widens every retained bound ``b`` by ``relax (1 + |b|) c_i`` with
         ``c_i`` in [1, 2) varying from row to row: the classic perturbation that removes
@@ -132,7 +133,7 @@ class FeasibleSet:
         hi = np.concatenate([hi, ub[bounded] - self.x[bounded]])
         orig = np.concatenate([orig, np.where(self.lb_origin[bounded] >= 0, self.lb_origin[bounded], self.ub_origin[bounded])])
         norms = np.linalg.norm(C, axis=1) if C.shape[0] else np.zeros(0)
-        live = norms > 1e-12 * max(1.0, float(np.max(norms, initial=0.0)))
+        live = norms > live_tol * max(1.0, float(np.max(norms, initial=0.0)))
         none = np.full(d, NO_ORIGIN)
         return C[live], lo[live], hi[live], orig[live], np.full(d, -np.inf), np.full(d, np.inf), none, none
 

@@ -32,6 +32,7 @@ from .backends.base import Backend
 from .feasible_set import NO_ORIGIN, FeasibleSet, Origins, tighten_bounds
 from .polish import polish
 from .qp import EQUALITY, LOWER, QP, QPResult, UPPER
+from .tolerances import Tolerances
 
 _CODES = {Activation.LOWER: LOWER, Activation.UPPER: UPPER, Activation.EQUALITY: EQUALITY}
 
@@ -52,10 +53,11 @@ class LevelOutcome:
     iterations: int
     backend_time_s: float
     certified: bool  # the answer carries a KKT certificate (or is exact by construction)
-    message: str = ""
+    message: str = ""  # why it failed, or why it is not certified
+    widening: float = 0.0  # the relative widening of the retained rows the answer needed
 
 
-def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, int, Origins, Origins, Origins]:
+def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0.0) -> tuple[QP, int, Origins, Origins, Origins]:
     """The QP of ``rows`` over ``fs`` (retained constraints widened by ``relax``, see
     :meth:`FeasibleSet.constraints`)."""
     d = fs.dof
@@ -72,7 +74,7 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, 
     H[d:, d:] = np.diag(2.0 * rows.w[ineq])
     g = np.zeros(d + mi)
     g[:d] = 2.0 * MzE.T @ (WE * (r0[eq] - rows.lo[eq]))
-    Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints(relax)
+    Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints(live_tol, relax)
     C = np.zeros((mi + Cr.shape[0], d + mi))
     C[:mi, :d] = Mz[ineq]
     C[:mi, d:] = -np.eye(mi)
@@ -86,13 +88,13 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, relax: float = 0.0) -> tuple[QP, 
     return QP(H, g, C, l, u, lb, ub), d, origins, np.concatenate([lbo, none]), np.concatenate([ubo, none])
 
 
-def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> QP:
+def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float) -> QP:
     """For a level of inequality rows only: the projection of ``x*`` onto the points where
     every row holds, ``min 1/2 |z|^2`` subject to the rows and the retained constraints.
     ``H = I``: well conditioned for every backend, and no slack variables.  With ``Z`` the
     identity, rows with one non-zero are bounds."""
     d = fs.dof
-    Cr, lr, ur, _, lbz, ubz, lbo, ubo = fs.constraints()
+    Cr, lr, ur, _, lbz, ubz, lbo, ubo = fs.constraints(live_tol)
     bounded = np.isfinite(rows.lo) | np.isfinite(rows.hi)
     M, lo, hi = rows.M[bounded], rows.lo[bounded], rows.hi[bounded]
     origins = rows.origins[bounded]
@@ -108,9 +110,10 @@ def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet) -> QP:
     return QP(np.eye(d), np.zeros(d), C, l, u, lbz, ubz)
 
 
-def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: int, max_iter, time_limit):
-    """A point where every (inequality) row of the level holds, or ``None``."""
-    qp = build_feasibility_qp(rows, fs)
+def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: int, max_iter, time_limit, tol: Tolerances):
+    """A point where every (inequality) row of the level holds exactly (``tol.rounding``)
+    and the retained rows hold to ``tol.retained``, or ``None``."""
+    qp = build_feasibility_qp(rows, fs, tol.live_row)
     if np.any(qp.lb > qp.ub):
         return None, 0, 0.0
     res = backend.solve(qp, slot=slot, max_iter=max_iter, time_limit=time_limit)
@@ -119,7 +122,8 @@ def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: in
     x = fs.lift(res.y)
     r = rows.M @ x
     v = np.abs(violation(r, rows.lo, rows.hi))
-    exact = np.all(v <= 1e-12 * (1.0 + np.abs(r))) and qp.infeasibility(res.y) <= 1e-9 * (1.0 + np.max(np.abs(res.y), initial=0.0))
+    exact = np.all(v <= tol.rounding * (1.0 + np.abs(r))) \
+        and qp.infeasibility(res.y) <= tol.retained * (1.0 + np.max(np.abs(res.y), initial=0.0))
     return (x if exact else None), res.iterations, res.time_s
 
 
@@ -152,9 +156,9 @@ def active_guess(origins: Origins, lb_origins: Origins, ub_origins: Origins, gue
     return codes(origins), np.where(lo, LOWER, np.where(hi, UPPER, 0)).astype(np.int8)
 
 
-def _needs_regularisation(H: np.ndarray, d: int) -> bool:
-    """Whether the ``z`` block of ``H`` is singular to rounding (a Cholesky pivot below
-    1e-14 of the largest diagonal).  Ill-conditioned but regular blocks — a weight of 1e-6
+def _needs_regularisation(H: np.ndarray, d: int, singular: float) -> bool:
+    """Whether the ``z`` block of ``H`` is singular to rounding (a Cholesky pivot squared
+    below ``singular`` times the largest diagonal).  Ill-conditioned but regular blocks — a weight of 1e-6
     beside one of 1e6 in a level — are solved as they are: regularising them would bias the
     small-weight directions by far more than rounding does."""
     if d == 0:
@@ -164,30 +168,38 @@ def _needs_regularisation(H: np.ndarray, d: int) -> bool:
         L = np.linalg.cholesky(H[:d, :d])
     except np.linalg.LinAlgError:
         return True
-    return float(np.min(np.diag(L))) ** 2 < 1e-14 * scale
+    return float(np.min(np.diag(L))) ** 2 < singular * scale
 
 
-#: (widening of the retained constraints, relative proximal weight) tried in turn when a
-#: backend fails on a level.  The proximal weight starts tiny: on flat (zero-curvature)
-#: levels the regularised optimum is eps |z|^2 away from the true one, proximal iterations
-#: converge only sublinearly there, and polishing needs a close start; larger weights are
-#: for the QPs on which a dual active-set code fails at a tiny weight (ill-conditioned), the
-#: widening for degenerate vertices.
-ATTEMPTS = ((0.0, 1e-10), (0.0, 1e-8), (0.0, 1e-6), (0.0, 1e-3), (1e-10, 1e-1))
+#: Relative proximal weights tried in turn when a backend fails on a level.  The weight
+#: starts tiny: on flat (zero-curvature) levels the regularised optimum is eps |z|^2 away
+#: from the true one, proximal iterations converge only sublinearly there, and polishing
+#: needs a close start; larger weights are for the QPs on which a dual active-set code
+#: fails at a tiny weight (ill-conditioned).  The last rung also widens the retained rows
+#: (``Tolerances.widening``), against degenerate vertices.
+PROXIMAL_WEIGHTS = (1e-10, 1e-8, 1e-6, 1e-3, 1e-1)
 PROXIMAL_ITERATIONS = 6
+
+
+def attempts(tol: Tolerances, widen: bool = True) -> tuple[tuple[float, float], ...]:
+    """The (widening, proximal weight) rungs of :func:`solve_level`; ``widen=False`` (method
+    ``qp``: level 1 is never widened) leaves out the widened rung."""
+    rungs = tuple((0.0, p) for p in PROXIMAL_WEIGHTS[:-1])
+    return rungs + ((tol.widening, PROXIMAL_WEIGHTS[-1]),) if widen else rungs
 
 
 def solve_level(
     rows: LevelRows,
     fs: FeasibleSet,
     backend: Backend,
+    tol: Tolerances,
     *,
     slot: int,
     z0: np.ndarray | None = None,
     guess: np.ndarray | None = None,
     max_iter: int | None = None,
     time_limit: float | None = None,
-    attempts: tuple[tuple[float, float], ...] = ATTEMPTS,
+    widen: bool = True,
     retry_on: tuple[Status, ...] = (Status.INFEASIBLE, Status.FAILED, Status.MAX_ITERATIONS),
 ) -> LevelOutcome:
     """Solve the level QP and return the new point ``x = x* + Z z`` (not yet adopted).
@@ -195,10 +207,12 @@ def solve_level(
     A level of inequality rows only is first tried as a feasibility problem (see
     :func:`build_feasibility_qp`); the slack formulation is used when its rows cannot all hold.
     When the backend reports the (feasible by construction) QP infeasible or fails, the
-    level is solved again with the retained constraints widened and a larger proximal weight
-    (``attempts``): the answer then keeps the higher levels optimal up to that widening
-    (<= 2e-8 relative).  ``retry_on``: the backend statuses that move to the next attempt
-    (``max_iterations`` only when the cap is the backend's own, not the caller's)."""
+    level is solved again with a larger proximal weight and, last (unless ``widen`` is
+    false), with the retained constraints widened by ``tol.widening`` (:func:`attempts`):
+    the answer then keeps the higher levels optimal up to that widening, reported in
+    :attr:`LevelOutcome.widening`.  ``retry_on``: the backend statuses that move to the next
+    attempt (``max_iterations`` only when the cap is the backend's own, not the caller's).
+    An answer whose polish finds no certificate is returned with ``certified`` false."""
     iterations, backend_time = 0, 0.0
     if np.all(rows.lo < rows.hi) and fs.dof > 0:
         # inequality rows only: if they can all hold, the optimum (zero) is any point where
@@ -206,16 +220,16 @@ def solve_level(
         # active-set guess (rows active at the previous *optimum*) is not passed: the nearest
         # feasible point of a projection has other active rows, and starting DAQP from those
         # costs iterations (Pepper's MPC: 3.4x)
-        x, it, t = _feasible_point(rows, fs, backend, slot, max_iter, time_limit)
+        x, it, t = _feasible_point(rows, fs, backend, slot, max_iter, time_limit, tol)
         iterations, backend_time = iterations + it, backend_time + t
         if x is not None:
             return LevelOutcome(x, Status.OPTIMAL, iterations, backend_time, True)
     tried = set()
-    for attempt, (relax, prox) in enumerate(attempts):
-        qp, d, origins, lbo, ubo = build_qp(rows, fs, relax)
+    for attempt, (relax, prox) in enumerate(attempts(tol, widen)):
+        qp, d, origins, lbo, ubo = build_qp(rows, fs, tol.live_row, relax)
         # singular blocks are regularised for backends that need a PD Hessian; after a
         # failure, any block on any backend (ill-conditioning stalls interior-point codes too)
-        regularise = d > 0 and (attempt > 0 or (backend.needs_pd and _needs_regularisation(qp.H, d)))
+        regularise = d > 0 and (attempt > 0 or (backend.needs_pd and _needs_regularisation(qp.H, d, tol.singular)))
         key = (relax, prox if regularise else None)  # an unregularised QP ignores the proximal weight
         if key in tried:
             continue  # the same QP again
@@ -239,19 +253,18 @@ def solve_level(
             if res.status != Status.OPTIMAL or res.y is None:
                 break
             y = res.y
-            if backend.exact and not regularise and qp.infeasibility(y) <= 1e-12 * (1.0 + np.max(np.abs(y), initial=0.0)):
+            if backend.exact and not regularise and qp.infeasibility(y) <= tol.rounding * (1.0 + np.max(np.abs(y), initial=0.0)):
                 best, certified = y, True  # an active-set vertex; one outside the rows by more than
                 break  # rounding (DAQP accepts 1e-6) is polished like any other answer
-            yp, certified = polish(qp, y, res.duals)
+            yp, certified = polish(qp, y, tol, res.duals)
             best = yp if yp is not None else y
             if certified:
                 break
             centre, y0, active = best[:d], best, None
         if best is not None:
-            note = "" if certified else "optimality not certified (polish failed)"
-            if relax:
-                note = f"retained constraints widened by {relax:g}" + (f"; {note}" if note else "")
-            return LevelOutcome(fs.lift(best[:d]), Status.OPTIMAL, iterations, backend_time, certified, note)
+            note = "" if certified else (f"no KKT certificate after {PROXIMAL_ITERATIONS if regularise else 1} "
+                                         f"{backend.name} solve(s) and polishing; the best point found is kept")
+            return LevelOutcome(fs.lift(best[:d]), Status.OPTIMAL, iterations, backend_time, certified, note, relax)
         if res.status not in retry_on or (res.status == Status.MAX_ITERATIONS and max_iter is not None):
             break  # a backend's own iteration cap is numerical trouble; the user's is a decision
     return LevelOutcome(None, res.status, iterations, backend_time, False, res.message)

@@ -4,13 +4,15 @@ conflicting levels, rank-deficient and redundant rows (manual 2.3).
 Levels are solved in order, each as one QP (:mod:`.level_qp`) over the set of points that
 keep all higher levels optimal (:mod:`.feasible_set`).  After level ``k``:
 
-* its equality rows and its violated inequality rows (``|v_i| > pin_tol (1 + |r_i|)``) are
+* its equality rows and its violated inequality rows (``|v_i| > tol.pin (1 + |r_i|)``) are
   pinned at ``r* = M x*`` (recomputed from ``x*``, never taken from a solver's slack) and
   eliminated from the variables by a null-space basis;
 * its satisfied inequality rows are kept as constraints, relaxed to contain ``x*``.
 
 A level that ``x*`` already satisfies (all violations zero) costs no QP.  When the null
-space is exhausted, lower levels cannot change ``chi`` and are only evaluated.
+space is exhausted, lower levels cannot change ``chi`` and are only evaluated.  The answer
+is ``optimal`` when every level QP was certified, ``uncertified`` otherwise
+(:mod:`.certificate`).
 """
 
 from __future__ import annotations
@@ -22,8 +24,10 @@ import numpy as np
 from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
 from ..core.task import violation
 from .backends.base import Backend
+from .certificate import finish
 from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds
-from .level_qp import LevelRows, guess_codes, solve_level
+from .level_qp import LevelOutcome, LevelRows, guess_codes, solve_level
+from .tolerances import Tolerances
 
 
 def level_rows(level: Level, offset: int) -> LevelRows:
@@ -32,8 +36,9 @@ def level_rows(level: Level, offset: int) -> LevelRows:
     return LevelRows(M, lo, hi, w, np.arange(offset, offset + M.shape[0]))
 
 
-def satisfied(rows: LevelRows, x: np.ndarray, tol: float = 1e-12) -> bool:
-    """Whether every row holds at ``x`` (then the level's optimum, zero, is attained)."""
+def satisfied(rows: LevelRows, x: np.ndarray, tol: float) -> bool:
+    """Whether every row holds at ``x`` to ``tol (1 + |r|)`` (then the level's optimum,
+    zero, is attained)."""
     r = rows.M @ x
     return bool(np.all(np.abs(violation(r, rows.lo, rows.hi)) <= tol * (1.0 + np.abs(r))))
 
@@ -55,7 +60,7 @@ def box_projection(rows: LevelRows, fs: FeasibleSet) -> np.ndarray | None:
     return np.clip(fs.x, lb, ub)
 
 
-def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float, last: bool = False) -> None:
+def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, tol: Tolerances, last: bool = False) -> None:
     """Make the solved level part of the feasible set (see the module docstring); after the
     last level only the point is kept (nothing below needs the null space)."""
     fs.move_to(x)
@@ -63,8 +68,8 @@ def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, pin_tol: float, last:
         return
     r = rows.M @ x
     v = violation(r, rows.lo, rows.hi)
-    pinned = (rows.lo == rows.hi) | (np.abs(v) > pin_tol * (1.0 + np.abs(r)))
-    fs.pin(rows.M[pinned])
+    pinned = (rows.lo == rows.hi) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
+    fs.pin(rows.M[pinned], tol.rank)
     keep = ~pinned
     fs.retain(rows.M[keep], np.minimum(rows.lo, r)[keep], np.maximum(rows.hi, r)[keep],
               rows.origins[keep])
@@ -78,7 +83,7 @@ def solve_lexicographic(
     active_set_guess: ActiveSet | None = None,
     max_iterations: int | None = None,
     time_limit: float | None = None,
-    pin_tol: float = 1e-8,
+    tol: Tolerances,
 ) -> Solution:
     """Solve ``hierarchy`` lexicographically.  ``guess`` is the starting point (among equal
     optima the answer stays close to it); on early termination the answer is the point after
@@ -86,23 +91,24 @@ def solve_lexicographic(
     ``time_limit``."""
     t0 = time.perf_counter()
     fs = FeasibleSet(np.zeros(hierarchy.n) if guess is None else np.array(guess, dtype=float))
-    iterations, backend_time, status, message, certified, notes = 0, 0.0, Status.OPTIMAL, "", 0, {}
+    iterations, backend_time, status, message = 0, 0.0, Status.OPTIMAL, ""
+    outcomes: dict[int, LevelOutcome] = {}
     codes = guess_codes(hierarchy, active_set_guess)
     offset = 0
     for k, level in enumerate(hierarchy.levels):
         rows = level_rows(level, offset)
         offset += rows.M.shape[0]
         x = fs.x
-        if fs.dof > 0 and not satisfied(rows, fs.x):
+        if fs.dof > 0 and not satisfied(rows, fs.x, tol.rounding):
             remaining = None if time_limit is None else time_limit - (time.perf_counter() - t0)
             if remaining is not None and remaining <= 0:
                 status, message = Status.TIME_LIMIT, f"time limit reached before level {k + 1}"
                 break
             x = box_projection(rows, fs)
             if x is not None:
-                adopt(fs, rows, x, pin_tol, last=k == len(hierarchy.levels) - 1)
+                adopt(fs, rows, x, tol, last=k == len(hierarchy.levels) - 1)
                 continue
-            out = solve_level(rows, fs, backend, slot=k, z0=None if guess is None else np.zeros(fs.dof),
+            out = solve_level(rows, fs, backend, tol, slot=k, z0=None if guess is None else np.zeros(fs.dof),
                               guess=codes, max_iter=max_iterations,
                               time_limit=remaining if backend.supports_time_limit else None)
             iterations += out.iterations
@@ -112,12 +118,9 @@ def solve_lexicographic(
                 status = Status.FAILED if out.status == Status.INFEASIBLE else out.status
                 message = f"level {k + 1}: {out.message or out.status.value}"
                 break
-            x, certified = out.x, certified + out.certified
-            if out.message:
-                notes[k + 1] = out.message
-        adopt(fs, rows, x, pin_tol, last=k == len(hierarchy.levels) - 1)
-    return Solution.evaluate(
-        hierarchy, fs.x, status, method="lexicographic", backend=backend.name,
-        time_s=time.perf_counter() - t0, backend_time_s=backend_time, iterations=iterations,
-        message=message, extra={"certified_levels": certified, "notes": notes},
-    )
+            x = out.x
+            outcomes[k + 1] = out
+        adopt(fs, rows, x, tol, last=k == len(hierarchy.levels) - 1)
+    return finish(hierarchy, fs.x, status, tol, outcomes=outcomes, message=message, method="lexicographic",
+                  backend=backend.name, time_s=time.perf_counter() - t0, backend_time_s=backend_time,
+                  iterations=iterations)

@@ -27,26 +27,28 @@ import numpy as np
 from scipy.optimize import nnls
 
 from .qp import EQUALITY, INACTIVE, LOWER, QP, UPPER
+from .tolerances import Tolerances
 
 
-def polish(qp: QP, y: np.ndarray, duals: tuple[np.ndarray, np.ndarray] | None = None, active_tol: float = 1e-7,
-           feas_tol: float = 1e-12, max_rounds: int = 12) -> tuple[np.ndarray | None, bool]:
+def polish(qp: QP, y: np.ndarray, tol: Tolerances, duals: tuple[np.ndarray, np.ndarray] | None = None,
+           max_rounds: int = 12) -> tuple[np.ndarray | None, bool]:
     """``(yp, certified)``: a certified optimum near ``y``, or the best feasible face
     optimum found that is no worse than ``y`` (uncertified), or ``(None, False)``.
 
-    The first working set holds the constraints whose primal gap is below ``active_tol``
+    The first working set holds the constraints whose primal gap is below ``tol.active``
     and, given ``duals`` (multipliers of the lower and upper sides), those whose multiplier
-    exceeds their gap (the usual identification rule for interior-point answers)."""
+    exceeds their gap (the usual identification rule for interior-point answers).  The
+    certificate holds to ``tol.rounding`` (feasibility, stationarity, multiplier signs)."""
     n = qp.n
-    rows, bnds = qp.activation(y, active_tol)
+    rows, bnds = qp.activation(y, tol.active)
     codes = np.concatenate([rows, bnds])
     Call = np.vstack([qp.C, np.eye(n)])
     lo_all, hi_all = np.concatenate([qp.l, qp.lb]), np.concatenate([qp.u, qp.ub])
     if duals is not None:
         r = Call @ y
         with np.errstate(invalid="ignore"):
-            lower = np.isfinite(lo_all) & (duals[0] > np.maximum(r - lo_all, 1e-12))
-            upper = np.isfinite(hi_all) & (duals[1] > np.maximum(hi_all - r, 1e-12))
+            lower = np.isfinite(lo_all) & (duals[0] > np.maximum(r - lo_all, tol.rounding))
+            upper = np.isfinite(hi_all) & (duals[1] > np.maximum(hi_all - r, tol.rounding))
         free = codes == INACTIVE
         codes[free & lower] = LOWER
         codes[free & upper & ~lower] = UPPER
@@ -54,15 +56,15 @@ def polish(qp: QP, y: np.ndarray, duals: tuple[np.ndarray, np.ndarray] | None = 
     scale = 1.0 + max(np.max(np.abs(y), initial=0.0),
                       np.max(np.abs(np.where(np.isfinite(lo_all), lo_all, 0.0)), initial=0.0),
                       np.max(np.abs(np.where(np.isfinite(hi_all), hi_all, 0.0)), initial=0.0))
-    ftol = feas_tol * scale
+    ftol = tol.rounding * scale
     fallback = None
     stat_scale = 1.0 + float(np.max(np.abs(qp.H) @ np.abs(y) + np.abs(qp.g), initial=0.0))
-    stat_tol = 1e-12 * stat_scale * np.sqrt(max(n, 1))  # rounding level of H y + g
+    stat_tol = tol.rounding * stat_scale * np.sqrt(max(n, 1))  # rounding level of H y + g
     for _ in range(max_rounds):
         on = codes != INACTIVE
         Cw = Call[on]
         bw = np.where(codes[on] == LOWER, lo_all[on], hi_all[on])  # EQUALITY: lo == hi
-        sol = _face_optimum(qp.H, qp.g, Cw, bw, y, stat_tol)
+        sol = _face_optimum(qp.H, qp.g, Cw, bw, y, stat_tol, tol)
         if sol is None:
             return fallback, False
         yp, lam, flat = sol
@@ -87,13 +89,13 @@ def polish(qp: QP, y: np.ndarray, duals: tuple[np.ndarray, np.ndarray] | None = 
             codes[block] = UPPER if to_hi[block] <= to_lo[block] else LOWER
             continue
         kinds = codes[on]
-        dual_tol = 1e-12 * (1.0 + np.max(np.abs(lam), initial=0.0))
+        dual_tol = tol.rounding * (1.0 + np.max(np.abs(lam), initial=0.0))
         wrong = ((kinds == UPPER) & (lam < -dual_tol)) | ((kinds == LOWER) & (lam > dual_tol))
         grad = qp.H @ yp + qp.g
         stationary = np.max(np.abs(grad + Cw.T @ lam), initial=0.0) <= stat_tol
         if (stationary and not wrong.any()) or _signed_multipliers_exist(grad, Cw, kinds, stat_tol):
             return yp, True  # KKT: the global optimum (better than an infeasible input, too)
-        if qp.objective(yp) > f_ref + 1e-9 * (1.0 + abs(f_ref)):
+        if qp.objective(yp) > f_ref + tol.descent * (1.0 + abs(f_ref)):
             return fallback, False  # the working set went astray: no better than the input
         fallback = yp
         if not wrong.any():
@@ -104,7 +106,7 @@ def polish(qp: QP, y: np.ndarray, duals: tuple[np.ndarray, np.ndarray] | None = 
     return fallback, False
 
 
-def _face_optimum(H, g, Cw, bw, y0, stat_tol) -> tuple[np.ndarray, np.ndarray, np.ndarray | None] | None:
+def _face_optimum(H, g, Cw, bw, y0, stat_tol, tol: Tolerances) -> tuple[np.ndarray, np.ndarray, np.ndarray | None] | None:
     """``(y, lam, flat)`` for the face of the working set, as the step from ``y0``:
     ``y`` its optimum, ``lam`` the multipliers, ``flat`` a descent direction along which
     the objective has no curvature (then the face has no optimum and ``y`` is only the best
@@ -115,22 +117,22 @@ def _face_optimum(H, g, Cw, bw, y0, stat_tol) -> tuple[np.ndarray, np.ndarray, n
     K[:n, n:] = Cw.T
     K[n:, :n] = Cw
     rhs = np.concatenate([-(H @ y0 + g), bw - Cw @ y0])
-    tol = 1e-9 * (1.0 + np.max(np.abs(rhs), initial=0.0)) * max(1.0, np.max(np.abs(K), initial=0.0))
+    residual_tol = tol.kkt_residual * (1.0 + np.max(np.abs(rhs), initial=0.0)) * max(1.0, np.max(np.abs(K), initial=0.0))
     # The input is near-optimal, so the step to the face optimum is small.  A large step
     # means that K is (nearly) singular and noise was amplified along its near-flat
     # directions: then use the null-space method.
-    small = 1e-3 * (1.0 + np.max(np.abs(y0), initial=0.0))
+    small = tol.polish_step * (1.0 + np.max(np.abs(y0), initial=0.0))
     try:  # LU: cheap and right when K is well conditioned
         sol = np.linalg.solve(K, rhs)
-        if np.all(np.isfinite(sol)) and np.max(np.abs(K @ sol - rhs), initial=0.0) <= tol \
+        if np.all(np.isfinite(sol)) and np.max(np.abs(K @ sol - rhs), initial=0.0) <= residual_tol \
                 and np.max(np.abs(sol[:n]), initial=0.0) <= small:
             return y0 + sol[:n], sol[n:], None
     except np.linalg.LinAlgError:
         pass
-    return _face_optimum_nullspace(H, g, Cw, bw, y0, stat_tol)
+    return _face_optimum_nullspace(H, g, Cw, bw, y0, stat_tol, tol)
 
 
-def _face_optimum_nullspace(H, g, Cw, bw, y0, stat_tol):
+def _face_optimum_nullspace(H, g, Cw, bw, y0, stat_tol, tol: Tolerances):
     """The null-space method: first the step that satisfies the working set (``Cw d =
     bw - Cw y0``, minimum norm, dependent rows dropped by the SVD), then the best step within
     ``null(Cw)`` on the curved directions of the reduced Hessian; on its flat directions
@@ -140,7 +142,7 @@ def _face_optimum_nullspace(H, g, Cw, bw, y0, stat_tol):
     n = g.size
     if Cw.shape[0]:
         U, s, Vt = np.linalg.svd(Cw, full_matrices=True)
-        rank = int(np.sum(s > 1e-10 * max(1.0, s[0])))
+        rank = int(np.sum(s > tol.polish_rank * max(1.0, s[0])))
         d = Vt[:rank].T @ ((U[:, :rank].T @ (bw - Cw @ y0)) / s[:rank])
         N = Vt[rank:].T
     else:
@@ -148,7 +150,7 @@ def _face_optimum_nullspace(H, g, Cw, bw, y0, stat_tol):
     flat = None
     if N.shape[1]:
         ev, Q = np.linalg.eigh(N.T @ H @ N)
-        curved = ev > 1e-13 * max(1.0, float(np.max(np.abs(ev), initial=0.0)))  # flat: zero to rounding
+        curved = ev > tol.flat * max(1.0, float(np.max(np.abs(ev), initial=0.0)))  # flat: zero to rounding
         rg = N.T @ (H @ (y0 + d) + g)  # reduced gradient
         Qc = Q[:, curved]
         d = d - N @ (Qc @ ((Qc.T @ rg) / ev[curved]))
@@ -157,7 +159,7 @@ def _face_optimum_nullspace(H, g, Cw, bw, y0, stat_tol):
             flat = -(N @ (Q[:, ~curved] @ gf))
             flat /= np.max(np.abs(flat))
     y = y0 + d
-    if Cw.shape[0] and np.max(np.abs(Cw @ y - bw)) > 1e-9 * (1.0 + np.max(np.abs(bw))):
+    if Cw.shape[0] and np.max(np.abs(Cw @ y - bw)) > tol.kkt_residual * (1.0 + np.max(np.abs(bw))):
         return None  # the working set is inconsistent
     lam = np.linalg.lstsq(Cw.T, -(H @ y + g), rcond=None)[0] if Cw.shape[0] else np.zeros(0)
     return y, lam, flat

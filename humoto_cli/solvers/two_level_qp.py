@@ -21,11 +21,11 @@ import numpy as np
 from ..core.hierarchy import ActiveSet, Hierarchy, Solution, Status
 from ..core.task import violation
 from .backends.base import Backend
+from .certificate import finish
 from .feasible_set import FeasibleSet
 from .lexicographic import level_rows
-from .level_qp import ATTEMPTS, LevelRows, guess_codes, solve_level
-
-FEAS_TOL = 1e-7
+from .level_qp import LevelOutcome, LevelRows, guess_codes, solve_level
+from .tolerances import Tolerances
 
 
 def _hard_violation(rows: LevelRows, x: np.ndarray) -> float:
@@ -42,7 +42,9 @@ def solve_two_level_qp(
     active_set_guess: ActiveSet | None = None,
     max_iterations: int | None = None,
     time_limit: float | None = None,
+    tol: Tolerances,
 ) -> Solution:
+    """Solve the two-level ``hierarchy`` as one QP (see the module docstring)."""
     if len(hierarchy.levels) != 2:
         raise ValueError(f"method 'qp' needs exactly two levels, the hierarchy has {len(hierarchy.levels)}")
     t0 = time.perf_counter()
@@ -66,25 +68,25 @@ def solve_two_level_qp(
     def level_1_feasible() -> bool | None:
         """Whether level 1 can hold, from its least-violation point (None: that solve failed)."""
         if not least_violation:
-            out = account(solve_level(hard, FeasibleSet(np.zeros(n)), backend, slot=1))
+            out = account(solve_level(hard, FeasibleSet(np.zeros(n)), backend, tol, slot=1))
             least_violation.append(out.x if out.status == Status.OPTIMAL else None)
         x1 = least_violation[0]
-        return None if x1 is None else _hard_violation(hard, x1) <= FEAS_TOL
+        return None if x1 is None else _hard_violation(hard, x1) <= tol.hard
 
     status, message = Status.OPTIMAL, ""
+    outcomes: dict[int, LevelOutcome] = {}
     x = x0
-    if eq.any() and np.max(np.abs(E @ x0 - e) / (1.0 + np.abs(e))) > FEAS_TOL:
+    if eq.any() and np.max(np.abs(E @ x0 - e) / (1.0 + np.abs(e))) > tol.hard:
         status, message = Status.INFEASIBLE, "the equalities of level 1 are inconsistent"
     else:
         fs = FeasibleSet(x0)
-        fs.pin(E)
+        fs.pin(E, tol.rank)
         fs.retain(hard.M[~eq], hard.lo[~eq], hard.hi[~eq], hard.origins[~eq])
         z0 = None if guess is None else (start - x0 if fs.Z is None else fs.Z.T @ (start - x0))
-        rungs = tuple(a for a in ATTEMPTS if a[0] == 0.0)  # never widen level 1
 
-        def solve(retry_on):
-            return account(solve_level(objective, fs, backend, slot=0, z0=z0, guess=codes,
-                                       max_iter=max_iterations, time_limit=time_limit, attempts=rungs,
+        def solve(retry_on):  # level 1 is never widened
+            return account(solve_level(objective, fs, backend, tol, slot=0, z0=z0, guess=codes,
+                                       max_iter=max_iterations, time_limit=time_limit, widen=False,
                                        retry_on=retry_on))
 
         out = solve((Status.FAILED,))
@@ -95,7 +97,8 @@ def solve_two_level_qp(
         status, message = out.status, out.message
         if out.status == Status.OPTIMAL:
             x = out.x
-            if _hard_violation(hard, x) > FEAS_TOL:
+            outcomes[2] = out
+            if _hard_violation(hard, x) > tol.hard:
                 status, message = Status.FAILED, "the backend's answer violates level 1"
     if status != Status.OPTIMAL:
         feasible = level_1_feasible()
@@ -103,4 +106,4 @@ def solve_two_level_qp(
             status, message, x = Status.INFEASIBLE, "level 1 is infeasible", least_violation[0]
         elif status == Status.INFEASIBLE:
             status, message = Status.FAILED, f"backend reported infeasible, but level 1 is feasible ({message})"
-    return Solution.evaluate(hierarchy, x, status, time_s=time.perf_counter() - t0, message=message, **info)
+    return finish(hierarchy, x, status, tol, outcomes=outcomes, message=message, time_s=time.perf_counter() - t0, **info)

@@ -12,12 +12,12 @@ import math
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PositiveInt, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PositiveInt, field_validator, model_validator
 
 from ..core.hierarchy import Hierarchy
 from ..core.task import Level, Task, WeightedTask
 from ..errors import Diagnostic, SpecError
-from ..solvers import BACKEND_NAMES, METHODS
+from ..solvers import BACKEND_NAMES, METHODS, backend_name_error
 from .yaml_loader import Document
 
 Number = float  # +-inf allowed (.inf / -.inf in YAML); NaN is rejected by check()
@@ -74,10 +74,32 @@ Entry = Annotated[WeightedEntry, BeforeValidator(_entry, json_schema_input_type=
 
 
 class SolverSpec(Strict):
+    """The method and the backend.  ``backend`` is a native backend, ``cvxpy`` /
+    ``cvxpy:SOLVER`` (any solver cvxpy knows, default CLARABEL) or ``qpsolvers:SOLVER`` (any
+    solver qpsolvers knows); ``options`` are settings passed to that library's solver as
+    they are (e.g. ``{eps_abs: 1e-9}`` for OSQP)."""
+
     method: Literal[tuple(METHODS)] = "lexicographic"  # type: ignore[valid-type]
-    backend: Literal[BACKEND_NAMES] = "daqp"  # type: ignore[valid-type]
+    backend: str = Field("daqp", description=f"{' | '.join(BACKEND_NAMES)} | cvxpy[:SOLVER] | qpsolvers:SOLVER",
+                         json_schema_extra={"pattern": f"^({'|'.join(BACKEND_NAMES)}|cvxpy(:.+)?|qpsolvers:.+)$"})
+    options: dict[str, Union[bool, int, float, str]] | None = Field(
+        None, description="settings of the cvxpy or qpsolvers solver, passed as they are")
     max_iterations: PositiveInt | None = None
     time_limit: float | None = Field(None, gt=0, description="seconds")
+
+    @field_validator("backend")
+    @classmethod
+    def _known_backend(cls, name: str) -> str:
+        error = backend_name_error(name)
+        if error:
+            raise ValueError(error)
+        return name
+
+    @model_validator(mode="after")
+    def _options_for_libraries(self) -> SolverSpec:
+        if self.options and self.backend.partition(":")[0] not in ("cvxpy", "qpsolvers"):
+            raise ValueError(f"'options' are for the cvxpy and qpsolvers backends, not {self.backend!r}")
+        return self
 
 
 class ProblemSpec(Strict):

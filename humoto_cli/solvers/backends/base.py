@@ -12,6 +12,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from ..qp import QP, QPResult
+from ..tolerances import DEFAULT_TOLERANCES, Tolerances
 
 #: A large finite stand-in for infinity, for backends that do not take ``inf``.
 BIG = 1e20
@@ -24,12 +25,16 @@ def finite(b: np.ndarray, big: float = BIG) -> np.ndarray:
 
 class Backend(ABC):
     """A QP solver.  ``exact``: an active-set method whose optimal points are exact to
-    rounding; ``needs_pd``: the Hessian must be positive definite."""
+    rounding; ``needs_pd``: the Hessian must be positive definite.  A failed solve's
+    :attr:`QPResult.message` says in words what the library reported (and its own code)."""
 
     name: str = ""
     exact: bool = False
     needs_pd: bool = False
     supports_time_limit: bool = False
+
+    def __init__(self, tolerances: Tolerances = DEFAULT_TOLERANCES) -> None:
+        self.tolerances = tolerances
 
     @abstractmethod
     def solve(
@@ -45,3 +50,23 @@ class Backend(ABC):
         """Solve ``qp``.  ``y0`` is a solution guess, ``active`` an active-set guess
         (activation codes of the general rows and of the bounds); backends use what they
         can and ignore the rest.  ``time_limit`` in seconds."""
+
+
+def silence_highs_banner() -> None:
+    """HiGHS prints a banner on stdout (which is for results: ``hmt solve --json``) when the
+    process makes its first ``Highs`` object; make that first one here with file descriptor
+    1 pointed at /dev/null."""
+    import os
+    import sys
+
+    import highspy
+
+    sys.stdout.flush()
+    saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)

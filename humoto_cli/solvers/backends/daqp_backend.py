@@ -11,12 +11,24 @@ import numpy as np
 
 from ...core.hierarchy import Status
 from ..qp import LOWER, QP, QPResult, UPPER
+from ..tolerances import DEFAULT_TOLERANCES
 from .base import Backend, finite
 
-# DAQP constraint-sense bits and exit flags (daqp/include/constants.h)
+# DAQP constraint-sense bits and exit flags (daqp/include/constants.h; -7 measured with
+# settings time_limit)
 _ACTIVE, _LOWER, _IMMUTABLE = 1, 2, 4
 _EXITFLAGS = {-1: Status.INFEASIBLE, -4: Status.MAX_ITERATIONS, -7: Status.TIME_LIMIT}
+_WORDS = {
+    2: "soft optimal", 1: "optimal", -1: "infeasible", -2: "cycling detected", -3: "unbounded",
+    -4: "iteration limit reached", -5: "non-convex (the Hessian is not positive definite)",
+    -6: "overdetermined initial working set", -7: "time limit reached",
+}
 _DAQP_INF = 1e30
+
+
+def exitflag_words(flag: int) -> str:
+    """DAQP's exit flag in words, with the flag: ``iteration limit reached (exitflag -4)``."""
+    return f"{_WORDS.get(flag, 'unknown exit')} (exitflag {flag})"
 
 
 class DaqpBackend(Backend):
@@ -25,7 +37,8 @@ class DaqpBackend(Backend):
     needs_pd = True
     supports_time_limit = True
 
-    def __init__(self) -> None:
+    def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
+        super().__init__(tolerances)
         self._models: dict[int, tuple[daqp.Model, tuple[int, int], np.ndarray]] = {}
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
@@ -63,7 +76,7 @@ class DaqpBackend(Backend):
             flag, _ = model.setup(qp.H, qp.g, C, bu, bl, sense, **kw)
         if flag < 0:
             self._models.pop(slot, None)
-            return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"daqp setup failed (exitflag {flag})")
+            return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"daqp setup failed: {exitflag_words(flag)}")
         self._models[slot] = (model, (n, m), eq)
         x, _, exitflag, info = model.solve()
         dt = time.perf_counter() - t0
@@ -71,4 +84,4 @@ class DaqpBackend(Backend):
             return QPResult(np.array(x), Status.OPTIMAL, int(info["iterations"]), dt)
         self._models.pop(slot, None)  # do not warm start from a failed working set
         status = _EXITFLAGS.get(exitflag, Status.FAILED)
-        return QPResult(None, status, int(info["iterations"]), dt, f"daqp exitflag {exitflag}")
+        return QPResult(None, status, int(info["iterations"]), dt, f"daqp: {exitflag_words(exitflag)}")

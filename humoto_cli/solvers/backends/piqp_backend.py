@@ -11,6 +11,7 @@ import piqp
 
 from ...core.hierarchy import Status
 from ..qp import QP, QPResult
+from ..tolerances import DEFAULT_TOLERANCES
 from .base import Backend
 
 _STATUS = {
@@ -18,12 +19,19 @@ _STATUS = {
     piqp.PIQP_MAX_ITER_REACHED: Status.MAX_ITERATIONS,
     piqp.PIQP_PRIMAL_INFEASIBLE: Status.INFEASIBLE,
 }
+_WORDS = {
+    piqp.PIQP_SOLVED: "solved", piqp.PIQP_MAX_ITER_REACHED: "iteration limit reached",
+    piqp.PIQP_PRIMAL_INFEASIBLE: "primal infeasible", piqp.PIQP_DUAL_INFEASIBLE: "dual infeasible",
+    piqp.PIQP_NUMERICS: "numerical problems", piqp.PIQP_UNSOLVED: "unsolved",
+    piqp.PIQP_INVALID_SETTINGS: "invalid settings",
+}
 
 
 class PiqpBackend(Backend):
     name = "piqp"
 
-    def __init__(self, eps: float = 1e-9) -> None:
+    def __init__(self, tolerances=DEFAULT_TOLERANCES, eps: float = 1e-9) -> None:
+        super().__init__(tolerances)
         self.eps = eps
         self._solvers: dict[int, tuple[piqp.DenseSolver, tuple]] = {}
 
@@ -50,7 +58,7 @@ class PiqpBackend(Backend):
         dt = time.perf_counter() - t0
         mapped = _STATUS.get(status, Status.FAILED)
         if mapped != Status.OPTIMAL:
-            return QPResult(None, mapped, iterations, dt, f"piqp {status}")
+            return QPResult(None, mapped, iterations, dt, f"piqp: {_WORDS.get(status, str(status))} ({status.name})")
         res = solver.result
         z_lo, z_hi = np.zeros(qp.m + qp.n), np.zeros(qp.m + qp.n)
         z_lo[:qp.m][~eq], z_hi[:qp.m][~eq] = res.z_l, res.z_u

@@ -18,6 +18,7 @@ import proxsuite
 
 from ...core.hierarchy import Status
 from ..qp import QP, QPResult
+from ..tolerances import DEFAULT_TOLERANCES
 from .base import Backend, finite
 
 _out = proxsuite.proxqp.QPSolverOutput
@@ -26,12 +27,19 @@ _STATUS = {
     _out.PROXQP_MAX_ITER_REACHED: Status.MAX_ITERATIONS,
     _out.PROXQP_PRIMAL_INFEASIBLE: Status.INFEASIBLE,
 }
+_WORDS = {
+    _out.PROXQP_SOLVED: "solved", _out.PROXQP_MAX_ITER_REACHED: "iteration limit reached",
+    _out.PROXQP_PRIMAL_INFEASIBLE: "primal infeasible", _out.PROXQP_DUAL_INFEASIBLE: "dual infeasible",
+    _out.PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE: "only a closest primal-feasible point, which violates the constraints",
+    _out.PROXQP_NOT_RUN: "not run",
+}
 
 
 class ProxsuiteBackend(Backend):
     name = "proxsuite"
 
-    def __init__(self, eps: float = 1e-9) -> None:
+    def __init__(self, tolerances=DEFAULT_TOLERANCES, eps: float = 1e-9) -> None:
+        super().__init__(tolerances)
         self.eps = eps
         self._solvers: dict[int, tuple[object, tuple]] = {}
 
@@ -67,9 +75,10 @@ class ProxsuiteBackend(Backend):
             scale = 1.0 + float(np.max(np.abs(res.x), initial=0.0))
             # nearly feasible is enough: the cascade polishes it onto the constraints exactly
             # (ProxQP's closest-feasible answers vary from run to run by ~1e-7)
-            mapped = Status.OPTIMAL if qp.infeasibility(np.array(res.x)) <= 1e-5 * scale else Status.INFEASIBLE
+            near = qp.infeasibility(np.array(res.x)) <= self.tolerances.closest_feasible * scale
+            mapped = Status.OPTIMAL if near else Status.INFEASIBLE
         if mapped != Status.OPTIMAL:
-            return QPResult(None, mapped, int(res.info.iter), dt, f"proxsuite {res.info.status}")
+            return QPResult(None, mapped, int(res.info.iter), dt, f"proxsuite: {_WORDS.get(res.info.status, str(res.info.status))} ({res.info.status.name})")
         # z: one multiplier per inequality row then per bound; > 0 upper side, < 0 lower side
         z = np.zeros(qp.m + qp.n)
         z[:qp.m][~eq] = res.z[:n_in]

@@ -12,6 +12,7 @@ import numpy as np
 
 from ...core.hierarchy import Status
 from ..qp import QP, QPResult
+from ..tolerances import DEFAULT_TOLERANCES
 from .base import Backend
 
 
@@ -20,7 +21,8 @@ class QuadprogBackend(Backend):
     exact = True
     needs_pd = True
 
-    def __init__(self) -> None:
+    def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
+        super().__init__(tolerances)
         import quadprog  # noqa: F401  (fails early with ImportError when the extra is missing)
 
         self._solve_qp = quadprog.solve_qp

@@ -1,0 +1,59 @@
+"""What a solve's answer is: the status, its certificate and its warnings.
+
+Both methods end here.  A solve that completed is ``optimal`` only when every level solved
+by a QP is certified (exact by construction, or a KKT certificate from the polish);
+otherwise it is ``uncertified``, with the levels and reasons.  Warnings say what a
+certified answer still depends on: retained rows widened for a backend
+(:attr:`Tolerances.widening`), and levels whose weights span more than double precision
+resolves (:attr:`Tolerances.weight_ratio`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.hierarchy import Hierarchy, Solution, Status
+from .level_qp import LevelOutcome
+from .tolerances import Tolerances
+
+
+def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances, *,
+           outcomes: dict[int, LevelOutcome], message: str = "", **info) -> Solution:
+    """The :class:`Solution` at ``x``; ``outcomes``: level number (from 1) -> the outcome of
+    its QP, for the levels that needed one."""
+    uncertified = {k: o for k, o in outcomes.items() if not o.certified}
+    reason = "; ".join(f"level {k}: {o.message}" for k, o in uncertified.items())
+    if status == Status.OPTIMAL and uncertified:
+        status = Status.UNCERTIFIED
+        message = message or reason
+    elif status != Status.OPTIMAL:
+        reason = message or status.value
+    widened = {k: o.widening for k, o in outcomes.items() if o.widening > 0}
+    warnings = [f"level {k}: the retained rows of the levels above were widened by {w:g} (relative) "
+                f"for the backend; they hold to within that" for k, w in widened.items()]
+    solution = Solution.evaluate(hierarchy, x, status, active_tol=tol.report_active, message=message,
+                                 uncertified_reason=reason, widening=max(widened.values(), default=0.0),
+                                 warnings=warnings, **info)
+    solution.warnings.extend(weight_warnings(hierarchy, solution, tol.weight_ratio))
+    return solution
+
+
+def weight_warnings(hierarchy: Hierarchy, solution: Solution, ratio: float) -> list[str]:
+    """A warning for each level whose effective row weights ``w_i |M_i|^2`` span more than
+    ``ratio``, over the rows that shape its optimum at the answer: equality rows and
+    violated inequality rows (satisfied inequality rows add neither cost nor gradient, so
+    their weights do not matter)."""
+    out = []
+    for k, (level, result) in enumerate(zip(hierarchy.levels, solution.levels), start=1):
+        if result.objective == 0.0:
+            continue  # every row holds: the weights decide nothing
+        M, lo, hi, w = level.stacked
+        v = np.concatenate([t.violation for t in result.tasks.values()])
+        shaping = (lo == hi) | (v != 0)
+        eff = w[shaping] * np.einsum("ij,ij->i", M[shaping], M[shaping])
+        eff = eff[eff > 0]
+        if eff.size and eff.max() > ratio * eff.min():
+            out.append(f"level {k}: its weights (w |row|^2) span {eff.max() / eff.min():.1e}, beyond the {ratio:.0e} "
+                       f"that double precision resolves: its small-weight tasks may be solved inexactly "
+                       f"(put them on a lower level)")
+    return out
