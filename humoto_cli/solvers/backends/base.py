@@ -7,7 +7,10 @@ instead of being set up anew.
 
 from __future__ import annotations
 
+import os
+import sys
 from abc import ABC, abstractmethod
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -52,20 +55,16 @@ class Backend(ABC):
         can and ignore the rest.  ``time_limit`` in seconds."""
 
 
-def silence_highs_banner() -> None:
-    """HiGHS prints a banner on stdout (which is for results: ``hmt solve --json``) when the
-    process makes its first ``Highs`` object; make that first one here with file descriptor
-    1 pointed at /dev/null."""
-    import os
-    import sys
-
-    import highspy
-
+@contextmanager
+def stdout_silenced():
+    """File descriptor 1 pointed at /dev/null for the duration: some solver libraries print
+    from C on stdout (HiGHS's banner, OSQP's polish notes), which is for results
+    (``hmt solve --json``)."""
     sys.stdout.flush()
     saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
     try:
         os.dup2(null, 1)
-        highspy.Highs()
+        yield
     finally:
         os.dup2(saved, 1)
         os.close(saved)

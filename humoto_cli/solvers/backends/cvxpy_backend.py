@@ -11,6 +11,7 @@ answer is polished and certified (or reported uncertified) like any other.
 from __future__ import annotations
 
 import time
+import warnings
 
 import cvxpy as cp
 import numpy as np
@@ -18,7 +19,7 @@ import numpy as np
 from ...core.hierarchy import Status
 from ..qp import QP, QPResult
 from ..tolerances import DEFAULT_TOLERANCES
-from .base import Backend, silence_highs_banner
+from .base import Backend, stdout_silenced
 
 _STATUS = {
     cp.OPTIMAL: Status.OPTIMAL,
@@ -41,9 +42,6 @@ class CvxpyBackend(Backend):
         self.solver, self.options = solver, dict(options or {})
         self.name = f"cvxpy:{solver}"
         self.supports_time_limit = solver in _TIME_OPTION
-        if solver == "HIGHS":
-            silence_highs_banner()
-
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         y = cp.Variable(qp.n)
         objective = 0.5 * cp.quad_form(y, cp.psd_wrap(0.5 * (qp.H + qp.H.T))) + qp.g @ y
@@ -65,7 +63,9 @@ class CvxpyBackend(Backend):
         prob = cp.Problem(cp.Minimize(objective), cons)
         t0 = time.perf_counter()
         try:
-            prob.solve(solver=self.solver, **options)
+            with warnings.catch_warnings(), stdout_silenced():  # reported here, not printed
+                warnings.simplefilter("ignore")
+                prob.solve(solver=self.solver, **options)
         except cp.SolverError as exc:
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"{self.name}: solver error: {exc}")
         except (TypeError, ValueError) as exc:  # an option the solver does not take

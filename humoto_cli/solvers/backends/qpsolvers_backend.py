@@ -19,7 +19,7 @@ import qpsolvers
 from ...core.hierarchy import Status
 from ..qp import QP, QPResult
 from ..tolerances import DEFAULT_TOLERANCES
-from .base import Backend, silence_highs_banner
+from .base import Backend, stdout_silenced
 
 #: the names the solvers give to an iteration and a time limit
 _ITERATION_OPTION = {"osqp": "max_iter", "clarabel": "max_iter", "proxqp": "max_iter", "piqp": "max_iter",
@@ -27,8 +27,10 @@ _ITERATION_OPTION = {"osqp": "max_iter", "clarabel": "max_iter", "proxqp": "max_
 _TIME_OPTION = {"osqp": "time_limit", "clarabel": "time_limit", "highs": "time_limit", "scs": "time_limit_secs"}
 #: solvers that need a positive definite Hessian (hmt regularises singular levels for them)
 _NEEDS_PD = {"quadprog", "daqp"}
-#: options without which a solver writes to stdout (which is for results)
-_QUIET = {"highs": {"output_flag": False}}
+#: default options (the caller's options win): HiGHS quiet, and its QP active-set method
+#: capped (it can cycle for ever on degenerate level QPs; measured on a random hierarchy,
+#: where the capped call fails in 0.7 s and the regularised retry solves it)
+_DEFAULT_OPTIONS = {"highs": {"output_flag": False, "qp_iteration_limit": 10000}}
 
 
 def library_status(solution) -> str:
@@ -71,13 +73,10 @@ class QpsolversBackend(Backend):
         if solver not in qpsolvers.available_solvers:
             raise ImportError(f"qpsolvers has no installed solver {solver!r} "
                               f"(installed: {', '.join(sorted(qpsolvers.available_solvers))})")
-        self.solver, self.options = solver, {**_QUIET.get(solver, {}), **(options or {})}
+        self.solver, self.options = solver, {**_DEFAULT_OPTIONS.get(solver, {}), **(options or {})}
         self.name = f"qpsolvers:{solver}"
         self.needs_pd = solver in _NEEDS_PD
         self.supports_time_limit = solver in _TIME_OPTION
-        if solver == "highs":
-            silence_highs_banner()
-
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         eq = qp.l == qp.u
         fu, fl = np.flatnonzero(~eq & np.isfinite(qp.u)), np.flatnonzero(~eq & np.isfinite(qp.l))
@@ -93,8 +92,8 @@ class QpsolversBackend(Backend):
             options[_TIME_OPTION[self.solver]] = float(time_limit)
         t0 = time.perf_counter()
         try:
-            with warnings.catch_warnings():  # qpsolvers warns on conversions and failures: we report
-                warnings.simplefilter("ignore")
+            with warnings.catch_warnings(), stdout_silenced():  # qpsolvers warns on conversions and
+                warnings.simplefilter("ignore")  # failures (reported here); some solvers print
                 solution = qpsolvers.solve_problem(problem, solver=self.solver, **options)
         except Exception as exc:  # noqa: BLE001  (a solver library's own exception types vary)
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"{self.name}: {exc}")
