@@ -134,16 +134,28 @@ def test_daqp_exit_flags_are_words(tmp_path):
     assert "not solved: status max_iterations: daqp: iteration limit reached (exitflag -4)" in r.stderr
 
 
+def polytope(n: int = 200, m: int = 600, seed: int = 5) -> Hierarchy:
+    """Level 1: 600 random rows |G x| <= 1 (they hold at the start, x = 0: no QP); level 2:
+    x near a far target, whose optimum has hundreds of active rows (DAQP: ~650 iterations,
+    ~50 ms; Clarabel and OSQP: ~100 ms of setup alone)."""
+    rng = np.random.default_rng(seed)
+    G = rng.standard_normal((m, n))
+    return Hierarchy.build({"x": n}, [[Task("rows", G, -1.0, 1.0)], [Task.equality("target", np.eye(n), 10 * rng.standard_normal(n))]])
+
+
 @pytest.mark.parametrize("backend,words", [("daqp", "daqp: time limit reached (exitflag -7)"),
                                            ("clarabel", "clarabel: time limit reached"),
                                            ("qpsolvers:osqp", "qpsolvers:osqp: run time limit reached")])
 def test_a_time_limit_hit_inside_a_backend_call(backend, words):
-    """n = 300: level 1 (the box) holds at the start, level 2's QP takes the backend ~10 ms;
-    with 2 ms for the whole solve the limit runs out inside that call: status time_limit,
-    the backend's words, and the point after level 1 (the start)."""
-    h = boxed_least_squares(n=300)
-    s = Solver("lexicographic", backend).solve(h, time_limit=2e-3)
+    """With 10 ms for the whole solve, the limit runs out inside level 2's backend call:
+    status time_limit, the backend's words, the point after level 1 (the start), and a
+    warning when the backend overran the limit (Clarabel and OSQP check it only after
+    their setup)."""
+    limit = 0.01
+    s = Solver("lexicographic", backend).solve(polytope(), time_limit=limit)
     assert s.status.value == "time_limit" and not s.certified
     assert s.message == f"level 2: {words}"
     assert s.objectives[0] == 0.0
-    np.testing.assert_array_equal(s.chi, np.zeros(300))
+    np.testing.assert_array_equal(s.chi, np.zeros(200))
+    overran = [w for w in s.warnings if "beyond its time limit" in w]
+    assert bool(overran) == (s.time_s > limit)

@@ -18,9 +18,10 @@ from .tolerances import Tolerances
 
 
 def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances, *,
-           outcomes: dict[int, LevelOutcome], message: str = "", **info) -> Solution:
+           outcomes: dict[int, LevelOutcome], time_limit: float | None, message: str = "", **info) -> Solution:
     """The :class:`Solution` at ``x``; ``outcomes``: level number (from 1) -> the outcome of
-    its QP, for the levels that needed one."""
+    its QP, for the levels that needed one.  A solve that took longer than ``time_limit``
+    (backends check their limit while iterating, not while setting up) gets a warning."""
     uncertified = {k: o for k, o in outcomes.items() if not o.certified}
     reason = "; ".join(f"level {k}: {o.message}" for k, o in uncertified.items())
     if status == Status.OPTIMAL and uncertified:
@@ -31,6 +32,9 @@ def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances,
     widened = {k: o.widening for k, o in outcomes.items() if o.widening > 0}
     warnings = [f"level {k}: the retained rows of the levels above were widened by {w:g} (relative) "
                 f"for the backend; they hold to within that" for k, w in widened.items()]
+    if time_limit is not None and info["time_s"] > time_limit:
+        warnings.append(f"the solve took {info['time_s']:.3g} s, beyond its time limit of {time_limit:g} s "
+                        f"(backends check their limit while iterating, not while setting up)")
     solution = Solution.evaluate(hierarchy, x, status, active_tol=tol.report_active, message=message,
                                  uncertified_reason=reason, widening=max(widened.values(), default=0.0),
                                  warnings=warnings, **info)

@@ -121,6 +121,7 @@ def solve_lexicographic(
             x = out.x
             outcomes[k + 1] = out
         adopt(fs, rows, x, tol, last=k == len(hierarchy.levels) - 1)
-    return finish(hierarchy, fs.x, status, tol, outcomes=outcomes, message=message, method="lexicographic",
+    return finish(hierarchy, fs.x, status, tol, outcomes=outcomes, time_limit=time_limit, message=message,
+                  method="lexicographic",
                   backend=backend.name, time_s=time.perf_counter() - t0, backend_time_s=backend_time,
                   iterations=iterations)

@@ -106,4 +106,5 @@ def solve_two_level_qp(
             status, message, x = Status.INFEASIBLE, "level 1 is infeasible", least_violation[0]
         elif status == Status.INFEASIBLE:
             status, message = Status.FAILED, f"backend reported infeasible, but level 1 is feasible ({message})"
-    return finish(hierarchy, x, status, tol, outcomes=outcomes, message=message, time_s=time.perf_counter() - t0, **info)
+    return finish(hierarchy, x, status, tol, outcomes=outcomes, time_limit=time_limit, message=message,
+                  time_s=time.perf_counter() - t0, **info)

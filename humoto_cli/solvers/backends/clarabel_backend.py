@@ -65,8 +65,8 @@ class ClarabelBackend(Backend):
         self.eps = eps
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
-        P, q, A, b, cones, (rows, upper), n_eq = conic_form(qp)
         t0 = time.perf_counter()
+        P, q, A, b, cones, (rows, upper), n_eq = conic_form(qp)
         iterations = 0
         # a relative duality gap of eps leaves eps*|f| on the table, which a lower level of a
         # hierarchy can turn into a large difference: ask for a tight gap, loosen while it
