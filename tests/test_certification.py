@@ -3,6 +3,7 @@ widenings and weight ratios beyond double precision as warnings, backend statuse
 time limits hit inside a backend call."""
 
 import dataclasses
+import gc
 import json
 
 import numpy as np
@@ -20,25 +21,25 @@ from reference_cache import reference_b
 from test_hot_start_and_limits import boxed_least_squares
 
 
-class ReportsZero(Backend):
-    """A backend that calls ``y = 0`` optimal.  On a least-squares level whose optimum has
-    many active bounds (more than the polish's 12 working-set changes reach from none) the
-    polish finds no certificate for it."""
+class ReportsUnconstrained(Backend):
+    """A backend that calls the unconstrained minimiser of every QP optimal.  On a
+    least-squares level under a box it violates the box, and every feasible working set the
+    polish reaches is worse than it: no certificate can be had."""
 
-    name = "reports-zero"
+    name = "reports-unconstrained"
 
     def solve(self, qp, **_):
-        return QPResult(np.zeros(qp.n), Status.OPTIMAL, 1)
+        return QPResult(np.linalg.lstsq(qp.H, -qp.g, rcond=None)[0], Status.OPTIMAL, 1)
 
 
 def test_an_answer_without_certificate_is_not_optimal():
     h = boxed_least_squares()
-    s = Solver("lexicographic", ReportsZero()).solve(h)
+    s = Solver("lexicographic", ReportsUnconstrained()).solve(h)
     good = Solver("lexicographic", "daqp").solve(h)
     assert good.certified and good.status.value == "optimal"
     assert s.status.value == "uncertified" and not s.certified
     assert s.uncertified_reason.startswith("level 2: no KKT certificate")
-    assert s.objectives[1] > good.objectives[1] * (1 + 1e-3)  # it really is not the optimum
+    assert s.objectives[0] > 1e-3  # it really is not the lexicographic optimum: the box is violated
     out = s.to_json()
     assert out["status"] == "uncertified"
     assert out["solver"]["certified"] is False and out["solver"]["uncertified_reason"] == s.uncertified_reason
@@ -48,7 +49,7 @@ def test_an_answer_without_certificate_is_not_optimal():
 def test_the_cli_warns_and_exits_3_on_an_uncertified_answer(tmp_path, monkeypatch):
     import humoto_cli.solvers as solvers
 
-    monkeypatch.setattr(solvers, "make_backend", lambda *a, **k: ReportsZero())
+    monkeypatch.setattr(solvers, "make_backend", lambda *a, **k: ReportsUnconstrained())
     n = 40
     rng = np.random.default_rng(3)
     A, b = rng.standard_normal((n, n)), 5 * rng.standard_normal(n)
@@ -134,10 +135,10 @@ def test_daqp_exit_flags_are_words(tmp_path):
     assert "not solved: status max_iterations: daqp: iteration limit reached (exitflag -4)" in r.stderr
 
 
-def polytope(n: int = 200, m: int = 600, seed: int = 5) -> Hierarchy:
-    """Level 1: 600 random rows |G x| <= 1 (they hold at the start, x = 0: no QP); level 2:
-    x near a far target, whose optimum has hundreds of active rows (DAQP: ~650 iterations,
-    ~50 ms; Clarabel and OSQP: ~100 ms of setup alone)."""
+def polytope(n: int = 300, m: int = 900, seed: int = 5) -> Hierarchy:
+    """Level 1: 900 random rows |G x| <= 1 (they hold at the start, x = 0: no QP; adopting
+    them as retained rows takes 2-12 ms); level 2: x near a far target, whose optimum has
+    hundreds of active rows (DAQP: ~1000 iterations, ~200 ms; Clarabel and OSQP: longer)."""
     rng = np.random.default_rng(seed)
     G = rng.standard_normal((m, n))
     return Hierarchy.build({"x": n}, [[Task("rows", G, -1.0, 1.0)], [Task.equality("target", np.eye(n), 10 * rng.standard_normal(n))]])
@@ -147,15 +148,31 @@ def polytope(n: int = 200, m: int = 600, seed: int = 5) -> Hierarchy:
                                            ("clarabel", "clarabel: time limit reached"),
                                            ("qpsolvers:osqp", "qpsolvers:osqp: run time limit reached")])
 def test_a_time_limit_hit_inside_a_backend_call(backend, words):
-    """With 10 ms for the whole solve, the limit runs out inside level 2's backend call:
+    """With 30 ms for the whole solve, the limit runs out inside level 2's backend call:
     status time_limit, the backend's words, the point after level 1 (the start), and a
     warning when the backend overran the limit (Clarabel and OSQP check it only after
     their setup)."""
-    limit = 0.01
-    s = Solver("lexicographic", backend).solve(polytope(), time_limit=limit)
+    limit, h, solver = 0.03, polytope(), Solver("lexicographic", backend)
+    gc.collect()  # a full collection (~30 ms after the suite's allocations) must not fall before level 2
+    gc.disable()
+    try:
+        s = solver.solve(h, time_limit=limit)
+    finally:
+        gc.enable()
     assert s.status.value == "time_limit" and not s.certified
     assert s.message == f"level 2: {words}"
     assert s.objectives[0] == 0.0
-    np.testing.assert_array_equal(s.chi, np.zeros(200))
+    np.testing.assert_array_equal(s.chi, np.zeros(300))
     overran = [w for w in s.warnings if "beyond its time limit" in w]
     assert bool(overran) == (s.time_s > limit)
+
+
+def test_the_cli_prints_warnings_on_stderr(tmp_path):
+    spec = ("kind: problem\nvariables: {x: 2}\ntasks:\n  free: {terms: {x: [[1, 1]]}, upper: 10}\n"
+            "  heavy: {terms: {x: [[1, 0]]}, equals: 1}\n  light: {terms: {x: [[1, 0], [0, 1]]}, equals: [3, 4]}\n"
+            "hierarchy:\n  - [free]\n  - [{task: heavy, weight: 1.0e+7}, {task: light, weight: 1.0e-7}]\n")
+    r = hmt("solve", str(write(tmp_path, spec)), "--json")
+    out = json.loads(r.stdout)
+    assert out["solver"]["warnings"] and out["solver"]["warnings"][0].startswith("level 2: its weights")
+    assert f"warning: {out['solver']['warnings'][0]}" in r.stderr.splitlines()
+    assert out["status"] == "optimal" and r.exit_code == 0  # certified to rounding: a warning, not a failure

@@ -31,14 +31,17 @@ from .tolerances import Tolerances
 
 
 def polish(qp: QP, y: np.ndarray, tol: Tolerances, duals: tuple[np.ndarray, np.ndarray] | None = None,
-           max_rounds: int = 12) -> tuple[np.ndarray | None, bool]:
+           max_rounds: int | None = None) -> tuple[np.ndarray | None, bool]:
     """``(yp, certified)``: a certified optimum near ``y``, or the best feasible face
     optimum found that is no worse than ``y`` (uncertified), or ``(None, False)``.
 
     The first working set holds the constraints whose primal gap is below ``tol.active``
     and, given ``duals`` (multipliers of the lower and upper sides), those whose multiplier
     exceeds their gap (the usual identification rule for interior-point answers).  The
-    certificate holds to ``tol.rounding`` (feasibility, stationarity, multiplier signs)."""
+    certificate holds to ``tol.rounding`` (feasibility, stationarity, multiplier signs).
+    Each round adds or drops one constraint; ``max_rounds`` defaults to 12 plus the number
+    of rows and bounds (an active-set method may have to change each of them; a working set
+    with 13 wrong multipliers was met in Pepper's closed loop)."""
     n = qp.n
     rows, bnds = qp.activation(y, tol.active)
     codes = np.concatenate([rows, bnds])
@@ -60,7 +63,7 @@ def polish(qp: QP, y: np.ndarray, tol: Tolerances, duals: tuple[np.ndarray, np.n
     fallback = None
     stat_scale = 1.0 + float(np.max(np.abs(qp.H) @ np.abs(y) + np.abs(qp.g), initial=0.0))
     stat_tol = tol.rounding * stat_scale * np.sqrt(max(n, 1))  # rounding level of H y + g
-    for _ in range(max_rounds):
+    for _ in range(12 + qp.m + n if max_rounds is None else max_rounds):
         on = codes != INACTIVE
         Cw = Call[on]
         bw = np.where(codes[on] == LOWER, lo_all[on], hi_all[on])  # EQUALITY: lo == hi
