@@ -79,7 +79,7 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
     settings = scenario.solver
     model = scenario.run_model()
     monitor = Monitor(scenario)
-    solver = Solver(settings.method, settings.backend)
+    solver = Solver(settings.method, settings.backend, options=settings.options)
     hot = HotStart(settings.hot_start)
     program = scenario.program
     steps, status, message, end = 0, Status.OPTIMAL, "", None
