@@ -202,6 +202,9 @@ def simulate(
     except OSError as exc:
         raise _fail(ExitCode.INVALID_INPUT, f"cannot write {output}: {exc.strerror}") from None
     summary = result.summary(loaded.name)
+    if result.warned_steps:
+        typer.echo(f"warning: {result.warned_steps} of {result.steps} steps were solved with warnings; the first: "
+                   + "; ".join(result.warnings), err=True)
     if json_out:
         typer.echo(json.dumps(summary))
     else:

@@ -3,7 +3,8 @@ a user's callback).
 
 Timing per step (seconds, wall clock): ``step`` = forming (preview, condensing, tasks) +
 solving + advancing the state; ``solve`` = the backend calls alone.  The summary keeps one
-float of each per step (8 bytes) for the medians, nothing else.
+float of each per step (8 bytes) for the medians, the count of steps whose solve warned and
+the first few distinct warnings, nothing else.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ class RunResult:
     message: str = ""
     output: Path | None = None
     outcome: Outcome | None = None
+    warned_steps: int = 0  # steps whose solve carried warnings (weight ratios, a time limit overrun ...)
+    warnings: list[str] = field(default_factory=list)  # the first distinct ones (at most MAX_WARNINGS)
 
     def summary(self, name: str) -> dict:
         """The ``--json`` output: the solver's ``status`` of the last solve, the ``outcome``
@@ -42,27 +45,40 @@ class RunResult:
                 "scenario": name, "steps": self.steps, "final": self.final,
                 "timing": {"step_median_s": med(self.step_s), "step_max_s": max(self.step_s, default=0.0),
                            "solve_median_s": med(self.solve_s)},
+                "warnings": {"steps": self.warned_steps, "first": self.warnings},
                 "message": self.message, "output": None if self.output is None else str(self.output)}
 
 
+#: distinct solver warnings a summary keeps
+MAX_WARNINGS = 5
+
+
 class Summary:
-    """The sink of the run's summary: counts, timings, the last state message, the outcome."""
+    """The sink of the run's summary: counts, timings, warnings, the last state message (of
+    the state after the last step, or of the last step when the run stopped there), the outcome."""
 
     def __init__(self, scenario: Scenario) -> None:
         self.family = scenario.family
         self.result = RunResult(Status.OPTIMAL, 0, None)
+        self._last: Record | None = None
 
     def step(self, record: Record) -> None:
         r = self.result
         r.steps += 1
         r.step_s.append(record.step_s)
         r.solve_s.append(record.solution.backend_time_s)
-        r.final = self.family.state_message(record)
+        if record.solution.warnings:
+            r.warned_steps += 1
+            for w in record.solution.warnings:
+                if w not in r.warnings and len(r.warnings) < MAX_WARNINGS:
+                    r.warnings.append(w)
+        self._last = record
 
     def finish(self, last: Record | None, outcome: Outcome) -> None:
         self.result.status, self.result.message, self.result.outcome = outcome.status, outcome.message, outcome
-        if last is not None:
-            self.result.final = self.family.state_message(last)
+        last = last if last is not None else self._last
+        self.result.final = None if last is None else self.family.state_message(last)
+        self._last = None
 
 
 class McapSink:
