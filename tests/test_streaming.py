@@ -13,7 +13,7 @@ from humoto_cli.paths import specs_dir
 from humoto_cli.sim.loop import Callback, collect, run
 
 CASES = [("wpg04/walk_forward", []), ("wpg03/leader", []), ("pepper/stand", ["motion.0.duration=30"]),
-         ("pepper/circle", ["controller.model.version=v2"])]
+         ("pepper/circle", ["controller.model.version=v3"]), ("linear/double_integrator", [])]
 
 
 @pytest.mark.parametrize("name, overrides", CASES)

@@ -97,6 +97,8 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
             guess, active = hot.guesses(step, hierarchy, layouts)
             solution = solver.solve(hierarchy, guess=guess, active_set_guess=active,
                                     max_iterations=settings.max_iterations, time_limit=settings.time_limit)
+            if solution.status is Status.UNCERTIFIED:
+                solver, solution = _solve_afresh(settings, hierarchy, solution)
             record = model.record(step, solution)
             record.hierarchy = hierarchy
             optimal = solution.status is Status.OPTIMAL
@@ -132,6 +134,18 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
     for sink in sinks:
         sink.finish(last, outcome)
     return outcome
+
+
+def _solve_afresh(settings, hierarchy, uncertified):
+    """An uncertified answer of a reused solver, solved again by a fresh one: a backend's
+    workspace kept from the previous steps (DAQP's working set) can end where the polish finds
+    no certificate although a cold solve of the same QPs is certified.  The fresh solver (and
+    its workspace) serves the next steps; the retry is said in the answer's warnings."""
+    fresh = Solver(settings.method, settings.backend, options=settings.options)
+    solution = fresh.solve(hierarchy, max_iterations=settings.max_iterations, time_limit=settings.time_limit)
+    if solution.status is Status.OPTIMAL:
+        solution.warnings.append(f"solved afresh (without the previous steps' workspace) after: {uncertified.uncertified_reason}")
+    return fresh, solution
 
 
 class Collect:

@@ -54,8 +54,9 @@ regions:
 tasks:
   # total thrust between 0 and 2 m g: δF within ±m g
   thrust_limits: {expression: thrust, lower: -4.905, upper: 4.905}
-  # roll and pitch within ±0.35 rad (20°)
-  tilt_limits: {expression: "attitude[0:2]", lower: -0.35, upper: 0.35}
+  # roll and pitch within ±0.35 rad (20°) at every interval
+  roll_limits: {expression: attitude.roll, lower: -0.35, upper: 0.35}
+  pitch_limits: {expression: attitude.pitch, lower: -0.35, upper: 0.35}
   # a speed limit keeps the stopping distance short (v² / (2 g tan 0.35) = 0.33 m at 1.5 m/s):
   # the geofence is bounded at the horizon's samples, and the plan must be able to stop in it
   speed_limits: {expression: velocity, lower: -1.5, upper: 1.5}
@@ -65,6 +66,6 @@ tasks:
   thrust_effort: {expression: thrust, track: 0.0, gain: 0.05}
   torque_effort: {expression: torque, track: 0.0, gain: 1.0}
 hierarchy:
-  - [thrust_limits, tilt_limits, speed_limits]
+  - [thrust_limits, roll_limits, pitch_limits, speed_limits]
   - [geofence]
   - [waypoint, heading, thrust_effort, torque_effort]
