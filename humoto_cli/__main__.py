@@ -5,9 +5,10 @@ import sys
 
 from . import signals
 
+signals.install()  # as the console script's module is loaded: before anything else is imported
+
 
 def main() -> None:
-    signals.install()
     try:
         from .cli import run
     except KeyboardInterrupt as exc:

@@ -140,11 +140,12 @@ def test_a_signal_during_a_run_leaves_no_file(tmp_path, sig, code):
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
 @pytest.mark.parametrize("delay", [0.02, 0.06, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0])
 def test_a_signal_while_the_command_starts_exits_quietly(tmp_path, sig, delay):
-    # the package is imported first (its import is not the command's: see the note in the
-    # report); then the console script's entry point imports the command line, loads and
-    # compiles the scenario and starts the run: the signal lands somewhere in there
+    # the console script's module is loaded first (a signal before the interpreter has loaded
+    # it cannot be handled by any code of the program); then its entry point imports the
+    # command line, loads and compiles the scenario and starts the run: the signal lands
+    # somewhere in there
     proc = _hmt_process([*LONG_RUN, "-o", "run.mcap"], tmp_path,
-                        code="import humoto_cli; print('imported', flush=True); from humoto_cli.__main__ import main; main()")
+                        code="from humoto_cli.__main__ import main; print('imported', flush=True); main()")
     assert proc.stdout.readline() == "imported\n"
     time.sleep(delay)
     proc.send_signal(sig)

@@ -21,3 +21,33 @@ def test_weights_beyond_double_precision_are_said_and_an_uncertified_step_stops_
     assert "warning:" in r.stderr
     if summary["status"] != "optimal":  # today: uncertified (issue 13 is to make N = 64 solve certified)
         assert r.exit_code == 3 and summary["outcome"] == "solver_failed" and "no KKT certificate" in r.stderr
+
+
+def test_an_uncertified_answer_is_solved_again_afresh(monkeypatch):
+    """The reused solver's uncertified answer at one step is replaced by a fresh solver's
+    certified one (said in the warnings); the walk is the undisturbed one."""
+    from humoto_cli.core.hierarchy import Status
+    from humoto_cli.families import load_scenario
+    from humoto_cli.paths import specs_dir
+    from humoto_cli.sim.loop import collect
+    from humoto_cli.solvers import Solver
+
+    s = load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml")
+    reference, _ = collect(s, 20)
+    original, solvers = Solver.solve, []
+
+    def flaky(self, hierarchy, **kw):
+        sol = original(self, hierarchy, **kw)
+        if self not in solvers:
+            solvers.append(self)
+        if len(solvers) == 1 and kw.get("guess") is not None and not hasattr(self, "_failed"):
+            self._failed = True  # the first reused step of the first solver: pretend no certificate
+            sol.status, sol.uncertified_reason = Status.UNCERTIFIED, "level 2: injected"
+        return sol
+
+    monkeypatch.setattr(Solver, "solve", flaky)
+    records, status = collect(s, 20)
+    assert status is Status.OPTIMAL and len(solvers) == 2  # a fresh solver took over
+    retried = [r for r in records if any("solved afresh" in w for w in r.solution.warnings)]
+    assert len(retried) == 1 and "level 2: injected" in retried[0].solution.warnings[-1]
+    assert all(abs(a.state.cstate - b.state.cstate).max() < 1e-12 for a, b in zip(records, reference))
