@@ -8,13 +8,21 @@ plant, and every sink receives the record.  The loop keeps only what the next st
 (the shifted plan and active set): a run of any length uses the same memory.  The run stops
 at the end of the plan, after ``max_steps`` steps, at a solve that is not optimal (that step
 is still emitted, the state is not advanced) or at non-finite data.
+
+BLAS runs on one thread inside the loop (a control step's matrices are small: a second
+thread only adds synchronisation, and on busy cores it made solves several times slower);
+the environment variable ``HMT_BLAS_THREADS`` sets another number, ``HMT_BLAS_THREADS=default``
+leaves BLAS as the process found it.
 """
 
 from __future__ import annotations
 
 import gc
+import os
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass
+from functools import cache
 from typing import Callable, Iterable, Protocol
 
 from ..core.hierarchy import Status
@@ -55,6 +63,26 @@ class Outcome:
     message: str = ""
 
 
+def blas_threads():
+    """The context of the loop's BLAS threads: ``HMT_BLAS_THREADS`` (default 1) as a
+    threadpoolctl limit, or no limit for ``default``."""
+    threads = os.environ.get("HMT_BLAS_THREADS", "1").strip()
+    if threads == "default":
+        return nullcontext()
+    if not threads.isdigit() or int(threads) < 1:
+        raise ValueError(f"HMT_BLAS_THREADS: a number of threads (1, 2, ...) or 'default', not {threads!r}")
+    return _threadpools().limit(limits=int(threads), user_api="blas")
+
+
+@cache
+def _threadpools():
+    """The process's BLAS and OpenMP libraries (inspected once; a limit made from it leaves
+    no reference cycle behind, a fresh ``threadpool_limits`` does)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
 def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = None) -> Outcome:
     """Run ``scenario`` in closed loop, every step to every sink (``max_steps``: at most that
     many steps, besides the scenario's own limit)."""
@@ -69,32 +97,33 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
     steps, status, message = 0, Status.OPTIMAL, ""
     gc.freeze()  # what loading made is never collected: collections scan only the loop's objects
     try:
-        while limit is None or steps < limit:
-            t0 = time.perf_counter()
-            step = model.form()
-            if step is None:
-                break
-            try:
-                hierarchy, layouts = program.hierarchy(step)
-            except ValueError as exc:  # a task with non-finite rows
-                raise NonFiniteData(f"step {steps} (t = {model.t:g} s): {exc}") from None
-            guess, active = hot.guesses(step, hierarchy, layouts)
-            solution = solver.solve(hierarchy, guess=guess, active_set_guess=active,
-                                    max_iterations=settings.max_iterations, time_limit=settings.time_limit)
-            record = model.record(step, solution)
-            record.hierarchy = hierarchy
-            optimal = solution.status is Status.OPTIMAL
-            if optimal:
-                hot.remember(step, solution)
-                model.advance(record)
-            record.step_s = time.perf_counter() - t0
-            steps += 1
-            for sink in sinks:
-                sink.step(record)
-            if not optimal:
-                status = solution.status
-                message = f"step {record.step} (t = {record.t:g} s): {solution.message or status.value}"
-                break
+        with blas_threads():
+            while limit is None or steps < limit:
+                t0 = time.perf_counter()
+                step = model.form()
+                if step is None:
+                    break
+                try:
+                    hierarchy, layouts = program.hierarchy(step)
+                except ValueError as exc:  # a task with non-finite rows
+                    raise NonFiniteData(f"step {steps} (t = {model.t:g} s): {exc}") from None
+                guess, active = hot.guesses(step, hierarchy, layouts)
+                solution = solver.solve(hierarchy, guess=guess, active_set_guess=active,
+                                        max_iterations=settings.max_iterations, time_limit=settings.time_limit)
+                record = model.record(step, solution)
+                record.hierarchy = hierarchy
+                optimal = solution.status is Status.OPTIMAL
+                if optimal:
+                    hot.remember(step, solution)
+                    model.advance(record)
+                record.step_s = time.perf_counter() - t0
+                steps += 1
+                for sink in sinks:
+                    sink.step(record)
+                if not optimal:
+                    status = solution.status
+                    message = f"step {record.step} (t = {record.t:g} s): {solution.message or status.value}"
+                    break
     except NonFiniteData as exc:
         status, message = Status.FAILED, str(exc)
     finally:
