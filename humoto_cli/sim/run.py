@@ -39,23 +39,26 @@ class RunResult:
 
 
 class Summary:
-    """The sink of the run's summary: counts, timings, the last state message."""
+    """The sink of the run's summary: counts, timings, the last state message (built once, at
+    the end, from the state after the last step or, when a solve failed, the failed step's)."""
 
     def __init__(self, scenario: Scenario) -> None:
         self.family = scenario.family
         self.result = RunResult(Status.OPTIMAL, 0, None)
+        self.record: Record | None = None
 
     def step(self, record: Record) -> None:
         r = self.result
         r.steps += 1
         r.step_s.append(record.step_s)
         r.solve_s.append(record.solution.backend_time_s)
-        r.final = self.family.state_message(record)
+        self.record = record
 
     def finish(self, last: Record | None, status: Status, message: str) -> None:
         self.result.status, self.result.message = status, message
-        if last is not None:
-            self.result.final = self.family.state_message(last)
+        final = last if last is not None else self.record
+        if final is not None:
+            self.result.final = self.family.state_message(final)
 
 
 class McapSink:
