@@ -1,17 +1,24 @@
-"""Loading specs: YAML with marks -> overrides -> pydantic -> semantic checks."""
+"""Loading specs: YAML with marks -> overrides -> pydantic -> semantic checks.
+
+The ``kind: problem`` models (:mod:`.problem`) are imported when a problem is loaded: a
+scenario's load needs none of them.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..core.hierarchy import Hierarchy
 from ..errors import SpecError
 from .overrides import apply_overrides
-from .problem import ProblemSpec, check, compile_problem
 from .validation import validate
 from .yaml_loader import Document, load_file, load_text
 
-KINDS = {"problem": ProblemSpec}
+if TYPE_CHECKING:
+    from ..core.hierarchy import Hierarchy
+    from .problem import ProblemSpec
+
+KINDS = ("problem",)
 
 
 def load_problem(source: str | Path | Document, overrides: list[str] | None = None) -> tuple[ProblemSpec, Hierarchy]:
@@ -28,6 +35,8 @@ def load_problem(source: str | Path | Document, overrides: list[str] | None = No
     if kind != "problem":
         known = ", ".join(KINDS)
         raise SpecError([doc.error(("kind",), f"unknown or missing kind {kind!r} (known: {known})", prefer_key=False)])
+    from .problem import ProblemSpec, check, compile_problem
+
     spec = validate(ProblemSpec, doc)
     check(spec, doc)
     return spec, compile_problem(spec)
@@ -36,6 +45,14 @@ def load_problem(source: str | Path | Document, overrides: list[str] | None = No
 def problem_from_text(text: str, source: str = "<string>", overrides: list[str] | None = None) -> tuple[ProblemSpec, Hierarchy]:
     """:func:`load_problem` for YAML text (notebooks, tests)."""
     return load_problem(load_text(text, source), overrides)
+
+
+def __getattr__(name: str):
+    if name == "ProblemSpec":
+        from .problem import ProblemSpec
+
+        return ProblemSpec
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 __all__ = ["Document", "ProblemSpec", "SpecError", "load_problem", "problem_from_text"]
