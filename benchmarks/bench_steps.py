@@ -3,7 +3,8 @@
 1. Control steps: hmt's step (form + hierarchy + hot start + solve + record + advance) and
    the backend calls inside it, vs raw DAQP on exactly the QPs hmt gave its backend in that
    run (one persistent ``daqp.Model`` per workspace slot: ``update`` + ``solve``), on
-   ``wpg04/walk_forward``, ``wpg04/terminal_constraint_3_levels`` and ``pepper/s_curve``.
+   ``wpg04/walk_forward`` (its lexicographic method, and method ``qp``),
+   ``wpg04/terminal_constraint_3_levels`` and ``pepper/s_curve``.
 2. The walk vs the original C++ Humoto (``/work/shared/anchors/humoto-cpp/run.sh``, when g++,
    Eigen and Boost are present: said so when not) and vs the same MPC in cvxpy (DPP
    parameters, Clarabel; :mod:`cvxpy_walk`).
@@ -42,13 +43,18 @@ from humoto_cli.paths import specs_dir
 from humoto_cli.sim.run import simulate
 from humoto_cli.solvers import Solver
 
-SCENARIOS = ("wpg04/walk_forward", "wpg04/terminal_constraint_3_levels", "pepper/s_curve")
+SCENARIOS = {  # label: (scenario, overrides)
+    "wpg04/walk_forward": ("wpg04/walk_forward", []),
+    "wpg04/walk_forward, method qp": ("wpg04/walk_forward", ["controller.solver.method=qp"]),
+    "wpg04/terminal_constraint_3_levels": ("wpg04/terminal_constraint_3_levels", []),
+    "pepper/s_curve": ("pepper/s_curve", []),
+}
 CPP = Path("/work/shared/anchors/humoto-cpp/run.sh")
 US = 1e6
 
 
-def load(name: str):
-    return load_scenario(specs_dir() / f"{name}.yaml")
+def load(name: str, overrides: list[str]):
+    return load_scenario(specs_dir() / f"{name}.yaml", overrides)
 
 
 def minimum(fn, repeat: int) -> float:
@@ -72,8 +78,8 @@ def control_steps(repeat: int) -> dict:
     print("| scenario | steps | hmt step | backend inside hmt | raw DAQP, same QPs | distinct H | step / raw DAQP |")
     print("|---|---|---|---|---|---|---|")
     out = {}
-    for name in SCENARIOS:
-        scenario = load(name)
+    for name, (spec, overrides) in SCENARIOS.items():
+        scenario = load(spec, overrides)
         steps, backend = per_step_minima(scenario, repeat)
         records, qps = capture(scenario)
         raw = RawDaqp(qps)
