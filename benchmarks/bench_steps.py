@@ -77,17 +77,20 @@ def control_steps(repeat: int) -> dict:
     print("## 1. Control steps: hmt vs raw DAQP on the QPs hmt solved (µs per step)\n")
     print("| scenario | steps | hmt step | backend inside hmt | raw DAQP, same QPs | distinct H | step / raw DAQP |")
     print("|---|---|---|---|---|---|---|")
-    out = {}
+    out, worst = {}, 0.0
     for name, (spec, overrides) in SCENARIOS.items():
         scenario = load(spec, overrides)
         steps, backend = per_step_minima(scenario, repeat)
         records, qps = capture(scenario)
         raw = RawDaqp(qps)
-        t_raw = step_median([raw.run()[0] for _ in range(repeat + 1)][1:])
+        passes = [raw.run() for _ in range(repeat + 1)]
+        t_raw = step_median([times for times, _ in passes[1:]])
+        worst = max(worst, max(dx for _, dx in passes))
         t_step = float(np.median(steps))
         out[name] = (scenario, records, t_step)
         print(f"| {name} | {len(records)} | {t_step * US:.0f} | {np.median(backend) * US:.0f} | {t_raw * US:.1f} "
               f"| {raw.distinct_hessians()} | {t_step / t_raw:.0f}x |")
+    print(f"\nraw DAQP's answers vs those hmt's backend returned on the same QPs: largest difference {worst:.1e}")
     return out
 
 

@@ -26,7 +26,7 @@ _DAQP_INF = 1e30
 
 
 class Capturing(Backend):
-    """A backend that records every QP (a copy) and its slot, then delegates."""
+    """A backend that records every QP (a copy), its slot and the answer it returned."""
 
     def __init__(self, inner: Backend) -> None:
         self.inner = inner
@@ -35,12 +35,14 @@ class Capturing(Backend):
         self.calls: list = []
 
     def solve(self, qp, *, slot=0, **options):
-        self.calls.append((slot, copy.deepcopy(qp)))
-        return self.inner.solve(qp, slot=slot, **options)
+        kept = copy.deepcopy(qp)
+        result = self.inner.solve(qp, slot=slot, **options)
+        self.calls.append((slot, kept, result.y))
+        return result
 
 
 def capture(scenario) -> tuple[list, list[list]]:
-    """The records of one run of ``scenario`` and, per step, its ``(slot, QP)`` list."""
+    """The records of one run of ``scenario`` and, per step, its ``(slot, QP, answer)`` list."""
     backend = Capturing(make_backend(scenario.solver.backend))
     per_step: list[list] = []
 
@@ -71,10 +73,12 @@ class RawDaqp:
     """DAQP on a run's captured QPs with one persistent model per slot."""
 
     def __init__(self, per_step: list[list]) -> None:
-        self.steps = [[(slot, _daqp_data(qp)) for slot, qp in calls] for calls in per_step]
+        self.steps = [[(slot, _daqp_data(qp)) for slot, qp, _ in calls] for calls in per_step]
+        self.answers = [y for calls in per_step for _, _, y in calls]
 
-    def run(self) -> tuple[list[float], list[np.ndarray]]:
-        """One pass over the run: per step the wall time of its DAQP calls, and the answers."""
+    def run(self) -> tuple[list[float], float]:
+        """One pass over the run: per step the wall time of its DAQP calls, and the largest
+        difference between DAQP's answers and those hmt's backend returned."""
         models: dict[int, tuple] = {}
         times, answers = [], []
         settings = {"eps_prox": 0.0}
@@ -91,10 +95,10 @@ class RawDaqp:
                     model.settings = settings
                     model.setup(H, f, A, bu, bl, sense)
                 models[slot] = (model, A.shape, sense)
-                x, *_ = model.solve()
+                answers.append(np.array(model.solve()[0]))
             times.append(time.perf_counter() - t0)
-            answers.append(np.array(x) if calls else None)
-        return times, answers
+        return times, max((float(np.max(np.abs(a - b), initial=0.0)) for a, b in zip(answers, self.answers)
+                           if b is not None), default=0.0)
 
     def distinct_hessians(self) -> int:
         return len({data[0].tobytes() for calls in self.steps for _, data in calls})
