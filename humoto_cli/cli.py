@@ -22,7 +22,7 @@ from typer.core import TyperArgument, TyperCommand, TyperGroup
 
 from . import signals
 from ._version import __version__
-from .errors import ExitCode, SpecError
+from .errors import ExitCode, SettingError, SpecError
 from .outputs import OutputRefused, check_output
 from .paths import resolve_spec, schemas_dir, shipped_specs, spec_title
 
@@ -190,6 +190,8 @@ def simulate(
             result = run_scenario(loaded, output, on_step=on_step)
     except SpecError as exc:
         raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+    except SettingError as exc:
+        raise _fail(ExitCode.USAGE, str(exc)) from None
     except ImportError as exc:
         raise _fail(ExitCode.INVALID_INPUT, f"backend not installed: {exc}") from None
     except KeyboardInterrupt:
@@ -245,6 +247,8 @@ def analyze(
             reports = run_analysis(path, chosen, reference, overrides)
     except SpecError as exc:
         raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+    except SettingError as exc:
+        raise _fail(ExitCode.USAGE, str(exc)) from None
     except KeyboardInterrupt:
         raise _fail(ExitCode.INTERRUPTED, "interrupted") from None
     if json_out:

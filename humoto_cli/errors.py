@@ -33,6 +33,11 @@ class SpecError(Exception):
         super().__init__("\n".join(str(d) for d in diagnostics))
 
 
+class SettingError(ValueError):
+    """An environment variable hmt reads (``HMT_BLAS_THREADS``) has a value it cannot use
+    (exit code 2, as for a wrong option)."""
+
+
 class NonFiniteData(RuntimeError):
     """The state or a task of a control step is not finite (a diverging model, an absurd
     gain): the run stops there (exit code 3)."""

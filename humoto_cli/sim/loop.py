@@ -26,7 +26,7 @@ from functools import cache
 from typing import Callable, Iterable, Protocol
 
 from ..core.hierarchy import Status
-from ..errors import NonFiniteData
+from ..errors import NonFiniteData, SettingError
 from ..families.base import Record, Scenario
 from ..mpc.shift import HotStart
 from ..solvers import Solver
@@ -70,7 +70,7 @@ def blas_threads():
     if threads == "default":
         return nullcontext()
     if not threads.isdigit() or int(threads) < 1:
-        raise ValueError(f"HMT_BLAS_THREADS: a number of threads (1, 2, ...) or 'default', not {threads!r}")
+        raise SettingError(f"HMT_BLAS_THREADS: a number of threads (1, 2, ...) or 'default', not {threads!r}")
     return _threadpools().limit(limits=int(threads), user_api="blas")
 
 
