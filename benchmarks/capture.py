@@ -18,7 +18,7 @@ import daqp
 import numpy as np
 
 from humoto_cli.sim.loop import Collect, run
-from humoto_cli.solvers import make_backend
+from humoto_cli.solvers import Solver
 from humoto_cli.solvers.backends.base import Backend
 
 _ACTIVE_IMMUTABLE = 1 | 4  # DAQP's sense bits of an equality row
@@ -29,6 +29,7 @@ class Capturing(Backend):
     """A backend that records every QP (a copy), its slot and the answer it returned."""
 
     def __init__(self, inner: Backend) -> None:
+        super().__init__(inner.tolerances)
         self.inner = inner
         self.name, self.exact, self.needs_pd = inner.name, inner.exact, inner.needs_pd
         self.supports_time_limit = inner.supports_time_limit
@@ -43,7 +44,8 @@ class Capturing(Backend):
 
 def capture(scenario) -> tuple[list, list[list]]:
     """The records of one run of ``scenario`` and, per step, its ``(slot, QP, answer)`` list."""
-    backend = Capturing(make_backend(scenario.solver.backend))
+    settings = scenario.solver
+    backend = Capturing(Solver(settings.method, settings.backend, options=settings.options).backend)
     per_step: list[list] = []
 
     class Steps(Collect):
@@ -53,7 +55,7 @@ def capture(scenario) -> tuple[list, list[list]]:
             backend.calls.clear()
 
     keep = Steps()
-    run(dataclasses.replace(scenario, solver=dataclasses.replace(scenario.solver, backend=backend)), [keep])
+    run(dataclasses.replace(scenario, solver=dataclasses.replace(settings, backend=backend)), [keep])
     return keep.records, per_step
 
 

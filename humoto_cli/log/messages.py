@@ -17,19 +17,34 @@ class Message(BaseModel):
 
 
 class SolverInfo(Message):
-    status: str
+    status: str = Field(description="optimal (solved and certified, see the README's tolerances), uncertified, infeasible, "
+                        "max_iterations, time_limit or failed")
     time_s: float = Field(description="the whole solve")
     backend_time_s: float = Field(description="the backend calls alone")
     iterations: int
     objectives: list[float] = Field(description="per level: sum of weight * ||violation||²")
+    certified: bool = Field(description="every level's answer has a KKT certificate (status optimal)")
+    uncertified_reason: Optional[str] = Field(None, description="why not, when not certified")
+    widening: float = Field(0.0, description="relative widening of higher levels' rows a backend needed (0: none)")
+    warnings: list[str] = Field([], description="e.g. weight ratios beyond double precision, a time limit overrun")
 
 
 class RunStatus(Message):
     model_config = ConfigDict(title="hmt.Run", extra="forbid")
     t: float
     step: int
-    status: str = Field(description="optimal (the run completed) or the status of the failed solve")
+    status: str = Field(description="the status of the last solve: optimal, or the status of the failed solve")
+    outcome: str = Field(description="completed, fell, diverged, infeasible or solver_failed (humoto_cli.sim.monitor)")
     message: str = ""
+
+
+class DisturbanceInfo(Message):
+    """What disturbed the simulated robot at a step (humoto_cli.families.disturbances)."""
+
+    push: Optional[Vec2] = Field(None, description="the velocity change applied at t (m/s, world)")
+    force: Optional[Vec2] = Field(None, description="the mean external force over [t, t + T_s] (N, world)")
+    noise: Optional[dict[str, Vec2]] = Field(None, description="the noise added to each measured component (SI)")
+    delay: Optional[int] = Field(None, description="the plan applied this many control periods late")
 
 
 #: the ``solver`` field of a state message: absent on the last message (the state after the
@@ -43,14 +58,21 @@ def floats(a) -> list[float]:
 
 def solver_info(sol) -> dict:
     """The ``solver`` part of a state message."""
-    return {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
-            "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives]}
+    info = {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
+            "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives], "certified": sol.certified,
+            "widening": float(sol.widening), "warnings": list(sol.warnings)}
+    if not sol.certified:
+        info["uncertified_reason"] = sol.uncertified_reason
+    return info
 
 
-def with_solver(msg: dict, solution) -> dict:
-    """``msg`` with the ``solver`` part of ``solution`` (none for the last state)."""
-    if solution is not None:
-        msg["solver"] = solver_info(solution)
+def with_step(msg: dict, record) -> dict:
+    """``msg`` with the ``solver`` part of the record's solution (none for the last state)
+    and what disturbed the robot at the record's step (if anything)."""
+    if record.solution is not None:
+        msg["solver"] = solver_info(record.solution)
+    if record.disturbance is not None:
+        msg["disturbance"] = record.disturbance
     return msg
 
 

@@ -7,11 +7,15 @@ instead of being set up anew.
 
 from __future__ import annotations
 
+import os
+import sys
 from abc import ABC, abstractmethod
+from contextlib import contextmanager
 
 import numpy as np
 
 from ..qp import QP, QPResult
+from ..tolerances import DEFAULT_TOLERANCES, Tolerances
 
 #: A large finite stand-in for infinity, for backends that do not take ``inf``.
 BIG = 1e20
@@ -24,12 +28,16 @@ def finite(b: np.ndarray, big: float = BIG) -> np.ndarray:
 
 class Backend(ABC):
     """A QP solver.  ``exact``: an active-set method whose optimal points are exact to
-    rounding; ``needs_pd``: the Hessian must be positive definite."""
+    rounding; ``needs_pd``: the Hessian must be positive definite.  A failed solve's
+    :attr:`QPResult.message` says in words what the library reported (and its own code)."""
 
     name: str = ""
     exact: bool = False
     needs_pd: bool = False
     supports_time_limit: bool = False
+
+    def __init__(self, tolerances: Tolerances = DEFAULT_TOLERANCES) -> None:
+        self.tolerances = tolerances
 
     @abstractmethod
     def solve(
@@ -45,3 +53,19 @@ class Backend(ABC):
         """Solve ``qp``.  ``y0`` is a solution guess, ``active`` an active-set guess
         (activation codes of the general rows and of the bounds); backends use what they
         can and ignore the rest.  ``time_limit`` in seconds."""
+
+
+@contextmanager
+def stdout_silenced():
+    """File descriptor 1 pointed at /dev/null for the duration: some solver libraries print
+    from C on stdout (HiGHS's banner, OSQP's polish notes), which is for results
+    (``hmt solve --json``)."""
+    sys.stdout.flush()
+    saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
