@@ -2,8 +2,8 @@
 each phase's cumulative time per step (issue 13 asks for this breakdown before optimising).
 
 Phases (indented: part of the phase above): form (preview, condensed model), the hierarchy
-(expressions, tasks), hot start, solve (level QPs, the DAQP wrapper and DAQP's own calls,
-``Solution.evaluate``), record, advance, and the sinks (the summary; the MCAP log: state and
+(expressions, tasks), hot start, solve (level QPs: the DAQP wrapper, the polish; the answer:
+its certificate and ``Solution.evaluate``), record, the monitor, advance, and the sinks (the summary; the MCAP log: state and
 preview messages, the Foxglove scene, JSON, protobuf, MCAP writes).  The profiler slows Python
 code more than C calls: the shares are what to read; the first line gives the step time of
 the same run without the profiler.
@@ -37,8 +37,11 @@ PHASES = [
     ("solve", 0, [("solvers/__init__.py", "solve")]),
     ("level QPs (solve_level)", 1, [("solvers/level_qp.py", "solve_level")]),
     ("DAQP wrapper (backend.solve)", 2, [("backends/daqp_backend.py", "solve")]),
-    ("Solution.evaluate (violations, active set)", 1, [("core/hierarchy.py", "evaluate")]),
+    ("polish (the KKT certificate)", 2, [("solvers/polish.py", "polish")]),
+    ("the answer (certificate, Solution.evaluate, warnings)", 1, [("solvers/certificate.py", "finish")]),
+    ("Solution.evaluate (violations, active set)", 2, [("core/hierarchy.py", "evaluate")]),
     ("record", 0, [("/model.py", "record")]),
+    ("monitor (fell, diverged)", 0, [("sim/monitor.py", "step")]),
     ("advance", 0, [("/model.py", "advance")]),
     ("summary sink", 0, [Summary.step]),
     ("MCAP sink", 0, [McapSink.step]),

@@ -26,13 +26,16 @@ def threads_in_loop(monkeypatch, setting: str | None) -> set[int]:
     return seen
 
 
-@pytest.mark.parametrize("setting, inside", [(None, {1}), ("1", {1}), ("2", {2}), ("default", {2})])
+@pytest.mark.parametrize("setting, inside", [(None, 1), ("1", 1), ("2", 2), ("default", None)])
 def test_the_loop_sets_the_blas_threads(monkeypatch, setting, inside):
+    """``inside``: the most threads a BLAS library runs during the steps (None: as before)."""
     if not blas_threads():
         pytest.skip("numpy's BLAS is not one threadpoolctl knows")
     with threadpool_limits(2, user_api="blas"):  # what the process had before the run
-        assert threads_in_loop(monkeypatch, setting) == inside
-        assert blas_threads() == {2}
+        before = blas_threads()
+        seen = threads_in_loop(monkeypatch, setting)
+        assert max(seen) == (max(before) if inside is None else inside)
+        assert blas_threads() == before  # given back
 
 
 @pytest.mark.parametrize("setting", ["0", "two", "-1"])

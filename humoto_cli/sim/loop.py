@@ -91,8 +91,9 @@ def blas_threads():
 
 @cache
 def _threadpools():
-    """The process's BLAS and OpenMP libraries (inspected once; a limit made from it leaves
-    no reference cycle behind, a fresh ``threadpool_limits`` does)."""
+    """The process's BLAS and OpenMP libraries, inspected at the first run (a limit made from
+    it leaves no reference cycle behind, a fresh ``threadpool_limits`` does); a BLAS loaded
+    after that is not limited."""
     from threadpoolctl import ThreadpoolController
 
     return ThreadpoolController()
