@@ -24,7 +24,6 @@ convex QP: it is a global optimum, exact to rounding.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import nnls
 
 from .qp import EQUALITY, INACTIVE, LOWER, QP, UPPER
 from .tolerances import Tolerances
@@ -175,5 +174,7 @@ def _signed_multipliers_exist(grad: np.ndarray, Cw: np.ndarray, kinds: np.ndarra
     B = np.hstack([Cw[eq].T, -Cw[eq].T, Cw[kinds == UPPER].T, -Cw[kinds == LOWER].T])
     if B.shape[1] == 0:
         return bool(np.max(np.abs(grad), initial=0.0) <= tol)
+    from scipy.optimize import nnls  # imported when a degenerate point needs it (0.3-0.4 s of start-up otherwise)
+
     mu, _ = nnls(B, -grad, maxiter=20 * B.shape[1])
     return bool(np.max(np.abs(grad + B @ mu), initial=0.0) <= tol)
