@@ -52,6 +52,22 @@ class DisturbanceInfo(Message):
 OptionalSolver = Optional[SolverInfo]
 
 
+class StepMessage(Message):
+    """What every family's ``/hmt/state`` and ``/hmt/preview`` message starts with."""
+
+    t: float = Field(description="s")
+    step: int
+
+
+class StateMessage(StepMessage):
+    """What every family's ``/hmt/state`` message has besides its model's state: the solve of
+    the step (absent on the last message, the state after the last step) and what disturbed
+    the robot then."""
+
+    solver: OptionalSolver = Field(None, description="the solve of this step; absent on the last message, the state after the last step")
+    disturbance: Optional[DisturbanceInfo] = Field(None, description="what disturbed the robot at this step (a scenario's disturbances)")
+
+
 def floats(a) -> list[float]:
     return [float(v) for v in a]
 

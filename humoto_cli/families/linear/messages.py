@@ -10,11 +10,10 @@ controls over it).
 
 from __future__ import annotations
 
-from typing import Optional
 
 from pydantic import ConfigDict, Field
 
-from ...log.messages import DisturbanceInfo, Message, OptionalSolver, with_step
+from ...log.messages import StateMessage, StepMessage, with_step
 from .model import LinearRecord
 from .system import split
 
@@ -22,21 +21,15 @@ Signals = dict[str, list[float]]
 Plans = dict[str, list[list[float]]]
 
 
-class LinearState(Message):
+class LinearState(StateMessage):
     model_config = ConfigDict(title="hmt.linear.State", extra="forbid")
-    t: float = Field(description="s")
-    step: int
     states: Signals = Field(description="name -> the state's values at t")
     controls: Signals = Field(description="name -> the control held from t")
     outputs: Signals = Field(description="name -> y = C x + D u at t")
-    solver: OptionalSolver = Field(None, description="the solve of this step (none after the last step)")
-    disturbance: Optional[DisturbanceInfo] = Field(None, description="what disturbed the system at this step (a scenario's disturbances)")
 
 
-class LinearPreview(Message):
+class LinearPreview(StepMessage):
     model_config = ConfigDict(title="hmt.linear.Preview", extra="forbid")
-    t: float
-    step: int
     T: float = Field(description="interval length (s)")
     states: Plans = Field(description="name -> the planned state at the end of each interval")
     controls: Plans = Field(description="name -> the planned control of each interval")

@@ -10,12 +10,11 @@ the headings).  ``/hmt/run``: how the run ended (as for walking).
 
 from __future__ import annotations
 
-from typing import Optional
 
 from pydantic import ConfigDict, Field
 
 from ...log.messages import Message as _M
-from ...log.messages import DisturbanceInfo, OptionalSolver, Vec2, Vec3, floats as _l, with_step
+from ...log.messages import StateMessage, StepMessage, Vec2, Vec3, floats as _l, with_step
 from .model import PepperRecord
 
 
@@ -38,22 +37,16 @@ class Wheels(_M):
     saturated: list[bool] = Field(description="|speed| > the robot's max_wheel_velocity")
 
 
-class PepperState(_M):
+class PepperState(StateMessage):
     model_config = ConfigDict(title="hmt.pepper.State", extra="forbid")
-    t: float = Field(description="s")
-    step: int
     base: Base
     body: Body
     cop: Vec2 = Field(description="CoP (world, m)")
     wheels: Wheels
-    solver: OptionalSolver = Field(None, description="the solve of this step; absent on the last message, the state after the last step")
-    disturbance: Optional[DisturbanceInfo] = Field(None, description="what disturbed the robot at this step (a scenario's disturbances)")
 
 
-class PepperPreview(_M):
+class PepperPreview(StepMessage):
     model_config = ConfigDict(title="hmt.pepper.Preview", extra="forbid")
-    t: float
-    step: int
     T: float = Field(description="interval length (s)")
     yaw: list[float] = Field(description="heading at the end of each interval (rad)")
     base: list[Vec2] = Field(description="planned base position at the end of each interval (world)")

@@ -17,7 +17,7 @@ from typing import Literal, Optional
 from pydantic import ConfigDict, Field
 
 from ...log.messages import Message as _M
-from ...log.messages import DisturbanceInfo, OptionalSolver, Vec2, Vec3, floats as _l, with_step
+from ...log.messages import StateMessage, StepMessage, Vec2, Vec3, floats as _l, with_step
 from .model import StepRecord
 
 
@@ -68,24 +68,18 @@ class Wrench(_M):
     predicted: Optional[WrenchPrediction] = Field(None, description="the plan's wrench over the horizon (not on the last state)")
 
 
-class WalkingState(_M):
+class WalkingState(StateMessage):
     model_config = ConfigDict(title="hmt.walking.State", extra="forbid")
-    t: float = Field(description="s")
-    step: int
     com: PointMass
     cop: Vec2
     feet: Feet
     support: Support
     swing: Optional[Swing] = None
     wrench: Optional[Wrench] = Field(None, description="WPG v.03: the external wrench acting now (measured, with the decided part) and predicted")
-    solver: OptionalSolver = Field(None, description="the solve of this step; absent on the last message, the state after the last step")
-    disturbance: Optional[DisturbanceInfo] = Field(None, description="what disturbed the robot at this step (a scenario's disturbances)")
 
 
-class WalkingPreview(_M):
+class WalkingPreview(StepMessage):
     model_config = ConfigDict(title="hmt.walking.Preview", extra="forbid")
-    t: float
-    step: int
     intervals: list[float] = Field(description="interval lengths (s)")
     phases: list[str] = Field(description="support of each interval's end")
     cop: list[Vec2] = Field(description="planned CoP at the end of each interval (world)")
