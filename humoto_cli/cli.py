@@ -282,6 +282,38 @@ def plot(
     typer.echo(f"wrote {output}")
 
 
+@app.command()
+def sweep(
+    spec: Annotated[str, typer.Argument(help="A kind: sweep spec, or a shipped one by name (sweeps/push_recovery).")],
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="The Parquet table (default: the spec's output, else NAME.parquet).")] = None,
+    workers: Annotated[Optional[int], typer.Option(min=1, help="Worker processes of the local Dask cluster (default: the cores).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option(help="Run on an existing Dask scheduler instead (tcp://host:8786).")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Skip the runs already in the table.")] = False,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+) -> None:
+    """Run every combination of a sweep's parameters (and Monte-Carlo samples) on Dask; one
+    row per run in a Parquet table (outcome, metrics, seed, wall time)."""
+    from .sweep.driver import SweepError, run_sweep
+
+    path = resolve_spec(spec)
+    if path is None:
+        raise _fail(ExitCode.INVALID_INPUT, f"{spec}: no such file or shipped sweep (see `hmt list`)")
+    try:
+        result = run_sweep(path, output, workers=workers, scheduler=scheduler, resume=resume)
+    except SpecError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+    except SweepError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
+    except KeyboardInterrupt as exc:
+        raise _fail(ExitCode.INTERRUPTED, f"interrupted: {exc.args[0] if exc.args else 'no table written'}") from None
+    if json_out:
+        typer.echo(json.dumps(result.to_json()))
+    else:
+        counts = ", ".join(f"{n} {o}" for o, n in result.outcomes.items())
+        typer.echo(f"{result.total} runs ({result.skipped} already done, {result.ran} run in {result.wall_s:.1f} s): {counts}")
+        typer.echo(f"wrote {result.output}")
+
+
 @contextmanager
 def _progress():
     """A one-line progress display on stderr when it is a terminal (nothing otherwise)."""

@@ -11,6 +11,7 @@ from pathlib import Path
 from .families import families
 from .log.messages import RunStatus
 from .spec.problem import ProblemSpec
+from .sweep.spec import SweepSpec
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
 
@@ -18,7 +19,7 @@ DRAFT = "https://json-schema.org/draft/2020-12/schema"
 def spec_kinds() -> dict[str, type]:
     """Schema file stem -> the model of a spec kind (the families' kinds share ``kind`` and
     differ by their content, see :meth:`~humoto_cli.families.base.Family.schema_stem`)."""
-    kinds = {"problem": ProblemSpec}
+    kinds = {"problem": ProblemSpec, "sweep": SweepSpec}
     for fam in families():
         kinds.update(fam.spec_models())
     return kinds

@@ -3,7 +3,7 @@ function) goes to a lower layer or stays inside its own package, and no model fa
 another.  The layers, lowest first::
 
     errors, paths, _version  <-  core  <-  solvers  <-  mpc  <-  spec, log, draw
-        <-  families  <-  sim  <-  view, schemas  <-  cli, the package itself
+        <-  families  <-  sim  <-  sweep  <-  view, schemas  <-  cli, the package itself
 """
 
 import ast
@@ -13,7 +13,7 @@ import humoto_cli
 
 ROOT = Path(humoto_cli.__file__).parent
 LAYERS = [{"errors", "paths", "_version"}, {"core"}, {"solvers"}, {"mpc"}, {"spec", "log", "draw"}, {"families"}, {"sim"},
-          {"view", "schemas"}, {"cli", "__init__"}]
+          {"sweep"}, {"view", "schemas"}, {"cli", "__init__"}]
 RANK = {name: i for i, group in enumerate(LAYERS) for name in group}
 
 
