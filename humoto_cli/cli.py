@@ -265,15 +265,24 @@ def view(
 
 @app.command()
 def plot(
-    runs: Annotated[list[Path], typer.Argument(help="One or more MCAP logs of `hmt simulate` (overlaid).")],
+    runs: Annotated[list[Path], typer.Argument(help="One or more MCAP logs of `hmt simulate` (overlaid), or the Parquet table of `hmt sweep`.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="The figure: .png, .pdf or .svg.")],
+    metric: Annotated[str, typer.Option(help="A sweep table: the metric shown, or outcome (the success rate).")] = "outcome",
+    x: Annotated[Optional[str], typer.Option(help="A sweep table: the parameter on the x axis (default: the first).")] = None,
+    y: Annotated[Optional[str], typer.Option(help="A sweep table: a parameter on the y axis (a heat map; default: the second).")] = None,
+    lines: Annotated[Optional[str], typer.Option(help="A sweep table: one line per value of this parameter (instead of a heat map).")] = None,
+    facet: Annotated[Optional[str], typer.Option(help="A sweep table: one panel per value of this parameter.")] = None,
 ) -> None:
     """Static figures: the plane (CoM, CoP, feet / base, body) and x / y over time with the
-    support bounds (Pepper: CoP relative to the base, and the wheel speeds)."""
+    support bounds (Pepper: CoP relative to the base, and the wheel speeds); of a sweep's
+    table: a metric or the success rate over one parameter (lines) or two (a heat map)."""
     from .view.plot import write_figure
 
     if output.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise _fail(ExitCode.INVALID_INPUT, f"{output}: the figure must be .png, .pdf or .svg")
+    if any(p.suffix.lower() == ".parquet" for p in runs):
+        _plot_study(runs, output, metric=metric, x=x, y=y, lines=lines, facet=facet)
+        return
     loaded = _load_runs(runs)
     try:
         write_figure(loaded, output)
@@ -312,6 +321,22 @@ def sweep(
         counts = ", ".join(f"{n} {o}" for o, n in result.outcomes.items())
         typer.echo(f"{result.total} runs ({result.skipped} already done, {result.ran} run in {result.wall_s:.1f} s): {counts}")
         typer.echo(f"wrote {result.output}")
+
+
+def _plot_study(tables: list[Path], output: Path, **choice) -> None:
+    from .sweep.plot import Choice
+    from .sweep.table import SweepError
+    from .view.plot import write_study_figure
+
+    if len(tables) != 1:
+        raise _fail(ExitCode.INVALID_INPUT, "a sweep's table is plotted alone (one .parquet file)")
+    try:
+        write_study_figure(tables[0], output, Choice(**choice))
+    except SweepError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
+    except OSError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, f"cannot write {output}: {exc.strerror}") from None
+    typer.echo(f"wrote {output}")
 
 
 @contextmanager

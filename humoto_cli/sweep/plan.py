@@ -42,10 +42,11 @@ class Plan:
 def values(spec_values) -> list:
     """The values of one parameter: its list, or its linspace / logspace (floats)."""
     if isinstance(spec_values, Linspace):
-        return np.linspace(*spec_values.linspace).tolist()
+        a, b, n = spec_values.linspace
+        return np.linspace(a, b, int(n)).tolist()
     if isinstance(spec_values, Logspace):
         a, b, n = spec_values.logspace
-        return np.geomspace(a, b, n).tolist()
+        return np.geomspace(a, b, int(n)).tolist()
     return list(spec_values)
 
 
@@ -106,7 +107,7 @@ def check_first(plan: Plan, doc: Document) -> None:
     """Load the scenario with the first run's overrides, so that a key the scenario does not
     have or a value it refuses stops the sweep before it starts, located in the sweep spec
     (the errors of later runs are recorded in their rows)."""
-    from ..errors import Diagnostic, SpecError
+    from ..errors import SpecError
     from ..families import load_scenario
     from ..paths import resolve_spec
 
@@ -116,15 +117,25 @@ def check_first(plan: Plan, doc: Document) -> None:
     try:
         load_scenario(resolve_spec(plan.source) or plan.source, list(first.overrides))
     except SpecError as exc:
-        where = {f"--set {text}": text.partition("=")[0] for text in first.overrides}
-        located = []
-        for d in exc.diagnostics:
-            key = where.get(getattr(d.mark, "source", None))
-            if key is None:
-                located.append(d)
-                continue
+        raise SpecError([_relocated(d, plan, doc) for d in exc.diagnostics]) from None
+
+
+def _relocated(diagnostic, plan: Plan, doc: Document):
+    """An error that the first run's override of a key caused (at the override, or at a part
+    of the document the override created) moved to that key in the sweep spec."""
+    from ..errors import Diagnostic
+    from ..spec.yaml_loader import format_path
+
+    first = plan.runs[0]
+    for text in first.overrides:
+        key = text.partition("=")[0]
+        head, _, rest = key.partition(".")
+        inside = rest if head in ("controller", "robot") and rest else key
+        parts = [int(p) if p.lstrip("-").isdigit() else p for p in inside.split(".")]
+        created = diagnostic.path and any(format_path(parts[:n]) == diagnostic.path for n in range(1, len(parts) + 1))
+        if getattr(diagnostic.mark, "source", None) == f"--set {text}" or created:
             path = (("parameters", key) if key in plan.parameters else
                     ("samples", "distributions", key) if key in plan.sampled else ("samples", "seed_key"))
             value = first.values.get(key, first.seed)
-            located.append(Diagnostic(doc.mark(path), d.path, f"with {key} = {value!r}: {d.message}"))
-        raise SpecError(located) from None
+            return Diagnostic(doc.mark(path), diagnostic.path, f"with {key} = {value!r}: {diagnostic.message}")
+    return diagnostic

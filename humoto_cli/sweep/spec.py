@@ -21,9 +21,9 @@ optional Monte-Carlo samples, the metrics kept and the output table.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal, Optional, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 
 from ..errors import SpecError
 from ..paths import resolve_spec
@@ -41,22 +41,46 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+def _span(name: str, span: list[float]) -> list[float]:
+    if len(span) != 3 or span[2] != int(span[2]) or span[2] < 1:
+        raise ValueError(f"expected {name}: [a, b, n] with n a whole number >= 1")
+    return span
+
+
 class Linspace(_Strict):
     """``{linspace: [a, b, n]}``: n values from a to b, evenly spaced (both ends included)."""
 
-    linspace: tuple[float, float, int]
+    linspace: list[float]
+
+    @model_validator(mode="after")
+    def _span(self):
+        _span("linspace", self.linspace)
+        return self
 
 
 class Logspace(_Strict):
     """``{logspace: [a, b, n]}``: n values from a to b (both > 0), evenly spaced on a log scale."""
 
-    logspace: tuple[float, float, int]
+    logspace: list[float]
 
     @model_validator(mode="after")
     def _positive(self):
+        _span("logspace", self.logspace)
         if self.logspace[0] <= 0 or self.logspace[1] <= 0:
             raise ValueError("logspace ends must be > 0 (the values run from a to b, not from 10^a)")
         return self
+
+
+def _values_kind(value: Any) -> str | None:
+    if isinstance(value, dict):
+        return next((k for k in ("linspace", "logspace") if k in value), None)
+    return "list" if isinstance(value, list) else None
+
+
+ParameterValues = Annotated[
+    Union[Annotated[list[Value], Tag("list")], Annotated[Linspace, Tag("linspace")], Annotated[Logspace, Tag("logspace")]],
+    Discriminator(_values_kind, custom_error_type="parameter_values",
+                  custom_error_message="expected a list of values, {linspace: [a, b, n]} or {logspace: [a, b, n]}")]
 
 
 class Normal(_Strict):
@@ -102,7 +126,7 @@ class SweepSpec(_Strict):
     kind: Literal["sweep"]
     name: Optional[str] = None
     scenario: str = Field(description="a shipped scenario name, or a kind: scenario file relative to this spec")
-    parameters: dict[str, Union[list[Value], Linspace, Logspace]] = Field(
+    parameters: dict[str, ParameterValues] = Field(
         default_factory=dict, description="dotted keys as --set takes them; a list of values, linspace or logspace")
     samples: Optional[Samples] = None
     metrics: list[Literal[METRICS]] = Field(default_factory=lambda: list(METRICS))  # type: ignore[valid-type]
@@ -138,8 +162,6 @@ def _check(spec: SweepSpec, doc: Document) -> None:
                                         prefer_key=False))
             elif len(set(values)) < len(values):
                 errors.append(doc.error(("parameters", key), "a value appears twice", prefer_key=False))
-        elif (values.linspace if isinstance(values, Linspace) else values.logspace)[2] < 1:
-            errors.append(doc.error(("parameters", key), "expected n >= 1 values", prefer_key=False))
     for key in sampled:
         if key in RESERVED or key in METRICS:
             errors.append(doc.error(("samples",), f"'{key}' names a column of the results table: it cannot be sampled"))

@@ -1,6 +1,7 @@
 """``hmt plot``: static figures of runs for papers and the README (matplotlib, no display):
 three panels, the plane and two over time, drawn by the runs' family
 (:meth:`~humoto_cli.families.base.Family.plot`); several runs of one family are overlaid.
+The Parquet table of a sweep is drawn by :mod:`humoto_cli.sweep.plot` instead.
 """
 
 from __future__ import annotations
@@ -35,9 +36,20 @@ def figure(runs: list[Run]):
     return fig
 
 
+def write_study_figure(table: Path, output: Path, choice) -> Path:
+    """Draw the sweep table ``table`` as ``choice`` (a :class:`humoto_cli.sweep.plot.Choice`)
+    to ``output``, atomically."""
+    from ..sweep.plot import figure as study_figure
+
+    return _save(study_figure(table, choice), output)
+
+
 def write_figure(runs: list[Run], output: Path) -> Path:
     """Draw ``runs`` to ``output`` (PNG, PDF or SVG by its suffix), atomically."""
-    fig = figure(runs)
+    return _save(figure(runs), output)
+
+
+def _save(fig, output: Path) -> Path:
     tmp = output.with_name(f".{output.name}.{os.getpid()}.partial{output.suffix}")
     try:
         fig.savefig(tmp, dpi=130)
