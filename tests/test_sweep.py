@@ -12,7 +12,9 @@ import pytest
 
 import humoto_cli
 from cli_helpers import hmt, write
+from humoto_cli.sim.outcome import flat
 from humoto_cli.sweep.plan import plan
+from humoto_cli.sweep.run import METRICS
 from humoto_cli.sweep.runner import run_plan
 from humoto_cli.sweep.spec import load_sweep
 
@@ -32,7 +34,6 @@ samples:
   seed: 5
   distributions:
     {GAIN}: {{uniform: {{low: 8, high: 16}}}}
-metrics: [steps, outcome_step, step_median_s]
 """
 #: what depends on the machine's speed, not on the run
 TIMING = {"step_median_s", "wall_s"}
@@ -64,10 +65,9 @@ def simulate_json(sets: dict) -> dict:
 
 
 def expected_row(summary: dict, metrics: list[str]) -> dict:
-    """A row's outcome and metrics as `hmt simulate --json` reports them (until runs have
-    outcomes, a run that solved every step is completed)."""
-    outcome = summary.get("outcome") or ("completed" if summary["status"] == "optimal" else summary["status"])
-    return {"outcome": outcome, **{m: summary.get("metrics", summary).get(m) for m in metrics}}
+    """A row's outcome, metrics and message as `hmt simulate --json` reports them."""
+    out = flat(summary)
+    return {k: out[k] for k in ("outcome", *metrics, "message")}
 
 
 def test_the_workers_import_this_checkout(scheduler):
@@ -79,8 +79,7 @@ def test_the_workers_import_this_checkout(scheduler):
 def test_the_table_has_one_column_per_key_then_outcome_metrics_seed_and_wall_time(table):
     _, out, summary = table
     t = pq.read_table(out)
-    assert t.schema.names == ["duration", "controller", GAIN, "outcome", "steps", "outcome_step", "step_median_s",
-                              "message", "seed", "wall_s"]
+    assert t.schema.names == ["duration", "controller", GAIN, "outcome", *METRICS, "message", "seed", "wall_s"]
     assert str(t.schema.field("controller").type) == "string" and str(t.schema.field("steps").type) == "int64"
     assert t.num_rows == 4 and summary["runs"] == 4 and summary["ran"] == 4 and summary["skipped"] == 0
     rows = t.to_pylist()
@@ -94,17 +93,19 @@ def test_every_row_equals_its_single_run(table):
     _, out, _ = table
     rows = pq.read_table(out).to_pylist()
     for row in rows:
-        metrics = [m for m in ("steps", "outcome_step") if m in row]
+        metrics = [m for m in METRICS if m not in TIMING]
         single = simulate_json({"duration": row["duration"], "controller": row["controller"], GAIN: row[GAIN]})
-        assert {k: row[k] for k in ("outcome", *metrics)} == expected_row(single, metrics)
+        assert {k: row[k] for k in ("outcome", *metrics, "message")} == expected_row(single, metrics)
 
 
 def test_a_failing_run_is_recorded_and_the_sweep_goes_on(scheduler, tmp_path):
-    spec = write(tmp_path, SWEEP.split("samples:")[0] + f"  {GAIN}: [12.0, -1.0]\n")
+    spec = write(tmp_path, SWEEP.split("samples:")[0] + f"  {GAIN}: [12.0, -1.0]\nmetrics: [steps]\n")
     out = tmp_path / "t.parquet"
     r = hmt("sweep", str(spec), "-o", str(out), "--scheduler", scheduler, "--json")
     assert r.exit_code == 0, r.output
-    rows = pq.read_table(out).to_pylist()
+    t = pq.read_table(out)
+    assert "steps" in t.schema.names and "tracking_rms" not in t.schema.names
+    rows = t.to_pylist()
     assert len(rows) == 4 and json.loads(r.stdout)["outcomes"] == {"completed": 2, "error": 2}
     bad = [row for row in rows if row[GAIN] == -1.0]
     assert all(row["outcome"] == "error" and "greater than 0" in row["message"] and row["steps"] is None for row in bad)

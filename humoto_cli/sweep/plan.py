@@ -33,6 +33,7 @@ class Combination:
 class Plan:
     name: str
     source: str  # the scenario as the workers load it (shipped name or absolute path)
+    fixed: tuple[str, ...]  # the overrides of every run (the spec's `set`)
     parameters: tuple[str, ...]  # the swept keys, in the spec's order
     sampled: tuple[str, ...]  # the keys drawn per sample
     metrics: tuple[str, ...]
@@ -58,7 +59,7 @@ def yaml_value(value) -> str:
         return ".nan" if math.isnan(value) else (".inf" if value > 0 else "-.inf")
     if isinstance(value, (int, float)):
         return repr(value)
-    return json.dumps(value)  # a quoted string is YAML too
+    return json.dumps(value)  # a quoted string, a list or a mapping in JSON, which is YAML too
 
 
 def _controller(value: str, base: Path) -> str:
@@ -90,6 +91,7 @@ def plan(spec: SweepSpec, doc: Document) -> Plan:
     keys = list(spec.parameters)
     grids = [values(spec.parameters[k]) for k in keys]
     seed_key = spec.samples.seed_key if spec.samples else None
+    fixed = [f"{k}={yaml_value(v)}" for k, v in spec.set_.items()]
     runs = []
     for combo in itertools.product(*grids):
         for seed, drawn in samples(spec):
@@ -97,10 +99,10 @@ def plan(spec: SweepSpec, doc: Document) -> Plan:
             sets = [f"{k}={yaml_value(_controller(v, base) if k == 'controller' and isinstance(v, str) else v)}" for k, v in row.items()]
             if seed_key is not None:
                 sets.append(f"{seed_key}={seed}")
-            runs.append(Combination(len(runs), row, seed, tuple(sets)))
+            runs.append(Combination(len(runs), row, seed, tuple(fixed + sets)))
     sampled = tuple(spec.samples.distributions) if spec.samples else ()
-    return Plan(spec.name or Path(doc.source).stem, scenario_source(spec, doc), tuple(keys), sampled, tuple(spec.metrics),
-                tuple(runs))
+    return Plan(spec.name or Path(doc.source).stem, scenario_source(spec, doc), tuple(fixed), tuple(keys), sampled,
+                tuple(spec.metrics), tuple(runs))
 
 
 def check_first(plan: Plan, doc: Document) -> None:
@@ -134,8 +136,8 @@ def _relocated(diagnostic, plan: Plan, doc: Document):
         parts = [int(p) if p.lstrip("-").isdigit() else p for p in inside.split(".")]
         created = diagnostic.path and any(format_path(parts[:n]) == diagnostic.path for n in range(1, len(parts) + 1))
         if getattr(diagnostic.mark, "source", None) == f"--set {text}" or created:
-            path = (("parameters", key) if key in plan.parameters else
-                    ("samples", "distributions", key) if key in plan.sampled else ("samples", "seed_key"))
-            value = first.values.get(key, first.seed)
+            path = (("parameters", key) if key in plan.parameters else ("samples", "distributions", key) if key in plan.sampled
+                    else ("set", key) if text in plan.fixed else ("samples", "seed_key"))
+            value = first.values.get(key, first.seed if path[-1] == "seed_key" else text.partition("=")[2])
             return Diagnostic(doc.mark(path), diagnostic.path, f"with {key} = {value!r}: {diagnostic.message}")
     return diagnostic

@@ -29,9 +29,10 @@ class Choice:
 
 
 def resolve(choice: Choice, description: dict, varying: list[str]) -> Choice:
-    """The choice with its defaults among the ``varying`` parameters (those with more than one
-    value): x the first; with two or more and no ``lines``, a heat map over the first two,
-    panels by the third; checked against the table's columns (raises :class:`SweepError`)."""
+    """The choice with its defaults among the ``varying`` parameters (the swept ones with more
+    than one value; Monte-Carlo samples are averaged unless a sampled key is chosen): x the
+    first; with two or more and no ``lines``, a heat map over the first two, panels by the
+    third; checked against the table's columns (raises :class:`SweepError`)."""
     params = description["parameters"] + description["sampled"]
     metrics = ["outcome"] + description["metrics"]
     if choice.metric not in metrics:
@@ -86,7 +87,7 @@ def figure(path: Path, choice: Choice):
     if table.num_rows == 0:
         raise SweepError(f"{path}: the table has no runs")
     columns = {name: np.array(table.column(name).to_pylist(), dtype=object) for name in table.schema.names}
-    varying = [p for p in description["parameters"] + description["sampled"] if len(_levels(columns[p])) > 1]
+    varying = [p for p in description["parameters"] if len(_levels(columns[p])) > 1] or description["sampled"][:1]
     choice = resolve(choice, description, varying)
     values = _values(columns, choice.metric)
     facets = _levels(columns[choice.facet]) if choice.facet else [None]
@@ -136,12 +137,20 @@ def _heat_map(ax, columns: dict, values: np.ndarray, mask: np.ndarray, choice: C
     outcome = choice.metric == "outcome"
     image = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn" if outcome else "viridis",
                       vmin=limits[0], vmax=limits[1], interpolation="nearest")
-    if outcome and grid.size <= 400:
+    if outcome and grid.size <= 900:
+        letters = set()
         for i, yv in enumerate(ys):
             for j, xv in enumerate(xs):
                 cell = set(columns["outcome"][mask & (columns[choice.x] == xv) & (columns[choice.y] == yv)].tolist())
-                text = next(iter(cell)) if len(cell) == 1 else f"{grid[i, j]:.0%}"
-                ax.text(j, i, text, ha="center", va="center", fontsize=6)
+                if cell == {SUCCESS} or not cell:
+                    continue
+                if len(cell) == 1:
+                    letters |= cell
+                ax.text(j, i, next(iter(cell))[0].upper() if len(cell) == 1 else f"{grid[i, j]:.0%}", ha="center",
+                        va="center", fontsize=7)
+        if letters:
+            ax.text(1.0, -0.2, ", ".join(f"{o[0].upper()} {o}" for o in sorted(letters)), transform=ax.transAxes,
+                    ha="right", va="top", fontsize=7)
     ax.set_xticks(range(len(xs)), [_label(v) for v in xs], rotation=45 if len(xs) > 6 else 0, fontsize=8)
     ax.set_yticks(range(len(ys)), [_label(v) for v in ys], fontsize=8)
     ax.set_ylabel(choice.y)

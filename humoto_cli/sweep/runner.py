@@ -60,7 +60,7 @@ def client(workers: int | None = None, scheduler: str | None = None) -> Iterator
         return
     n = workers or os.cpu_count() or 1
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as c:
+                      silence_logs=logging.CRITICAL) as cluster, Client(cluster) as c:
         yield c
 
 

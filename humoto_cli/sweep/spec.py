@@ -4,6 +4,8 @@ optional Monte-Carlo samples, the metrics kept and the output table.
     kind: sweep
     name: push_recovery
     scenario: wpg04/push_recovery            # a shipped name, or a file relative to this spec
+    set:                                     # optional: the same in every run (any YAML value)
+      duration: 4.0
     parameters:                              # dotted keys exactly as `--set` takes them
       disturbances.0.push.velocity.1: {linspace: [0.0, 0.45, 10]}
       disturbances.0.push.at: [1.5, 1.7, 1.9]
@@ -50,7 +52,7 @@ def _span(name: str, span: list[float]) -> list[float]:
 class Linspace(_Strict):
     """``{linspace: [a, b, n]}``: n values from a to b, evenly spaced (both ends included)."""
 
-    linspace: list[float]
+    linspace: list[float] = Field(min_length=3, max_length=3, description="[a, b, n]")
 
     @model_validator(mode="after")
     def _span(self):
@@ -61,7 +63,7 @@ class Linspace(_Strict):
 class Logspace(_Strict):
     """``{logspace: [a, b, n]}``: n values from a to b (both > 0), evenly spaced on a log scale."""
 
-    logspace: list[float]
+    logspace: list[float] = Field(min_length=3, max_length=3, description="[a, b, n], a and b > 0")
 
     @model_validator(mode="after")
     def _positive(self):
@@ -126,6 +128,8 @@ class SweepSpec(_Strict):
     kind: Literal["sweep"]
     name: Optional[str] = None
     scenario: str = Field(description="a shipped scenario name, or a kind: scenario file relative to this spec")
+    set_: dict[str, Any] = Field(default_factory=dict, alias="set",
+                                 description="dotted keys as --set takes them -> the value of every run (any YAML value)")
     parameters: dict[str, ParameterValues] = Field(
         default_factory=dict, description="dotted keys as --set takes them; a list of values, linspace or logspace")
     samples: Optional[Samples] = None
@@ -162,6 +166,9 @@ def _check(spec: SweepSpec, doc: Document) -> None:
                                         prefer_key=False))
             elif len(set(values)) < len(values):
                 errors.append(doc.error(("parameters", key), "a value appears twice", prefer_key=False))
+    for key in spec.set_:
+        if key in spec.parameters or key in sampled:
+            errors.append(doc.error(("set", key), "this key is also swept (parameters or samples)"))
     for key in sampled:
         if key in RESERVED or key in METRICS:
             errors.append(doc.error(("samples",), f"'{key}' names a column of the results table: it cannot be sampled"))

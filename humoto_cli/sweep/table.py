@@ -44,7 +44,7 @@ def schema(plan: Plan) -> pa.Schema:
     fields.append(pa.field("outcome", pa.string()))
     fields += [pa.field(m, pa.int64() if m in INTEGER_METRICS else pa.float64()) for m in plan.metrics]
     fields += [pa.field("message", pa.string()), pa.field("seed", pa.int64()), pa.field("wall_s", pa.float64())]
-    meta = {"name": plan.name, "scenario": plan.source, "parameters": list(plan.parameters), "sampled": list(plan.sampled),
+    meta = {"name": plan.name, "scenario": plan.source, "set": list(plan.fixed), "parameters": list(plan.parameters), "sampled": list(plan.sampled),
             "metrics": list(plan.metrics)}
     return pa.schema(fields, metadata={META: json.dumps(meta).encode()})
 
