@@ -11,7 +11,8 @@ times the two WPG v.04 controllers, 24 runs of 74 control steps).  Measured in o
   sweep on it (cold workers, each importing hmt at its first run) from the best of
   ``--repeat`` more (warm workers, as in a long sweep);
 * the overhead per run = (the sweep's wall time on a one-worker cluster - the simulations'
-  total) / runs: everything a run costs beyond its simulation (loading, Dask, the table).
+  total) / runs: everything a run costs beyond its simulation (loading, Dask, the table);
+  of it, Dask and the table = (that wall time - the runs' own ``wall_s``) / runs.
 
 Usage: ``python benchmarks/bench_sweep.py [--spec SPEC] [--workers 2] [--repeat 3]`` (the best of ``--repeat``).
 """
@@ -20,9 +21,12 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import tempfile
 import time
 from pathlib import Path
+
+import pyarrow.parquet as pq
 
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import resolve_spec
@@ -54,48 +58,56 @@ def sequential(the_plan) -> dict:
     return {"wall": time.perf_counter() - t0, "load": load, "simulate": sim}
 
 
-def on_cluster(the_plan, workers: int, out: Path, repeat: int) -> dict:
-    """On a local cluster of ``workers`` processes: its start, the first sweep (cold workers:
-    each imports hmt at its first run) and the best of ``repeat`` more (warm workers)."""
-    from distributed import Client, LocalCluster
-
+def timed_sweep(the_plan, c, out: Path) -> dict:
+    """One sweep of the plan on the client ``c``: its wall time and the runs' own total."""
     t0 = time.perf_counter()
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as c:
-        started = time.perf_counter() - t0
-        walls = []
-        for _ in range(1 + repeat):
-            t1 = time.perf_counter()
-            result = run_plan(the_plan, out, c)
-            walls.append(time.perf_counter() - t1)
-            assert result.ran == len(the_plan.runs), result
-    return {"start": started, "cold": walls[0], "warm": min(walls[1:])}
+    result = run_plan(the_plan, out, c)
+    wall = time.perf_counter() - t0
+    assert result.ran == len(the_plan.runs), result
+    return {"wall": wall, "in_runs": sum(pq.read_table(out, columns=["wall_s"]).column("wall_s").to_pylist())}
+
+
+def best(measures: list[dict]) -> dict:
+    return min(measures, key=lambda m: m["wall"])
 
 
 def main() -> None:
+    from distributed import Client, LocalCluster
+
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spec", type=Path)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
+    options = {"threads_per_worker": 1, "processes": True, "dashboard_address": None, "silence_logs": logging.CRITICAL}
     with tempfile.TemporaryDirectory() as tmp:
         spec = args.spec or Path(tmp) / "bench.yaml"
         if args.spec is None:
             spec.write_text(DEFAULT)
         the_plan = plan(*load_sweep(spec))
-        n = len(the_plan.runs)
-        sequential(the_plan)  # warm-up: imports, caches
-        seq = min((sequential(the_plan) for _ in range(args.repeat)), key=lambda m: m["wall"])
-        par = on_cluster(the_plan, args.workers, Path(tmp) / "t.parquet", args.repeat)
-        one = on_cluster(the_plan, 1, Path(tmp) / "t.parquet", args.repeat)
-    print(f"{n} runs of {the_plan.source}; best of {args.repeat}")
+        n, out = len(the_plan.runs), Path(tmp) / "t.parquet"
+        t0 = time.perf_counter()
+        with LocalCluster(n_workers=args.workers, **options) as many, Client(many) as c_many, \
+                LocalCluster(n_workers=1, **options) as one, Client(one) as c_one:
+            start = (time.perf_counter() - t0) / 2
+            sequential(the_plan)  # warm-up: imports, caches
+            cold_many, cold_one = timed_sweep(the_plan, c_many, out), timed_sweep(the_plan, c_one, out)
+            seq, par, single = [], [], []
+            for _ in range(args.repeat):  # interleaved: each sees the same load of the machine
+                seq.append(sequential(the_plan))
+                par.append(timed_sweep(the_plan, c_many, out))
+                single.append(timed_sweep(the_plan, c_one, out))
+    seq, par, single = best(seq), best(par), best(single)
+    print(f"{n} runs of {the_plan.source}; best of {args.repeat}, interleaved; load average {os.getloadavg()[0]:.1f} "
+          f"on {os.cpu_count()} cores (other processes take their share of the cores)")
     print(f"sequential loop: {seq['wall']:.2f} s (simulate {seq['simulate']:.2f} s, load {seq['load']:.2f} s; "
           f"{seq['simulate'] / n * 1e3:.1f} ms of simulation per run)")
-    print(f"sweep, {args.workers} workers: {par['warm']:.2f} s: {seq['wall'] / par['warm']:.2f}x the sequential loop "
-          f"(cold workers: {par['cold']:.2f} s, {seq['wall'] / par['cold']:.2f}x; cluster start {par['start']:.2f} s)")
-    print(f"sweep, 1 worker: {one['warm']:.2f} s: overhead per run beyond its simulation "
-          f"{(one['warm'] - seq['simulate']) / n * 1e3:.1f} ms, of which loading {seq['load'] / n * 1e3:.1f} ms "
-          f"(cold worker: {(one['cold'] - seq['simulate']) / n * 1e3:.1f} ms)")
+    print(f"sweep, {args.workers} workers: {par['wall']:.2f} s: {seq['wall'] / par['wall']:.2f}x the sequential loop "
+          f"(cold workers: {cold_many['wall']:.2f} s; a cluster starts in {start:.2f} s)")
+    print(f"sweep, 1 worker: {single['wall']:.2f} s: overhead per run beyond its simulation "
+          f"{(single['wall'] - seq['simulate']) / n * 1e3:.1f} ms, of which loading {seq['load'] / n * 1e3:.1f} ms "
+          f"and Dask and the table {(single['wall'] - single['in_runs']) / n * 1e3:.1f} ms "
+          f"(cold worker: {(cold_one['wall'] - seq['simulate']) / n * 1e3:.1f} ms)")
 
 
 if __name__ == "__main__":

@@ -102,3 +102,28 @@ def test_the_cli_refuses_a_missing_scenario_and_a_bad_output(tmp_path):
     spec = write(tmp_path, HEAD + "parameters:\n  duration: [1.0]\n")
     r = hmt("sweep", str(spec), "-o", str(tmp_path / "t.csv"))
     assert r.exit_code == 1 and ".parquet" in r.stderr
+
+
+def test_the_shipped_push_recovery_study():
+    from humoto_cli.paths import specs_dir
+    from humoto_cli.sweep.plan import check_first
+
+    spec, doc = load_sweep(specs_dir() / "sweeps" / "push_recovery.yaml")
+    p = plan(spec, doc)
+    assert p.parameters == ("disturbances.0.push.velocity.1", "disturbances.0.push.at", "controller")
+    pushes = sorted({r.values["disturbances.0.push.velocity.1"] for r in p.runs})
+    instants = sorted({r.values["disturbances.0.push.at"] for r in p.runs})
+    assert len(pushes) >= 10 and pushes[0] == 0.0 and len(instants) >= 3
+    assert {r.values["controller"] for r in p.runs} == {"wpg04/controller", "wpg04/controller_fixed_footsteps"}
+    check_first(p, doc)
+
+
+def test_the_shipped_pepper_study_is_monte_carlo_over_noise_and_mass():
+    from humoto_cli.paths import specs_dir
+    from humoto_cli.sweep.plan import check_first
+
+    spec, doc = load_sweep(specs_dir() / "sweeps" / "pepper_robustness.yaml")
+    p = plan(spec, doc)
+    assert p.source == "pepper/circle_fast" and p.sampled == ("plant.robot.body.mass",)
+    assert spec.samples.seed_key == "disturbances.0.noise.seed" and len({r.seed for r in p.runs}) == spec.samples.count
+    check_first(p, doc)

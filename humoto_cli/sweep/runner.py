@@ -7,12 +7,16 @@ finished run, and ``resume`` skips them next time."""
 
 from __future__ import annotations
 
+import logging
 import os
+import signal
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterator
+
+from distributed import Client, LocalCluster, WorkerPlugin, as_completed
 
 from .plan import Combination, Plan
 from .run import run_one
@@ -44,10 +48,6 @@ class SweepResult:
 def client(workers: int | None = None, scheduler: str | None = None) -> Iterator:
     """A Dask client of the scheduler at ``scheduler``, or of a local cluster of ``workers``
     processes (default: the cores), one thread each, closed on exit."""
-    import logging
-
-    from distributed import Client, LocalCluster
-
     if scheduler is not None:
         try:
             c = Client(scheduler, timeout=10)
@@ -61,7 +61,18 @@ def client(workers: int | None = None, scheduler: str | None = None) -> Iterator
     n = workers or os.cpu_count() or 1
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                       silence_logs=logging.CRITICAL) as cluster, Client(cluster) as c:
+        c.register_plugin(_IgnoreInterrupts())
         yield c
+
+
+class _IgnoreInterrupts(WorkerPlugin):
+    """A worker plugin: the local workers ignore Ctrl-C (it reaches the terminal's whole process
+    group), the driver alone handles it and closes them."""
+
+    name = "hmt-ignore-interrupts"
+
+    def setup(self, worker) -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _check_workers(c) -> None:
@@ -96,8 +107,6 @@ def run_plan(plan: Plan, output: Path, c, resume: bool = False,
                for r in todo}
     last = time.monotonic()
     try:
-        from distributed import as_completed
-
         for future in as_completed(futures):
             combo = futures.pop(future)
             try:

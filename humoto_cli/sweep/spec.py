@@ -25,7 +25,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 
 from ..errors import SpecError
 from ..paths import resolve_spec
@@ -43,31 +43,28 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
-def _span(name: str, span: list[float]) -> list[float]:
-    if len(span) != 3 or span[2] != int(span[2]) or span[2] < 1:
-        raise ValueError(f"expected {name}: [a, b, n] with n a whole number >= 1")
+def _whole_count(span: list[float]) -> list[float]:
+    if span[2] != int(span[2]) or span[2] < 1:
+        raise ValueError("expected [a, b, n] with n a whole number >= 1")
     return span
+
+
+Span = Annotated[list[float], Field(min_length=3, max_length=3, description="[a, b, n]"), AfterValidator(_whole_count)]
 
 
 class Linspace(_Strict):
     """``{linspace: [a, b, n]}``: n values from a to b, evenly spaced (both ends included)."""
 
-    linspace: list[float] = Field(min_length=3, max_length=3, description="[a, b, n]")
-
-    @model_validator(mode="after")
-    def _span(self):
-        _span("linspace", self.linspace)
-        return self
+    linspace: Span
 
 
 class Logspace(_Strict):
     """``{logspace: [a, b, n]}``: n values from a to b (both > 0), evenly spaced on a log scale."""
 
-    logspace: list[float] = Field(min_length=3, max_length=3, description="[a, b, n], a and b > 0")
+    logspace: Span
 
     @model_validator(mode="after")
     def _positive(self):
-        _span("logspace", self.logspace)
         if self.logspace[0] <= 0 or self.logspace[1] <= 0:
             raise ValueError("logspace ends must be > 0 (the values run from a to b, not from 10^a)")
         return self
