@@ -15,6 +15,7 @@ from .base import Family, Scenario
 REGISTRY: dict[str, str] = {
     "walking": "humoto_cli.families.walking",  # WPG v.04 and v.03 (point-mass models, footsteps)
     "pepper": "humoto_cli.families.pepper",  # the two-point-mass MPC of a wheeled humanoid
+    "linear": "humoto_cli.families.linear",  # a linear system written in YAML
 }
 
 
@@ -52,7 +53,7 @@ def with_variants(source: Path, overrides: list[str]) -> tuple[Family, Path, lis
             return fam, resolve_spec(fam.analysis_scenario), [f"controller={Path(source).resolve()}"] + list(overrides)
         controller = doc
     else:
-        controller = _documents(source, overrides).controller
+        controller = load_documents(source, overrides).controller
         fam = for_model_type(model_type(controller))
         if fam is not None and fam.variants[0]:
             return fam, Path(source), list(overrides)
@@ -61,10 +62,12 @@ def with_variants(source: Path, overrides: list[str]) -> tuple[Family, Path, lis
                                       f"(families with variants: {', '.join(f.name for f in families() if f.variants[0])})")])
 
 
-def _documents(source, overrides):
-    from ..spec.documents import load_documents
+def load_documents(source: str | Path, overrides: list[str] | None = None):
+    """The documents of a scenario (:func:`humoto_cli.spec.documents.load_documents`), with a
+    robot where the controller's family has robots."""
+    from ..spec import documents
 
-    return load_documents(source, overrides, needs_robot=lambda t: getattr(for_model_type(t), "needs_robot", True))
+    return documents.load_documents(source, overrides, needs_robot=lambda t: getattr(for_model_type(t), "needs_robot", True))
 
 
 def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Scenario:
@@ -74,7 +77,7 @@ def load_scenario(source: str | Path, overrides: list[str] | None = None) -> Sce
     from ..spec.documents import model_type
     from .disturbances import compile_disturbances
 
-    docs = _documents(source, overrides)
+    docs = load_documents(source, overrides)
     kind = model_type(docs.controller)
     fam = for_model_type(kind)
     if fam is None:
@@ -93,6 +96,6 @@ def _plant(fam: Family, source, overrides) -> Scenario:
     """The simulated robot: the documents compiled again with the scenario's ``plant`` keys."""
     from ..spec.documents import apply_scenario_keys
 
-    docs = _documents(source, overrides)
+    docs = load_documents(source, overrides)
     apply_scenario_keys(docs, ("plant",))
     return fam.compile(docs)

@@ -7,6 +7,8 @@ import sys
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..outputs import OutputRefused, check_output
+from ..paths import resolve_spec
 from .plan import check_first, plan
 from .runner import SweepResult, client, run_plan
 from .spec import load_sweep
@@ -15,13 +17,16 @@ from .table import SweepError
 __all__ = ["SweepError", "run_sweep"]
 
 
-def output_path(spec_output: str | None, name: str, given: Path | None) -> Path:
-    """``-o``, else the spec's ``output`` (relative to the current directory), else NAME.parquet."""
+def output_path(spec_output: str | None, name: str, given: Path | None, inputs: list[Path]) -> Path:
+    """``-o``, else the spec's ``output`` (relative to the current directory), else NAME.parquet;
+    refused when it is one of the ``inputs`` or not a regular file (:mod:`humoto_cli.outputs`)."""
     path = given or Path(spec_output or f"{name}.parquet")
     if path.suffix.lower() != ".parquet":
         raise SweepError(f"{path}: the table must be a .parquet file")
-    if not path.parent.is_dir():
-        raise SweepError(f"{path}: no such folder {path.parent}")
+    try:
+        check_output(path, inputs)
+    except OutputRefused as exc:
+        raise SweepError(str(exc)) from None
     return path
 
 
@@ -49,7 +54,8 @@ def run_sweep(spec_path: Path, output: Path | None = None, workers: int | None =
     writing the finished runs, its message says where)."""
     spec, doc = load_sweep(spec_path)
     the_plan = plan(spec, doc)
-    path = output_path(spec.output, the_plan.name, output)
+    scenario = resolve_spec(the_plan.source) or Path(the_plan.source)
+    path = output_path(spec.output, the_plan.name, output, [spec_path, scenario])
     check_first(the_plan, doc)
     try:
         with client(workers, scheduler) as c, _progress(len(the_plan.runs)) as on_row:

@@ -7,12 +7,12 @@ temporary name and renamed: a reader never sees half a table."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..outputs import atomic_output
 from .plan import Plan
 from .run import INTEGER_METRICS
 
@@ -52,14 +52,11 @@ def schema(plan: Plan) -> pa.Schema:
 def write(path: Path, rows: list[dict], table_schema: pa.Schema) -> Path:
     """Write ``rows`` atomically (a temporary file in the same folder, then a rename)."""
     table = pa.Table.from_pylist(rows, schema=table_schema)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
     try:
-        pq.write_table(table, tmp)
-        os.replace(tmp, path)
+        with atomic_output(path) as tmp:
+            pq.write_table(table, tmp)
     except OSError as exc:
         raise SweepError(f"cannot write {path}: {exc.strerror or exc}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
     return path
 
 
