@@ -399,7 +399,8 @@ def sweep(
         typer.echo(json.dumps(result.to_json()))
     else:
         counts = ", ".join(f"{n} {o}" for o, n in result.outcomes.items())
-        typer.echo(f"{result.total} runs ({result.skipped} already done, {result.ran} run in {result.wall_s:.1f} s): {counts}")
+        typer.echo(f"ran {result.ran} of {result.total} runs in {result.wall_s:.1f} s ({result.skipped} already in the table); "
+                   f"the table: {counts}")
         typer.echo(f"wrote {result.output}")
 
 

@@ -15,6 +15,7 @@ from cli_helpers import hmt, write
 from humoto_cli.sim.outcome import flat
 from humoto_cli.sweep.plan import plan
 from humoto_cli.sweep.run import METRICS
+from humoto_cli.sweep import runner
 from humoto_cli.sweep.runner import run_plan
 from humoto_cli.sweep.spec import load_sweep
 
@@ -41,7 +42,7 @@ TIMING = {"step_median_s", "wall_s"}
 
 @pytest.fixture(scope="module")
 def scheduler():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                                   silence_logs=logging.ERROR) as cluster:
         yield cluster.scheduler_address
 
@@ -145,7 +146,8 @@ def test_resume_refuses_the_table_of_another_sweep(table, scheduler, tmp_path):
     assert r.exit_code == 1 and "other columns" in r.stderr and "Traceback" not in r.output
 
 
-def test_an_unreachable_scheduler_is_an_error_not_a_traceback(tmp_path):
+def test_an_unreachable_scheduler_is_an_error_not_a_traceback(tmp_path, monkeypatch):
+    monkeypatch.setattr(runner, "CONNECT_S", 1.0)
     spec = write(tmp_path, SWEEP)
     r = hmt("sweep", str(spec), "-o", str(tmp_path / "t.parquet"), "--scheduler", "tcp://127.0.0.1:9")
     assert r.exit_code == 1 and "cannot reach the Dask scheduler" in r.stderr
@@ -166,3 +168,13 @@ def test_plot_refuses_an_unknown_column(table, tmp_path):
     _, out, _ = table
     r = hmt("plot", str(out), "-o", str(tmp_path / "fig.png"), "--metric", "speed")
     assert r.exit_code == 1 and "--metric speed" in r.stderr and not (tmp_path / "fig.png").exists()
+
+
+def test_by_default_a_local_cluster_runs_the_sweep(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    spec = write(tmp_path, SWEEP.split("parameters:")[0] + "parameters:\n  duration: [0.5]\n")
+    r = hmt("sweep", str(spec), "--workers", "1")
+    assert r.exit_code == 0, r.output
+    assert "ran 1 of 1 runs" in r.stdout and "(0 already in the table); the table: 1 completed" in r.stdout
+    rows = pq.read_table(tmp_path / "gains.parquet").to_pylist()  # the spec's name
+    assert [(row["duration"], row["outcome"], row["steps"]) for row in rows] == [(0.5, "completed", 5)]

@@ -28,7 +28,7 @@ def test_the_runs_are_the_cartesian_product_first_key_slowest(tmp_path):
     gains = sorted({r.values["controller.tasks.cop_position.gain"] for r in p.runs})
     assert np.allclose(gains, [1.0, 10.0, 100.0])
     assert {r.values["controller"] for r in p.runs[:2]} == {"wpg04/controller", "wpg04/controller_fixed_footsteps"}
-    assert len({r.identity() for r in p.runs}) == len(p.runs)
+    assert len({p.key(r) for r in p.runs}) == len(p.runs)
     assert all(r.seed is None for r in p.runs)
 
 

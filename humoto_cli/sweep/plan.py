@@ -24,10 +24,6 @@ class Combination:
     seed: int | None  # the sample's seed (None without samples)
     overrides: tuple[str, ...]  # `--set` overrides of the run
 
-    def identity(self) -> tuple:
-        """What makes two runs the same run (``--resume`` skips a run already in the table)."""
-        return tuple(self.values.items()) + (("seed", self.seed),)
-
 
 @dataclass(frozen=True)
 class Plan:
@@ -38,6 +34,15 @@ class Plan:
     sampled: tuple[str, ...]  # the keys drawn per sample
     metrics: tuple[str, ...]
     runs: tuple[Combination, ...]
+
+    def identity(self, row: dict) -> tuple:
+        """What makes two runs the same (``--resume`` skips a run already in the table): the
+        values of a row of the table, or of a combination's ``values`` with its ``seed``."""
+        return tuple(row[k] for k in self.parameters + self.sampled) + (row["seed"],)
+
+    def key(self, combination: Combination) -> tuple:
+        """The identity of one of the plan's combinations."""
+        return self.identity({**combination.values, "seed": combination.seed})
 
 
 def values(spec_values) -> list:

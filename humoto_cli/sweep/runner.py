@@ -24,6 +24,8 @@ from .table import SweepError, finished_rows, schema, write
 
 #: seconds between two writes of the table while the sweep runs
 FLUSH_S = 5.0
+#: seconds to wait for the scheduler given by address
+CONNECT_S = 10.0
 
 
 class ClusterError(SweepError):
@@ -47,10 +49,11 @@ class SweepResult:
 @contextmanager
 def client(workers: int | None = None, scheduler: str | None = None) -> Iterator:
     """A Dask client of the scheduler at ``scheduler``, or of a local cluster of ``workers``
-    processes (default: the cores), one thread each, closed on exit."""
+    processes (default: the cores), one thread each, closed on exit (its scheduler on the
+    loopback, its dashboard, if bokeh is installed, on a free port)."""
     if scheduler is not None:
         try:
-            c = Client(scheduler, timeout=10)
+            c = Client(scheduler, timeout=CONNECT_S)
         except (OSError, TimeoutError, ValueError) as exc:
             raise ClusterError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
         try:
@@ -59,7 +62,7 @@ def client(workers: int | None = None, scheduler: str | None = None) -> Iterator
             c.close()
         return
     n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=logging.CRITICAL) as cluster, Client(cluster) as c:
         c.register_plugin(_IgnoreInterrupts())
         yield c
@@ -98,8 +101,8 @@ def run_plan(plan: Plan, output: Path, c, resume: bool = False,
     t0 = time.perf_counter()
     table_schema = schema(plan)
     rows = finished_rows(output, table_schema) if resume and output.is_file() else []
-    done = {_identity(r, plan) for r in rows}
-    todo = [r for r in plan.runs if r.identity() not in done]
+    done = {plan.identity(r) for r in rows}
+    todo = [r for r in plan.runs if plan.key(r) not in done]
     result = SweepResult(output, len(plan.runs), len(plan.runs) - len(todo))
     if todo:
         _check_workers(c)
@@ -133,14 +136,10 @@ def _row(combo: Combination, row: dict, plan: Plan) -> dict:
     return {**combo.values, **{k: row.get(k) for k in ("outcome", *plan.metrics, "message", "wall_s")}, "seed": combo.seed}
 
 
-def _identity(row: dict, plan: Plan) -> tuple:
-    return tuple((k, row[k]) for k in plan.parameters + plan.sampled) + (("seed", row["seed"]),)
-
-
 def _ordered(rows: list[dict], plan: Plan) -> list[dict]:
     """The rows in the plan's order (rows of runs no longer in the plan last)."""
-    order = {r.identity(): r.index for r in plan.runs}
-    return sorted(rows, key=lambda row: order.get(_identity(row, plan), len(order)))
+    order = {plan.key(r): r.index for r in plan.runs}
+    return sorted(rows, key=lambda row: order.get(plan.identity(row), len(order)))
 
 
 def _count(outcomes) -> dict[str, int]:
