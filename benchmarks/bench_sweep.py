@@ -20,7 +20,6 @@ Usage: ``python benchmarks/bench_sweep.py [--spec SPEC] [--workers 2] [--repeat 
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import tempfile
 import time
@@ -32,7 +31,7 @@ from humoto_cli.families import load_scenario
 from humoto_cli.paths import resolve_spec
 from humoto_cli.sim.run import simulate
 from humoto_cli.sweep.plan import plan
-from humoto_cli.sweep.runner import run_plan
+from humoto_cli.sweep.runner import local_cluster, run_plan
 from humoto_cli.sweep.spec import load_sweep
 
 DEFAULT = """\
@@ -48,23 +47,30 @@ metrics: [steps]
 
 def sequential(the_plan) -> dict:
     load = sim = 0.0
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     for r in the_plan.runs:
         t1 = time.perf_counter()
         scenario = load_scenario(resolve_spec(the_plan.source) or the_plan.source, list(r.overrides))
         t2 = time.perf_counter()
         simulate(scenario)
         load, sim = load + t2 - t1, sim + time.perf_counter() - t2
-    return {"wall": time.perf_counter() - t0, "load": load, "simulate": sim}
+    return {"wall": time.perf_counter() - t0, "load": load, "simulate": sim, "cpu": time.process_time() - cpu0}
+
+
+def _workers_cpu(c) -> float:
+    return sum(c.run(time.process_time).values())
 
 
 def timed_sweep(the_plan, c, out: Path) -> dict:
-    """One sweep of the plan on the client ``c``: its wall time and the runs' own total."""
-    t0 = time.perf_counter()
+    """One sweep of the plan on the client ``c``: its wall time, the runs' own total, and the
+    CPU time of the workers (every thread) and of this process (scheduler, client, table)."""
+    workers0, driver0, t0 = _workers_cpu(c), time.process_time(), time.perf_counter()
     result = run_plan(the_plan, out, c)
     wall = time.perf_counter() - t0
+    driver, workers = time.process_time() - driver0, _workers_cpu(c) - workers0
     assert result.ran == len(the_plan.runs), result
-    return {"wall": wall, "in_runs": sum(pq.read_table(out, columns=["wall_s"]).column("wall_s").to_pylist())}
+    return {"wall": wall, "in_runs": sum(pq.read_table(out, columns=["wall_s"]).column("wall_s").to_pylist()),
+            "workers_cpu": workers, "driver_cpu": driver}
 
 
 def best(measures: list[dict]) -> dict:
@@ -72,14 +78,13 @@ def best(measures: list[dict]) -> dict:
 
 
 def main() -> None:
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spec", type=Path)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
-    options = {"threads_per_worker": 1, "processes": True, "dashboard_address": ":0", "silence_logs": logging.CRITICAL}
     with tempfile.TemporaryDirectory() as tmp:
         spec = args.spec or Path(tmp) / "bench.yaml"
         if args.spec is None:
@@ -87,8 +92,7 @@ def main() -> None:
         the_plan = plan(*load_sweep(spec))
         n, out = len(the_plan.runs), Path(tmp) / "t.parquet"
         t0 = time.perf_counter()
-        with LocalCluster(n_workers=args.workers, **options) as many, Client(many) as c_many, \
-                LocalCluster(n_workers=1, **options) as one, Client(one) as c_one:
+        with local_cluster(args.workers) as many, Client(many) as c_many, local_cluster(1) as one, Client(one) as c_one:
             start = (time.perf_counter() - t0) / 2
             sequential(the_plan)  # warm-up: imports, caches
             cold_many, cold_one = timed_sweep(the_plan, c_many, out), timed_sweep(the_plan, c_one, out)
@@ -97,18 +101,24 @@ def main() -> None:
                 seq.append(sequential(the_plan))
                 par.append(timed_sweep(the_plan, c_many, out))
                 single.append(timed_sweep(the_plan, c_one, out))
-    seq, par, single = best(seq), best(par), best(single)
+    best_seq, best_par, best_one = best(seq), best(par), best(single)
     print(f"{n} runs of {the_plan.source}; best of {args.repeat}, interleaved; load average {os.getloadavg()[0]:.1f} "
           f"on {os.cpu_count()} cores (other processes take their share of the cores)")
-    print(f"sequential loop: {seq['wall']:.2f} s (simulate {seq['simulate']:.2f} s, load {seq['load']:.2f} s; "
-          f"{seq['simulate'] / n * 1e3:.1f} ms of simulation per run)")
-    print(f"sweep, {args.workers} workers: {par['wall']:.2f} s: {seq['wall'] / par['wall']:.2f}x the sequential loop "
-          f"(cold workers: {cold_many['wall']:.2f} s; a cluster starts in {start:.2f} s)")
-    print(f"sweep, 1 worker: {single['wall']:.2f} s: overhead per run beyond its simulation "
-          f"{(single['wall'] - seq['simulate']) / n * 1e3:.1f} ms, of which loading {seq['load'] / n * 1e3:.1f} ms "
-          f"and Dask and the table {(single['wall'] - single['in_runs']) / n * 1e3:.1f} ms "
-          f"(cold worker: {(cold_one['wall'] - seq['simulate']) / n * 1e3:.1f} ms)")
-
+    print(f"sequential loop: {best_seq['wall']:.2f} s (simulate {best_seq['simulate']:.2f} s, load {best_seq['load']:.2f} s; "
+          f"{best_seq['simulate'] / n * 1e3:.1f} ms of simulation per run)")
+    print(f"sweep, {args.workers} workers: {best_par['wall']:.2f} s: {best_seq['wall'] / best_par['wall']:.2f}x the sequential "
+          f"loop (cold workers: {cold_many['wall']:.2f} s; a cluster starts in {start:.2f} s)")
+    print(f"sweep, 1 worker: {best_one['wall']:.2f} s: overhead per run beyond its simulation "
+          f"{(best_one['wall'] - best_seq['simulate']) / n * 1e3:.1f} ms, of which loading {best_seq['load'] / n * 1e3:.1f} ms "
+          f"and Dask and the table {(best_one['wall'] - best_one['in_runs']) / n * 1e3:.1f} ms "
+          f"(cold worker: {(cold_one['wall'] - best_seq['simulate']) / n * 1e3:.1f} ms)")
+    # CPU time does not depend on what else the machine runs: the loop's against the sweep's
+    loop_cpu = min(m["cpu"] for m in seq) / n
+    workers_cpu, driver_cpu = (min(m[k] for m in par) / n for k in ("workers_cpu", "driver_cpu"))
+    bound = min(args.workers, args.workers * loop_cpu / (workers_cpu + driver_cpu))
+    print(f"CPU per run: the loop {loop_cpu * 1e3:.1f} ms; the sweep {workers_cpu * 1e3:.1f} ms on the workers (every "
+          f"thread) + {driver_cpu * 1e3:.1f} ms here (scheduler, client, table): on {args.workers} free cores "
+          f"{bound:.2f}x the loop")
 
 if __name__ == "__main__":
     main()

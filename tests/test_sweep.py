@@ -5,7 +5,6 @@ a failing run is recorded and the others go on; an interrupted sweep leaves a va
 that ``--resume`` completes; ``hmt plot`` draws the table."""
 
 import json
-import logging
 
 import pyarrow.parquet as pq
 import pytest
@@ -42,8 +41,7 @@ TIMING = {"step_median_s", "wall_s"}
 
 @pytest.fixture(scope="module")
 def scheduler():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
-                                  silence_logs=logging.ERROR) as cluster:
+    with runner.local_cluster(2) as cluster:
         yield cluster.scheduler_address
 
 

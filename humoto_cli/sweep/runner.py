@@ -48,9 +48,8 @@ class SweepResult:
 
 @contextmanager
 def client(workers: int | None = None, scheduler: str | None = None) -> Iterator:
-    """A Dask client of the scheduler at ``scheduler``, or of a local cluster of ``workers``
-    processes (default: the cores), one thread each, closed on exit (its scheduler on the
-    loopback, its dashboard, if bokeh is installed, on a free port)."""
+    """A Dask client of the scheduler at ``scheduler``, or of a :func:`local_cluster` of
+    ``workers`` processes (default: the cores), closed on exit."""
     if scheduler is not None:
         try:
             c = Client(scheduler, timeout=CONNECT_S)
@@ -61,11 +60,18 @@ def client(workers: int | None = None, scheduler: str | None = None) -> Iterator
         finally:
             c.close()
         return
-    n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.CRITICAL) as cluster, Client(cluster) as c:
+    with local_cluster(workers or os.cpu_count() or 1) as cluster, Client(cluster) as c:
         c.register_plugin(_IgnoreInterrupts())
         yield c
+
+
+@contextmanager
+def local_cluster(workers: int) -> Iterator[LocalCluster]:
+    """A cluster of ``workers`` processes on this machine, one thread each (a run holds the
+    GIL); its dashboard, if bokeh is installed, on a free port."""
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      silence_logs=logging.CRITICAL) as cluster:
+        yield cluster
 
 
 class _IgnoreInterrupts(WorkerPlugin):
