@@ -17,11 +17,16 @@ class Message(BaseModel):
 
 
 class SolverInfo(Message):
-    status: str
+    status: str = Field(description="optimal (solved and certified, see the README's tolerances), uncertified, infeasible, "
+                        "max_iterations, time_limit or failed")
     time_s: float = Field(description="the whole solve")
     backend_time_s: float = Field(description="the backend calls alone")
     iterations: int
     objectives: list[float] = Field(description="per level: sum of weight * ||violation||²")
+    certified: bool = Field(description="every level's answer has a KKT certificate (status optimal)")
+    uncertified_reason: Optional[str] = Field(None, description="why not, when not certified")
+    widening: float = Field(0.0, description="relative widening of higher levels' rows a backend needed (0: none)")
+    warnings: list[str] = Field([], description="e.g. weight ratios beyond double precision, a time limit overrun")
 
 
 class RunStatus(Message):
@@ -53,8 +58,12 @@ def floats(a) -> list[float]:
 
 def solver_info(sol) -> dict:
     """The ``solver`` part of a state message."""
-    return {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
-            "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives]}
+    info = {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
+            "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives], "certified": sol.certified,
+            "widening": float(sol.widening), "warnings": list(sol.warnings)}
+    if not sol.certified:
+        info["uncertified_reason"] = sol.uncertified_reason
+    return info
 
 
 def with_step(msg: dict, record) -> dict:

@@ -42,11 +42,12 @@ class SolverSettings:
     max_iterations: int | None = None
     time_limit: float | None = None
     hot_start: str = "solution_and_active_set"
+    options: dict | None = None  # the library solver's own settings (backends cvxpy, qpsolvers:NAME)
 
     @classmethod
     def of(cls, spec) -> SolverSettings:
         """From a controller's ``solver`` spec."""
-        return cls(spec.method, spec.backend, spec.max_iterations, spec.time_limit, spec.hot_start)
+        return cls(spec.method, spec.backend, spec.max_iterations, spec.time_limit, spec.hot_start, spec.options)
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,5 @@
 """quadprog (Goldfarb-Idnani dual active set).  GPL-2.0-or-later, so it is an optional
-extra (``pip install hmt[quadprog]``), never a dependency of hmt itself (Apache-2.0).
+extra (``pip install "humoto-cli[quadprog]"``), never a dependency of hmt itself (Apache-2.0).
 
 quadprog takes only ``C' y >= b`` rows with the equalities first: two-sided rows and bounds
 are split here, and there is no warm start, iteration or time limit."""
@@ -12,6 +12,7 @@ import numpy as np
 
 from ...core.hierarchy import Status
 from ..qp import QP, QPResult
+from ..tolerances import DEFAULT_TOLERANCES
 from .base import Backend
 
 
@@ -20,7 +21,8 @@ class QuadprogBackend(Backend):
     exact = True
     needs_pd = True
 
-    def __init__(self) -> None:
+    def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
+        super().__init__(tolerances)
         import quadprog  # noqa: F401  (fails early with ImportError when the extra is missing)
 
         self._solve_qp = quadprog.solve_qp
