@@ -356,19 +356,77 @@ def view(
 
 @app.command(cls=_Command)
 def plot(
-    runs: Annotated[list[Path], typer.Argument(metavar="RUNS", help="One or more MCAP logs of `hmt simulate` (overlaid).")],
+    runs: Annotated[list[Path], typer.Argument(metavar="RUNS", help="One or more MCAP logs of `hmt simulate` (overlaid), or the Parquet table of `hmt sweep`.")],
     output: Annotated[Path, typer.Option("-o", "--output", metavar="FIGURE", help="The figure: .png, .pdf or .svg (never onto an input or a file that is not a regular one).")],
+    metric: Annotated[str, typer.Option(metavar="METRIC", help="A sweep table: the metric shown, or outcome (the success rate).")] = "outcome",
+    x: Annotated[Optional[str], typer.Option(metavar="KEY", help="A sweep table: the parameter on the x axis (default: the first).")] = None,
+    y: Annotated[Optional[str], typer.Option(metavar="KEY", help="A sweep table: a parameter on the y axis (a heat map; default: the second).")] = None,
+    lines: Annotated[Optional[str], typer.Option(metavar="KEY", help="A sweep table: one line per value of this parameter (instead of a heat map).")] = None,
+    facet: Annotated[Optional[str], typer.Option(metavar="KEY", help="A sweep table: one panel per value of this parameter.")] = None,
 ) -> None:
     """Static figures: the plane (CoM, CoP, feet / base, body) and x / y over time with the
-    support bounds (Pepper: CoP relative to the base, and the wheel speeds)."""
+    support bounds (Pepper: CoP relative to the base, and the wheel speeds); of a sweep's
+    table: a metric or the success rate over one parameter (lines) or two (a heat map)."""
     from .view.plot import write_figure
 
     if output.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise _fail(ExitCode.INVALID_INPUT, f"{output}: the figure must be .png, .pdf or .svg")
     _checked_output(output, runs)
+    if any(p.suffix.lower() == ".parquet" for p in runs):
+        _plot_study(runs, output, metric=metric, x=x, y=y, lines=lines, facet=facet)
+        return
     loaded = _load_runs(runs)
     try:
         write_figure(loaded, output)
+    except OSError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, f"cannot write {output}: {exc.strerror}") from None
+    typer.echo(f"wrote {output}")
+
+
+@app.command(cls=_Command)
+def sweep(
+    spec: Annotated[str, typer.Argument(metavar="SPEC", autocompletion=_complete_spec, help="A kind: sweep spec, or a shipped one by name (sweeps/push_recovery).")],
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="TABLE", help="The Parquet table (default: the spec's output, else NAME.parquet).")] = None,
+    workers: Annotated[Optional[int], typer.Option(min=1, metavar="N", help="Worker processes of the local Dask cluster (default: the cores).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option(metavar="ADDRESS", help="Run on an existing Dask scheduler instead (tcp://host:8786).")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Skip the runs already in the table.")] = False,
+    json_out: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+) -> None:
+    """Run every combination of a sweep's parameters (and Monte-Carlo samples) on Dask; one
+    row per run in a Parquet table (outcome, metrics, seed, wall time)."""
+    from .sweep.driver import SweepError, run_sweep
+
+    path = resolve_spec(spec)
+    if path is None:
+        raise _fail(ExitCode.INVALID_INPUT, f"{spec}: no such file or shipped sweep (see `hmt list`)")
+    try:
+        result = run_sweep(path, output, workers=workers, scheduler=scheduler, resume=resume)
+    except SpecError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+    except SweepError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
+    except KeyboardInterrupt as exc:
+        raise _fail(ExitCode.INTERRUPTED, f"interrupted: {exc.args[0] if exc.args else 'no table written'}") from None
+    if json_out:
+        typer.echo(json.dumps(result.to_json()))
+    else:
+        counts = ", ".join(f"{n} {o}" for o, n in result.outcomes.items())
+        typer.echo(f"ran {result.ran} of {result.total} runs in {result.wall_s:.1f} s ({result.skipped} already in the table); "
+                   f"the table: {counts}")
+        typer.echo(f"wrote {result.output}")
+
+
+def _plot_study(tables: list[Path], output: Path, **choice) -> None:
+    from .sweep.plot import Choice
+    from .sweep.table import SweepError
+    from .view.plot import write_study_figure
+
+    if len(tables) != 1:
+        raise _fail(ExitCode.INVALID_INPUT, "a sweep's table is plotted alone (one .parquet file)")
+    try:
+        write_study_figure(tables[0], output, Choice(**choice))
+    except SweepError as exc:
+        raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
     except OSError as exc:
         raise _fail(ExitCode.INVALID_INPUT, f"cannot write {output}: {exc.strerror}") from None
     typer.echo(f"wrote {output}")
