@@ -10,7 +10,6 @@ controls over it).
 
 from __future__ import annotations
 
-
 from pydantic import ConfigDict, Field
 
 from ...log.messages import StateMessage, StepMessage, with_step

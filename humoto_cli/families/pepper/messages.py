@@ -10,7 +10,6 @@ the headings).  ``/hmt/run``: how the run ended (as for walking).
 
 from __future__ import annotations
 
-
 from pydantic import ConfigDict, Field
 
 from ...log.messages import Message as _M
