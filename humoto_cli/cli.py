@@ -68,6 +68,11 @@ def _fail(code: ExitCode, message: str) -> typer.Exit:
     return typer.Exit(int(code))
 
 
+def _invalid(exc: SpecError) -> typer.Exit:
+    """Exit 1 with the located diagnostics of ``exc``, one a line."""
+    return _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics))
+
+
 def _solver_overrides(prefix: str, **options) -> list[str]:
     """Solver options given on the command line as ``--set`` overrides of ``prefix solver.*``."""
     return [f"{prefix}solver.{key}={value}" for key, value in options.items() if value is not None]
@@ -138,7 +143,7 @@ def solve(
         solution = solver.solve(hierarchy, max_iterations=problem.solver.max_iterations,
                                 time_limit=problem.solver.time_limit)
     except SpecError as exc:
-        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+        raise _invalid(exc) from None
     except KeyboardInterrupt:
         raise _fail(ExitCode.INTERRUPTED, "interrupted") from None
     if json_out:
@@ -194,7 +199,7 @@ def simulate(
         with _progress() as on_step:
             result = run_scenario(loaded, output, on_step=on_step)
     except SpecError as exc:
-        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+        raise _invalid(exc) from None
     except SettingError as exc:
         raise _fail(ExitCode.USAGE, str(exc)) from None
     except ImportError as exc:
@@ -254,7 +259,7 @@ def analyze(
         with _spinner(f"analyzing {len(set(chosen) | {reference})} model versions"):
             reports = run_analysis(path, chosen, reference, overrides)
     except SpecError as exc:
-        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+        raise _invalid(exc) from None
     except SettingError as exc:
         raise _fail(ExitCode.USAGE, str(exc)) from None
     except KeyboardInterrupt:
@@ -402,7 +407,7 @@ def sweep(
     try:
         result = run_sweep(path, output, workers=workers, scheduler=scheduler, resume=resume)
     except SpecError as exc:
-        raise _fail(ExitCode.INVALID_INPUT, "\n".join(str(d) for d in exc.diagnostics)) from None
+        raise _invalid(exc) from None
     except SweepError as exc:
         raise _fail(ExitCode.INVALID_INPUT, str(exc)) from None
     except KeyboardInterrupt as exc:

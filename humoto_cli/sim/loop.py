@@ -108,7 +108,7 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
     settings = scenario.solver
     model = scenario.run_model()
     monitor = Monitor(scenario)
-    solver = Solver(settings.method, settings.backend, options=settings.options)
+    solver = _solver(settings)
     hot = HotStart(settings.hot_start)
     program = scenario.program
     steps, status, message, end = 0, Status.OPTIMAL, "", None
@@ -142,11 +142,11 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
                     sink.step(record)
                 if not optimal:
                     status = solution.status
-                    message = f"step {record.step} (t = {record.t:g} s): {solution.message or status.value}"
+                    message = _at(record, solution.message or status.value)
                     end = (_failed(status), record.t, record.step)
                     break
                 if event is not None:
-                    message = f"step {record.step} (t = {record.t:g} s): {event.message}"
+                    message = _at(record, event.message)
                     end = (event.outcome, record.t, record.step)
                     break
     except NonFiniteData as exc:
@@ -159,11 +159,21 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
         event = monitor.step(last)
         end = ("completed", last.t, last.step) if event is None else (event.outcome, last.t, last.step)
         if event is not None:
-            message = f"step {last.step} (t = {last.t:g} s): {event.message}"
+            message = _at(last, event.message)
     outcome = Outcome(status, steps, message, *end, monitor.metrics())
     for sink in sinks:
         sink.finish(last, outcome)
     return outcome
+
+
+def _solver(settings) -> Solver:
+    """A new solver of the controller's method, backend and options."""
+    return Solver(settings.method, settings.backend, options=settings.options)
+
+
+def _at(record: Record, text: str) -> str:
+    """``text`` said at the record's step and time."""
+    return f"step {record.step} (t = {record.t:g} s): {text}"
 
 
 def _solve_afresh(settings, hierarchy, uncertified):
@@ -171,7 +181,7 @@ def _solve_afresh(settings, hierarchy, uncertified):
     workspace kept from the previous steps (DAQP's working set) can end where the polish finds
     no certificate although a cold solve of the same QPs is certified.  The fresh solver (and
     its workspace) serves the next steps; the retry is said in the answer's warnings."""
-    fresh = Solver(settings.method, settings.backend, options=settings.options)
+    fresh = _solver(settings)
     solution = fresh.solve(hierarchy, max_iterations=settings.max_iterations, time_limit=settings.time_limit)
     if solution.status is Status.OPTIMAL:
         solution.warnings.append(f"solved afresh (without the previous steps' workspace) after: {uncertified.uncertified_reason}")
