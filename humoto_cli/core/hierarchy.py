@@ -111,6 +111,14 @@ class Hierarchy:
             lvls.append(Level(tuple(entries)))
         return cls(variables, lvls)
 
+    @classmethod
+    def trusted(cls, variables: dict[str, int], levels: tuple[Level, ...]) -> Hierarchy:
+        """A hierarchy whose levels are known to fit ``variables`` (every task has ``n``
+        columns, none is used twice: checked where they were compiled): no checks, no copies."""
+        h = object.__new__(cls)
+        h.__dict__.update(variables=variables, levels=levels)
+        return h
+
 
 @dataclass
 class TaskResult:

@@ -164,6 +164,14 @@ class Task:
         """A ``G I`` or ``I`` task: it maps to simple bounds of the solver."""
         return self.sparsity in (Sparsity.WEIGHTED, Sparsity.SELECTION)
 
+    @classmethod
+    def trusted(cls, name: str, A: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> Task:
+        """A task on rows that are known to be valid (read-only ``A`` of ``m x n``, ``lower``
+        and ``upper`` of ``m`` rows, checked where they were made): no validation, no copy."""
+        t = object.__new__(cls)
+        t.__dict__.update(name=name, A=A, lower=lower, upper=upper)
+        return t
+
     # -- evaluation -------------------------------------------------------------------
     def violation(self, chi: np.ndarray) -> np.ndarray:
         """Violation (2.2) of every row at ``chi``."""
@@ -180,6 +188,13 @@ class WeightedTask:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.weight) and self.weight > 0):
             raise ValueError(f"task {self.task.name!r}: weight must be finite and > 0, got {self.weight}")
+
+    @classmethod
+    def trusted(cls, task: Task, weight: float) -> WeightedTask:
+        """A weighted task whose weight is known to be finite and > 0."""
+        e = object.__new__(cls)
+        e.__dict__.update(task=task, weight=weight)
+        return e
 
 
 @dataclass(frozen=True)
@@ -215,6 +230,34 @@ class Level:
             start += e.task.n_rows
         return out
 
+    @cached_property
+    def spans(self) -> tuple[tuple[str, float, slice], ...]:
+        """Each task's name, weight and the slice of its rows in :attr:`stacked` (what
+        :attr:`task_slices` says without the tasks: a level made by :meth:`stacked_rows` shares
+        it between the steps of one structure and makes no task objects for it)."""
+        return tuple((e.task.name, e.weight, s) for e, s in self.task_slices)
+
+    @classmethod
+    def stacked_rows(cls, M: np.ndarray, lower: np.ndarray, upper: np.ndarray, weights: np.ndarray,
+                     spans: tuple[tuple[str, float, slice], ...]) -> Level:
+        """A level from rows already stacked and known to be valid (read-only arrays: ``M`` of
+        ``m x n``, ``lower``, ``upper`` and the per-row ``weights`` of ``m`` rows) and the
+        ``spans`` of its tasks (see :attr:`spans`).  Nothing is copied or checked; the
+        tasks of :attr:`entries` are views of the rows, made when first asked for."""
+        level = object.__new__(_StackedLevel)
+        level.__dict__.update(stacked=(M, lower, upper, weights), spans=spans)
+        return level
+
     def objective(self, chi: np.ndarray) -> float:
         """``sum_t w_t ||v_t(chi)||^2``."""
         return float(sum(e.weight * np.sum(e.task.violation(chi) ** 2) for e in self.entries))
+
+
+class _StackedLevel(Level):
+    """A :class:`Level` made by :meth:`Level.stacked_rows`: its entries are views of the
+    stacked rows, made when first asked for."""
+
+    @cached_property
+    def entries(self) -> tuple[WeightedTask, ...]:
+        M, lo, hi, _ = self.stacked
+        return tuple(WeightedTask.trusted(Task.trusted(name, M[s], lo[s], hi[s]), w) for name, w, s in self.spans)

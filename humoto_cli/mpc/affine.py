@@ -124,12 +124,16 @@ class Affine:
     def select(self, index) -> Affine:
         """Rows ``index`` (an int or a slice, as in Python; out of range is an error).  A
         selection has no layout any more (its hot-start guess is kept, not shifted)."""
+        return self.rows(self.selection(index))
+
+    def selection(self, index) -> np.ndarray:
+        """The row indices of :meth:`select` ``(index)``."""
         if isinstance(index, int) and not -self.size <= index < self.size:
             raise ValueError(f"index {index} out of range: the expression has {self.size} rows")
         idx = np.atleast_1d(np.arange(self.size)[index])
         if idx.size == 0:
             raise ValueError(f"the selection [{_slice_text(index)}] of {self.size} rows is empty")
-        return self.rows(idx)
+        return idx
 
     def component(self, name: str) -> Affine:
         """The rows of component ``name`` of every period (``.x`` of [x, y] pairs)."""
@@ -145,16 +149,21 @@ def _slice_text(index) -> str:
 
 class Expressions(Mapping):
     """The named expressions of a step, each formed when first asked for (a step's tasks use
-    a few of them; logging the plan asks for the world CoP and footsteps)."""
+    a few of them; logging the plan asks for the world CoP and footsteps).  A factory gets
+    this mapping, and in it the step's ``context`` (what the factories of a model share
+    between its steps leave to the step: its state, its matrices)."""
 
-    def __init__(self, factories: dict[str, Callable[[Expressions], Affine]]) -> None:
+    def __init__(self, factories: dict[str, Callable[[Expressions], Affine]], context=None) -> None:
         self._factories = factories
+        self.context = context
         self._made: dict[str, Affine] = {}
 
     def __getitem__(self, name: str) -> Affine:
-        if name not in self._made:
-            self._made[name] = self._factories[name](self)
-        return self._made[name]
+        try:
+            return self._made[name]
+        except KeyError:
+            made = self._made[name] = self._factories[name](self)
+            return made
 
     def __contains__(self, name) -> bool:
         return name in self._factories

@@ -5,6 +5,7 @@ block and every task's expression (:func:`~humoto_cli.mpc.affine.shift_rows`).""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -17,14 +18,24 @@ def shift_solution(old: np.ndarray, old_variables: dict[str, int], variables: di
     """The previous solution ``old`` (laid out by ``old_variables``) moved by one control
     period into the blocks ``variables``: each block by its layout (a block that is new
     starts from zero)."""
-    out, start, blocks = [], 0, {}
-    for name, size in old_variables.items():
-        blocks[name] = old[start:start + size]
+    idx = _solution_map(tuple(old_variables.items()), tuple((name, size, layouts.get(name)) for name, size in variables.items()))
+    return np.append(old, 0.0)[idx]
+
+
+@lru_cache(maxsize=1024)
+def _solution_map(old: tuple[tuple[str, int], ...], new: tuple[tuple[str, int, Layout], ...]) -> np.ndarray:
+    """Where each entry of the shifted solution comes from: an index of the previous solution,
+    or its length for a zero (:func:`shift_rows` applied to the indices)."""
+    end = sum(size for _, size in old)
+    blocks, start = {}, 0
+    for name, size in old:
+        blocks[name] = np.arange(start, start + size)
         start += size
-    for name, size in variables.items():
-        prev = blocks.get(name)
-        out.append(np.zeros(size) if prev is None else shift_rows(prev, layouts[name], size))
-    return np.concatenate(out) if out else np.zeros(0)
+    parts = [np.full(size, end) if name not in blocks else shift_rows(blocks[name], layout, size, fill=end)
+             for name, size, layout in new]
+    out = np.concatenate(parts) if parts else np.zeros(0, dtype=int)
+    out.setflags(write=False)
+    return out
 
 
 def shift_active_set(old: ActiveSet, layouts: dict[str, Layout], sizes: dict[str, int]) -> ActiveSet:
@@ -36,8 +47,16 @@ def shift_active_set(old: ActiveSet, layouts: dict[str, Layout], sizes: dict[str
         prev = old.get(name)
         if prev is None:
             continue
-        out[name] = list(shift_rows(np.array(prev, dtype=object), layouts[name], rows, fill=Activation.INACTIVE))
+        ext = [*prev, Activation.INACTIVE]
+        out[name] = [ext[i] for i in _row_map(len(prev), layouts[name], rows)]
     return out
+
+
+@lru_cache(maxsize=1024)
+def _row_map(old: int, layout: Layout, size: int) -> list[int]:
+    """Where each of ``size`` shifted rows comes from: one of ``old`` rows, or ``old`` for a
+    row that enters (:func:`shift_rows` applied to the indices)."""
+    return shift_rows(np.arange(old), layout, size, fill=old).tolist()
 
 
 @dataclass
@@ -58,7 +77,8 @@ class HotStart:
         if self.mode in ("solution_and_active_set", "solution"):
             guess = shift_solution(self._chi, self._variables, step.variables, step.layouts)
         if self.mode in ("solution_and_active_set", "active_set"):
-            active = shift_active_set(self._active, task_layouts, {t.task.name: t.task.n_rows for t in hierarchy.tasks()})
+            sizes = {name: s.stop - s.start for level in hierarchy.levels for name, _, s in level.spans}
+            active = shift_active_set(self._active, task_layouts, sizes)
         return guess, active
 
     def remember(self, step, solution) -> None:

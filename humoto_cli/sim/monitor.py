@@ -48,6 +48,8 @@ class Monitor:
 
     def __init__(self, scenario: Scenario) -> None:
         self.criteria = scenario.family.criteria(scenario)
+        #: ``(check(record), measures(record))`` in one call, when the criteria offer it
+        self.assess = getattr(self.criteria, "assess", None)
         self.cop_margin: float | None = None
         self.capture_point_error: float | None = None
         self.tracking = [0.0, 0]  # sum of squared errors, count
@@ -55,15 +57,17 @@ class Monitor:
     def step(self, record: Record) -> Event | None:
         """The failure at ``record`` if any; the record's measures (those the family has:
         ``cop_margin``, ``capture_point_error``, ``tracking_error``) go into the metrics."""
-        event = self.criteria.check(record)
-        m = self.criteria.measures(record)
-        if _finite(m.get("cop_margin")):
-            self.cop_margin = min(m["cop_margin"], self.cop_margin if self.cop_margin is not None else math.inf)
-        if _finite(m.get("capture_point_error")):
-            self.capture_point_error = max(m["capture_point_error"], self.capture_point_error or 0.0)
-        if _finite(m.get("tracking_error")):
-            e = m["tracking_error"]
-            self.tracking[0] += float(np.dot(e, e))
+        if self.assess is not None:
+            event, m = self.assess(record)
+        else:
+            event, m = self.criteria.check(record), self.criteria.measures(record)
+        margin, error, tracking = m.get("cop_margin"), m.get("capture_point_error"), m.get("tracking_error")
+        if _finite(margin):
+            self.cop_margin = min(margin, self.cop_margin if self.cop_margin is not None else math.inf)
+        if _finite(error):
+            self.capture_point_error = max(error, self.capture_point_error or 0.0)
+        if _finite(tracking):
+            self.tracking[0] += float(np.dot(tracking, tracking))
             self.tracking[1] += 1
         return None if event is None else Event(*event)
 
@@ -75,4 +79,8 @@ class Monitor:
 
 
 def _finite(value) -> bool:
-    return value is not None and bool(np.all(np.isfinite(value)))
+    if value is None:
+        return False
+    if isinstance(value, float):
+        return math.isfinite(value)
+    return bool(np.isfinite(value).all())

@@ -16,17 +16,18 @@ decision vector).  Compiling checks the names against the model's :class:`Catalo
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
 
 from ..core.hierarchy import Hierarchy
-from ..core.task import Level, Task, WeightedTask
+from ..core.task import Task
 from ..errors import Diagnostic, SpecError
 from ..mpc.affine import Affine, Layout
 from .expressions import ExpressionError, Node, evaluate, names, parse
 from .problem import check_hierarchy
+from .structure import Structures, TaskRows
 from .yaml_loader import Document, Mark, format_path
 
 
@@ -59,21 +60,6 @@ class Catalog:
     references: dict[str, str]
 
 
-def per_row(value, rows: int, layout: Layout = Layout()) -> np.ndarray:
-    """A number (every row), one value per component of a period (tiled over the periods) or
-    one value per row."""
-    v = np.asarray(value, dtype=float)
-    if v.ndim == 0:
-        return np.full(rows, float(v))
-    if v.size == rows:
-        return v
-    w = layout.width
-    if v.size == w and rows % w == 0:
-        return np.tile(v, rows // w)
-    per = f"{w} values (one per component {', '.join(layout.components)}), " if w > 1 and layout.components else ""
-    raise ValueError(f"expected a number, {per}or {rows} values, got {v.size} values")
-
-
 @dataclass(frozen=True)
 class TaskProgram:
     name: str
@@ -87,17 +73,7 @@ class TaskProgram:
 
     def rows(self, step, e: Affine) -> Task:
         """The task on the expression ``e`` (this task's expression evaluated on ``step``)."""
-        n = e.size
-        if self.kind == "within":
-            lo, hi = step.regions[self.region]
-            if lo.size != n:
-                raise ValueError(f"region '{self.region}' has {lo.size} rows, the expression {n}")
-        elif self.kind == "bounds":
-            lo = per_row(-np.inf if self.lower is None else self.lower, n, e.layout)
-            hi = per_row(np.inf if self.upper is None else self.upper, n, e.layout)
-        else:
-            t = step.references[self.target] if isinstance(self.target, str) else self.target
-            lo = hi = per_row(t, n, e.layout)
+        lo, hi = TaskRows(self, e).bounds(step)
         g = self.gain
         return Task(self.name, g * e.M, g * (lo - e.m), g * (hi - e.m))
 
@@ -120,19 +96,23 @@ class StepExpressions:
 
 @dataclass(frozen=True)
 class Program:
-    """The spec's expressions, tasks and levels ``[(task, weight), ...]``."""
+    """The spec's expressions, tasks and levels ``[(task, weight), ...]``.
+
+    A step's hierarchy is made from a :class:`~.structure.Structure` compiled for the shape
+    of the step (the matrices ``M`` of its tasks, their rows, levels and index maps) and
+    kept while the model's expressions keep their matrices (:mod:`.structure`): such a
+    step only writes its numbers (offsets, bounds, targets) into fresh row vectors."""
 
     definitions: dict[str, Node]
     tasks: dict[str, TaskProgram]
     levels: list[list[tuple[str, float]]]
+    structures: Structures = field(default_factory=Structures, compare=False, repr=False)
 
     def hierarchy(self, step) -> tuple[Hierarchy, dict[str, Layout]]:
-        """The hierarchy of one step and the layout of each task's rows (for shifting)."""
-        lookup = StepExpressions(step.expressions, self.definitions)
-        exprs = {name: evaluate(t.expression, lookup) for name, t in self.tasks.items()}
-        built = {name: t.rows(step, exprs[name]) for name, t in self.tasks.items()}
-        levels = [Level(tuple(WeightedTask(built[name], w) for name, w in lv)) for lv in self.levels]
-        return Hierarchy(dict(step.variables), levels), {name: e.layout for name, e in exprs.items()}
+        """The hierarchy of one step and the layout of each task's rows (for shifting).
+        Raises ``ValueError`` for ill-defined rows (non-finite entries, NaN bounds, a lower
+        bound above its upper bound), naming the task."""
+        return self.structures.hierarchy(self, step)
 
 
 # -- compiling a controller's expressions and tasks ------------------------------------------

@@ -32,7 +32,7 @@ from ...mpc.triple_integrator import acceleration_response
 from .feet import FootParameters
 from ..base import Forcing
 from .point_mass import cop_position_model, cop_row, force_response, omega
-from .preview_horizon import PreviewHorizon, WalkReferences, preview_horizon
+from .preview_horizon import PreviewHorizon, WalkReferences, preview_cache, preview_horizon
 from .stance_fsm import GaitTiming, StanceFSM, StanceType
 from .swing_foot import SwingState, swing_step
 from .walking_mpc import WalkingStep, form_step
@@ -166,6 +166,7 @@ class WalkingModel:
         self.cop = cop_row(omega(initial.com_height, config.gravity)) @ initial.cstate  # z = c - c̈/ω² (1.11)
         self.support: Support | None = None
         self._swing: tuple[tuple, str, np.ndarray, np.ndarray] | None = None
+        self._previews = preview_cache(config.feet, config.timing, config.yaw_increment, config.N, config.T_ms, config.Ttds_ms)
 
     @property
     def t(self) -> float:
@@ -178,8 +179,7 @@ class WalkingModel:
         if not np.all(np.isfinite(st.cstate)):
             raise NonFiniteData(f"step {self.k} (t = {self.t:g} s): the CoM state is not finite")
         cfg = self.config
-        preview = preview_horizon(self.fsm, cfg.feet, st.feet["left"].yaw, st.feet["right"].yaw, self.references(self.t),
-                                  cfg.yaw_increment, cfg.N, cfg.T_ms, cfg.Ttds_ms)
+        preview = self._previews(self.fsm, st.feet["left"].yaw, st.feet["right"].yaw, self.references(self.t))
         return None if preview is None else self._condense(preview)
 
     def record(self, step: WalkingStep, solution: Solution) -> StepRecord:

@@ -20,6 +20,8 @@ step's first interval (m/s, world).
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ...mpc.frames import rotations
@@ -42,7 +44,15 @@ def margin(point: np.ndarray, support) -> float:
 
 
 def _local(point: np.ndarray, support) -> np.ndarray:
-    return rotations([support.yaw])[0].T @ (np.asarray(point, dtype=float) - support.position)
+    return _to_frame(support.yaw) @ (np.asarray(point, dtype=float) - support.position)
+
+
+@lru_cache(maxsize=256)
+def _to_frame(yaw: float) -> np.ndarray:
+    """``R(yaw)ᵀ``: world -> the frame at ``yaw`` (a walk has few support yaws)."""
+    R = rotations([yaw])[0].T
+    R.setflags(write=False)
+    return R
 
 
 class WalkingCriteria:
@@ -53,21 +63,30 @@ class WalkingCriteria:
         self.fall_time = (cfg.timing.ss_ms + cfg.timing.tds_ms) / 1000 if o.fall_time is None else o.fall_time
         self.gravity = cfg.gravity
         self.since: float | None = None  # when the capture point left the reachable region
+        self._height, self._omega = None, None  # ω of the last CoM height seen
 
     def _capture_point(self, r: StepRecord) -> np.ndarray:
         c = r.state.cstate
-        return c[[0, 3]] + c[[1, 4]] / omega(r.state.com_height, self.gravity)
+        h = r.state.com_height
+        if h != self._height:
+            self._height, self._omega = h, omega(h, self.gravity)
+        return c[0::3] + c[1::3] / self._omega  # [x, y] + [ẋ, ẏ] / ω
 
     def check(self, r: StepRecord) -> tuple[str, str] | None:
+        return self._check(r, None)
+
+    def _check(self, r: StepRecord, xi: float | None) -> tuple[str, str] | None:
+        """:meth:`check`, with the capture point's distance outside the support if known."""
         c = r.state.cstate
-        if not np.all(np.isfinite(c)):
+        if not np.isfinite(c).all():
             return "diverged", "the CoM state is not finite"
-        d = outside(c[[0, 3]], r.support)
+        d = outside(c[0::3], r.support)
         if d > self.divergence_distance:
             return "diverged", f"the CoM is {d:.3g} m from the support (divergence_distance {self.divergence_distance:g} m)"
         if d > self.fall_distance:
             return "fell", f"the CoM is {d:.3g} m from the support (fall_distance {self.fall_distance:g} m)"
-        xi = outside(self._capture_point(r), r.support)
+        if xi is None:
+            xi = outside(self._capture_point(r), r.support)
         if xi <= self.reach:
             self.since = None
             return None
@@ -78,11 +97,18 @@ class WalkingCriteria:
         return None
 
     def measures(self, r: StepRecord) -> dict:
+        return self._measures(r, outside(self._capture_point(r), r.support))
+
+    def _measures(self, r: StepRecord, xi: float) -> dict:
         tracking = None
         if r.program_step is not None:
-            tracking = r.state.cstate[[1, 4]] - r.program_step.references["walk_velocity"][:2]
-        return {"cop_margin": margin(r.cop, r.support), "capture_point_error": outside(self._capture_point(r), r.support),
-                "tracking_error": tracking}
+            tracking = r.state.cstate[1::3] - r.program_step.references["walk_velocity"][:2]
+        return {"cop_margin": margin(r.cop, r.support), "capture_point_error": xi, "tracking_error": tracking}
+
+    def assess(self, r: StepRecord) -> tuple[tuple[str, str] | None, dict]:
+        """``(check(r), measures(r))``, the capture point found once."""
+        xi = outside(self._capture_point(r), r.support)
+        return self._check(r, xi), self._measures(r, xi)
 
 
 def criteria(scenario) -> WalkingCriteria:

@@ -20,12 +20,14 @@ support foot.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 
 import numpy as np
 
 from .feet import Bounds, FootParameters, rotation
-from .stance_fsm import Stance, StanceFSM, StanceSubType, StanceType
+from .stance_fsm import GaitTiming, Stance, StanceFSM, StanceSubType, StanceType
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,35 @@ class PreviewHorizon:
         """Yaw of the frame each variable footstep is expressed in (the preceding support)."""
         return [s.yaw for s in self.states[:-1] if s.type is not StanceType.TDS][: self.M]
 
+    # -- what the condensed model of a horizon depends on, made once per horizon ---------------
+    @cached_property
+    def shape(self) -> tuple[tuple[int, ...], tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
+        """The interval lengths (ms), the intervals of the variable footsteps, the yaw of each
+        interval's support and of each footstep's frame: everything the matrices of the
+        condensed model depend on besides ``ω`` (the key of their cache)."""
+        return (tuple(iv.T_ms for iv in self.intervals), tuple(self.variable_steps),
+                tuple(self.states[iv.state].yaw for iv in self.intervals), tuple(self.step_frames()))
+
+    @cached_property
+    def bounds(self) -> dict[str, np.ndarray]:
+        """The CoM velocity reference of each interval (world, ``walk_velocity``), the CoP
+        bounds of each interval in its support frame (``cop_lower`` / ``cop_upper``), those of
+        each footstep in the preceding footstep's frame (``step_lower`` / ``step_upper``)
+        and the fixed footsteps (``step_fixed``: x at the longest step, y at the inner bound,
+        the original's Hierarchy01); read-only."""
+        N, M = len(self.intervals), self.M
+        cop_b = [self.interval_state(k).cop_bounds for k in range(N)]
+        step_b = [self.step_state(j).step_bounds for j in range(M)]
+        out = {"walk_velocity": np.concatenate([iv.velocity for iv in self.intervals]),
+               "cop_lower": np.concatenate([b[0] for b in cop_b]), "cop_upper": np.concatenate([b[1] for b in cop_b]),
+               "step_lower": np.concatenate([b[0] for b in step_b]) if M else np.zeros(0),
+               "step_upper": np.concatenate([b[1] for b in step_b]) if M else np.zeros(0),
+               "step_fixed": np.array([[hi[0], lo[1] if abs(lo[1]) <= abs(hi[1]) else hi[1]]
+                                       for lo, hi in step_b]).ravel() if M else np.zeros(0)}
+        for a in out.values():
+            a.setflags(write=False)
+        return out
+
 
 def _step_bounds(stance: Stance, feet: FootParameters) -> Bounds:
     if stance.subtype is StanceSubType.FIRST:
@@ -129,6 +160,52 @@ def walk_states(stances: list[Stance], feet: FootParameters, left_yaw: float, ri
                              None if tds else feet.cop_bounds(st.type is StanceType.DS),
                              None if tds else _step_bounds(st, feet)))
     return out
+
+
+def _bytes(v) -> bytes:
+    return np.asarray(v, dtype=float).tobytes()
+
+
+class PreviewCache:
+    """The horizons of the walks of one gait ``timing`` (and foot geometry, yaw increment,
+    ``N``, ``T``, TDS interval), by the state of the stance machine, the feet's yaws and the
+    references (a horizon is a function of these alone): a walk's horizons repeat from one
+    footstep to the next and between runs, each is made once.  The steps left matter only
+    when they run out inside the horizon, so they enter the key capped at more than a
+    horizon can use up.  At most ``size`` horizons are kept (the least recently used dropped)."""
+
+    def __init__(self, feet: FootParameters, timing: GaitTiming, yaw_increment: float, N: int, T_ms: int,
+                 tds_sampling_ms: int, size: int = 256) -> None:
+        self.args = (feet, yaw_increment, N, T_ms, tds_sampling_ms)
+        self.timing = timing
+        self.cap = N * T_ms // (timing.ss_ms + timing.tds_ms) + 2  # more steps than a horizon can make
+        self.size = size
+        self.kept: OrderedDict[tuple, PreviewHorizon | None] = OrderedDict()
+
+    def __call__(self, fsm: StanceFSM, left_yaw: float, right_yaw: float, refs: WalkReferences) -> PreviewHorizon | None:
+        feet, yaw_increment, N, T_ms, tds = self.args
+        if fsm.timing is not self.timing and fsm.timing != self.timing:
+            raise ValueError("a stance machine of another gait timing")
+        cap = self.cap
+        key = (fsm.type, fsm.subtype, fsm.time_ms, fsm.duration_ms, min(fsm.steps_left, cap), fsm.previous_non_ds,
+               fsm.previous_non_tds, left_yaw, right_yaw, _bytes(refs.com_velocity),
+               _bytes(refs.first_stance_com_velocity), _bytes(refs.last_stance_com_velocity))
+        try:
+            made = self.kept[key]
+        except KeyError:
+            made = self.kept[key] = preview_horizon(fsm, feet, left_yaw, right_yaw, refs, yaw_increment, N, T_ms, tds)
+            if len(self.kept) > self.size:
+                self.kept.popitem(last=False)
+            return made
+        self.kept.move_to_end(key)
+        return made
+
+
+@lru_cache(maxsize=16)
+def preview_cache(feet: FootParameters, timing: GaitTiming, yaw_increment: float, N: int, T_ms: int,
+                  tds_sampling_ms: int) -> PreviewCache:
+    """The :class:`PreviewCache` of one gait, shared by its runs."""
+    return PreviewCache(feet, timing, yaw_increment, N, T_ms, tds_sampling_ms)
 
 
 def preview_horizon(fsm: StanceFSM, feet: FootParameters, left_yaw: float, right_yaw: float,

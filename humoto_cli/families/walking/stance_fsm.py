@@ -141,9 +141,18 @@ class StanceFSM:
                 self.shift_stance()
 
     def next_stance(self) -> StanceType:
-        fsm = self.copy()
-        fsm.shift_stance()
-        return fsm.type
+        """The type of the stance :meth:`shift_stance` would enter."""
+        if self.type in (StanceType.LSS, StanceType.RSS):
+            return StanceType.TDS
+        if self.type is StanceType.TDS:
+            if self.steps_left == 0:
+                return StanceType.DS
+            if self.previous_non_ds is StanceType.LSS:
+                return StanceType.RSS
+            if self.previous_non_ds is StanceType.RSS:
+                return StanceType.LSS
+            raise RuntimeError("stance state machine: a TDS with no preceding single support")
+        return StanceType.DS if self.steps_left == 0 else StanceType.TDS
 
     def preview(self, duration_ms: int) -> list[Stance] | None:
         """The stances covering the next ``duration_ms``, each with the part of it inside the

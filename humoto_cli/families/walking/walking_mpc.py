@@ -102,64 +102,128 @@ def _selections(N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return tuple(np.ravel(k + [i, 3 + i]) for i in range(3))
 
 
+@dataclass(frozen=True)
+class _Shape:
+    """The matrices of one step's expressions over a horizon of one :attr:`PreviewHorizon.shape`
+    (and ``ω``), read-only: the same objects at every step of that shape, so that the
+    program compiles its hierarchy once for them (:mod:`humoto_cli.spec.structure`)."""
+
+    N: int
+    M: int
+    C: _Condensed
+    matrices: dict[str, np.ndarray]  # expression -> M
+    D: np.ndarray  # the capture-point velocity ċ + c̈/ω of a state [x ẋ ẍ y ẏ ÿ] (2 x 6)
+
+
+@lru_cache(maxsize=256)
+def _shape(shape: tuple, w: float) -> _Shape:
+    """The matrices of (2.18), (2.9), (2.19), (2.3) for a horizon ``shape`` (cached: a walk's
+    shapes repeat from one footstep to the next, and between runs)."""
+    T_ms, variable_steps, yaws, frames = shape
+    N, M = len(T_ms), len(variable_steps)
+    C = _condensed(T_ms, w)
+    Ir, Rh_d, Rp_d = _geometry(N, variable_steps, yaws, frames)
+    n = 2 * (N + M)
+    state = np.hstack([C.Uu2 @ Rh_d, _two_axes(C.Uu @ Ir, 3, 1) @ Rp_d])
+    pos, vel, acc = _selections(N)
+    D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
+    matrices = {
+        "com_state": state, "com_position": state[pos], "com_velocity": state[vel], "com_acceleration": state[acc],
+        "cop_local": np.eye(2 * N, n),
+        "cop": np.hstack([Rh_d, _two_axes(Ir, 1, 1) @ Rp_d]),
+        "cop_velocity": np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d]),
+        "footsteps_local": np.eye(2 * M, n, 2 * N),
+        "footsteps": footsteps_world(Rp_d, np.zeros(2), 2 * N, n).M,
+        "capture_point_velocity_end": D @ state[6 * (N - 1):6 * N],
+    }
+    for a in matrices.values():
+        a.setflags(write=False)
+    return _Shape(N, M, C, matrices, D)
+
+
+def _state(e: Expressions) -> Affine:  # (2.18)
+    S, c0, p0 = e.context
+    return Affine(S.matrices["com_state"], S.C.Uu1 @ p0 + S.C.Ux2 @ c0, COM_STATE)
+
+
+def _rows(name: str, index: int):
+    def made(e: Expressions) -> Affine:
+        S = e.context[0]
+        return Affine(S.matrices[name], e["com_state"].m[_selections(S.N)[index]], XY_INTERVALS)
+    return made
+
+
+def _cop(e: Expressions) -> Affine:  # (2.9), V = (I_R ⊗ I) diag(R_{p_j}) (2.5)
+    S, _, p0 = e.context
+    return Affine(S.matrices["cop"], _repeat(p0, S.N), XY_INTERVALS)
+
+
+def _cop_velocity(e: Expressions) -> Affine:  # (2.19)
+    S, c0, p0 = e.context
+    return Affine(S.matrices["cop_velocity"], S.C.Ou1 @ p0 + S.C.Ox2 @ c0, XY_INTERVALS)
+
+
+def _footsteps(e: Expressions) -> Affine:  # (2.3)
+    S, _, p0 = e.context
+    return Affine(S.matrices["footsteps"], _repeat(p0, S.M), XY_STEPS)
+
+
+def _repeat(p: np.ndarray, k: int) -> np.ndarray:
+    """``1_k ⊗ p``: ``k`` copies of the pair ``p`` (``np.tile`` costs more than the copy)."""
+    out = np.empty((k, 2))
+    out[:] = p
+    return out.reshape(-1)
+
+
+def _local(name: str, layout: Layout):
+    def made(e: Expressions) -> Affine:
+        M = e.context[0].matrices[name]
+        return Affine(M, np.zeros(M.shape[0]), layout)
+    return made
+
+
+def _capture_point_velocity(e: Expressions) -> Affine:  # ċ + c̈/ω at the horizon's end
+    S = e.context[0]
+    return Affine(S.matrices["capture_point_velocity_end"], S.D @ e["com_state"].m[6 * (S.N - 1):6 * S.N], XY)
+
+
+_FACTORIES = {
+    "com_state": _state, "com_position": _rows("com_position", 0), "com_velocity": _rows("com_velocity", 1),
+    "com_acceleration": _rows("com_acceleration", 2), "cop_local": _local("cop_local", XY_INTERVALS), "cop": _cop,
+    "cop_velocity": _cop_velocity, "footsteps_local": _local("footsteps_local", XY_STEPS), "footsteps": _footsteps,
+    "capture_point_velocity_end": _capture_point_velocity,
+}
+
+
 def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
               support_position: np.ndarray, g: float = G) -> WalkingStep:
     """Condense the model over ``preview`` from the CoM state ``cstate`` (6,) and the current
     support position ``p_0`` (world, m)."""
-    N, M = len(preview.intervals), preview.M
     w = omega(com_height, g)
-    C = _condensed(tuple(iv.T_ms for iv in preview.intervals), w)
-    Ir, Rh_d, Rp_d = support_geometry(preview)
-
+    S = _shape(preview.shape, w)
     p0 = np.asarray(support_position, dtype=float)
     c0 = np.asarray(cstate, dtype=float)
-    n = 2 * (N + M)
-    pos, vel, acc = _selections(N)
-    last = slice(6 * (N - 1), 6 * N)
-
-    def state():  # (2.18)
-        return Affine(np.hstack([C.Uu2 @ Rh_d, _two_axes(C.Uu @ Ir, 3, 1) @ Rp_d]), C.Uu1 @ p0 + C.Ux2 @ c0, COM_STATE)
-
-    def rows(sel):
-        return lambda e: e["com_state"].rows(sel, XY_INTERVALS)
-
-    def cop():  # (2.9), V = (I_R ⊗ I) diag(R_{p_j}) (2.5)
-        return Affine(np.hstack([Rh_d, _two_axes(Ir, 1, 1) @ Rp_d]), np.tile(p0, N), XY_INTERVALS)
-
-    def cop_velocity():  # (2.19)
-        return Affine(np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d]), C.Ou1 @ p0 + C.Ox2 @ c0, XY_INTERVALS)
-
-    def footsteps():  # (2.3)
-        return footsteps_world(Rp_d, p0, 2 * N, n)
-
-    def capture_point_velocity(e):  # ċ + c̈/ω at the horizon's end
-        D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
-        return Affine(D @ e["com_state"].M[last], D @ e["com_state"].m[last], XY)
-
-    expressions = Expressions({
-        "com_state": lambda e: state(),
-        "com_position": rows(pos), "com_velocity": rows(vel), "com_acceleration": rows(acc),
-        "cop_local": lambda e: Affine(np.eye(2 * N, n), np.zeros(2 * N), XY_INTERVALS),
-        "cop": lambda e: cop(),
-        "cop_velocity": lambda e: cop_velocity(),
-        "footsteps_local": lambda e: Affine(np.eye(2 * M, n, 2 * N), np.zeros(2 * M), XY_STEPS),
-        "footsteps": lambda e: footsteps(),
-        "capture_point_velocity_end": capture_point_velocity,
-    })
     references, regions = walk_bounds_and_references(preview)
-    return WalkingStep(N, M, expressions, references, regions, w, {"cop": 2 * N, "footsteps": 2 * M},
-                       {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview)
+    return WalkingStep(S.N, S.M, Expressions(_FACTORIES, (S, c0, p0)), references, regions, w,
+                       {"cop": 2 * S.N, "footsteps": 2 * S.M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview)
 
 
 def support_geometry(preview: PreviewHorizon) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``I_R`` (2.6), ``diag_k R(θ_k)`` of the interval supports and ``diag_j R(θ_{p_j})`` of
     the footstep frames."""
-    N, M = len(preview.intervals), preview.M
+    _, variable_steps, yaws, frames = preview.shape
+    return _geometry(len(preview.intervals), variable_steps, yaws, frames)
+
+
+def _geometry(N: int, variable_steps, yaws, frames) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`support_geometry` of ``N`` intervals, the footsteps made at the intervals
+    ``variable_steps``, the yaws of the intervals' supports and of the footsteps' frames."""
+    M = len(variable_steps)
     Ir = np.zeros((N, M))
-    for j, k in enumerate(preview.variable_steps):
+    for j, k in enumerate(variable_steps):
         Ir[k:, j] = 1.0
-    Rh_d = block_diag(rotations([preview.interval_state(k).yaw for k in range(N)]))
-    Rp_d = block_diag(rotations(preview.step_frames())) if M else np.zeros((0, 0))
+    Rh_d = block_diag(rotations(yaws))
+    Rp_d = block_diag(rotations(frames)) if M else np.zeros((0, 0))
     return Ir, Rh_d, Rp_d
 
 
@@ -174,14 +238,9 @@ def footsteps_world(Rp_d: np.ndarray, p0: np.ndarray, start: int, n: int) -> Aff
 
 def walk_bounds_and_references(preview: PreviewHorizon) -> tuple[dict, dict]:
     """The CoM velocity reference of each interval (world) and the regions of the CoP (in
-    each support frame) and of the footsteps (each in the preceding footstep's frame)."""
-    N, M = len(preview.intervals), preview.M
-    cop_b = [preview.interval_state(k).cop_bounds for k in range(N)]
-    step_b = [preview.step_state(j).step_bounds for j in range(M)]
-    st_lo = np.concatenate([b[0] for b in step_b]) if M else np.zeros(0)
-    st_hi = np.concatenate([b[1] for b in step_b]) if M else np.zeros(0)
-    # fixed footsteps (the original's Hierarchy01): x at the longest step, y at the inner bound
-    fixed = np.array([[hi[0], lo[1] if abs(lo[1]) <= abs(hi[1]) else hi[1]] for lo, hi in step_b]).ravel() if M else np.zeros(0)
-    return ({"walk_velocity": np.concatenate([iv.velocity for iv in preview.intervals])},
-            {"cop_support": (np.concatenate([b[0] for b in cop_b]), np.concatenate([b[1] for b in cop_b])),
-             "footstep_region": (st_lo, st_hi), "footstep_fixed": (fixed, fixed.copy())})
+    each support frame) and of the footsteps (each in the preceding footstep's frame), of
+    :attr:`PreviewHorizon.bounds` (read-only arrays, in fresh dicts)."""
+    b = preview.bounds
+    return ({"walk_velocity": b["walk_velocity"]},
+            {"cop_support": (b["cop_lower"], b["cop_upper"]), "footstep_region": (b["step_lower"], b["step_upper"]),
+             "footstep_fixed": (b["step_fixed"], b["step_fixed"])})
