@@ -92,6 +92,20 @@ class _Symbolic:
         return _Symbolic(self.affine + other.affine, (_ADD, self.op, other.op))
 
 
+class _Lookup:
+    """The leaves and the spec's own expressions while a structure is compiled, each
+    evaluated once (an object, not a recursive closure: that would be a reference cycle)."""
+
+    def __init__(self, definitions: dict[str, Node], made: dict[str, _Symbolic]) -> None:
+        self.definitions, self.made = definitions, made
+
+    def __call__(self, name: str) -> _Symbolic:
+        made = self.made.get(name)
+        if made is None:
+            made = self.made[name] = evaluate(self.definitions[name], self)
+        return made
+
+
 def offset(op: tuple, leaves: list[np.ndarray]) -> np.ndarray:
     """The offset ``m`` of a compiled expression from the offsets of the leaves."""
     kind = op[0]
@@ -114,7 +128,7 @@ class TaskRows:
     """A task on an expression of ``affine``'s shape: its bounds' sources and, in a
     structure, where its rows are and its offset map ``op``."""
 
-    __slots__ = ("name", "kind", "op", "rows", "layout", "region", "reference", "lower", "upper", "level", "span", "A")
+    __slots__ = ("name", "kind", "op", "rows", "layout", "region", "reference", "lower", "upper", "A")
 
     def __init__(self, t, affine: Affine, op: tuple | None = None) -> None:
         self.name, self.kind, self.op = t.name, t.kind, op
@@ -144,23 +158,20 @@ class TaskRows:
 
 
 class _LevelRows:
-    """A level of a structure: its stacked rows ``M`` and per-row weights (read-only), its
-    tasks' spans, the per-row gains (``None`` when every gain is 1) and whether every task is
-    a target (``lower = upper``)."""
+    """A level of a structure: its stacked rows ``M`` and per-row weights (read-only) and
+    its tasks' spans."""
 
-    __slots__ = ("M", "weights", "gains", "spans", "tasks", "targets")
+    __slots__ = ("M", "weights", "spans", "tasks")
 
-    def __init__(self, tasks: list[TaskRows], blocks: list[np.ndarray], weights: list[float], gains: list[float]) -> None:
+    def __init__(self, tasks: list[TaskRows], blocks: list[np.ndarray], weights: list[float]) -> None:
         self.tasks = tasks
-        self.targets = all(t.kind == _TARGET for t in tasks)  # lower = upper on every row
         self.M = _frozen(np.vstack(blocks))
         sizes = [t.rows for t in tasks]
         self.weights = _frozen(np.concatenate([np.full(m, w) for m, w in zip(sizes, weights)]))
-        self.gains = None if all(g == 1.0 for g in gains) else _frozen(np.concatenate([np.full(m, g) for m, g in zip(sizes, gains)]))
         starts = np.concatenate([[0], np.cumsum(sizes)]).tolist()
         self.spans = tuple((t.name, w, slice(a, b)) for t, w, a, b in zip(tasks, weights, starts[:-1], starts[1:]))
         for t, (_, _, s) in zip(tasks, self.spans):
-            t.span, t.A = s, self.M[s]
+            t.A = self.M[s]
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -173,14 +184,7 @@ class Structure:
 
     def __init__(self, program, step, leaf_names: tuple[str, ...], leaves: list[Affine]) -> None:
         self.leaves = [(a.M, a.layout) for a in leaves]  # held: their ids are the key
-        syms: dict[str, _Symbolic] = {name: _Symbolic(a, (_LEAF, j)) for j, (name, a) in enumerate(zip(leaf_names, leaves))}
-
-        def lookup(name: str) -> _Symbolic:
-            made = syms.get(name)
-            if made is None:
-                made = syms[name] = evaluate(program.definitions[name], lookup)
-            return made
-
+        lookup = _Lookup(program.definitions, {name: _Symbolic(a, (_LEAF, j)) for j, (name, a) in enumerate(zip(leaf_names, leaves))})
         n = int(sum(step.variables.values()))
         self.variables = dict(step.variables)
         tasks: dict[str, tuple[TaskRows, np.ndarray]] = {}
@@ -195,59 +199,55 @@ class Structure:
         self.order = [rows for rows, _ in tasks.values()]  # the spec's order, for the first error
         seen: set[str] = set()
         self.levels = []
-        for k, lv in enumerate(program.levels):
+        for lv in program.levels:
             for name, _ in lv:
                 if name in seen:
                     raise ValueError(f"task {name!r} is used twice")
                 seen.add(name)
-                tasks[name][0].level = k
             self.levels.append(_LevelRows([tasks[name][0] for name, _ in lv], [tasks[name][1] for name, _ in lv],
-                                          [float(w) for _, w in lv], [program.tasks[name].gain for name, _ in lv]))
+                                          [float(w) for _, w in lv]))
         self.layouts = {rows.name: rows.layout for rows in self.order}
+        self.stacked = [t for lv in self.levels for t in lv.tasks]  # every task, level by level
+        self.gain = {name: t.gain for name, t in program.tasks.items()}
+        gains = [self.gain[t.name] for t in self.stacked]
+        self.gains = None if all(g == 1.0 for g in gains) else _frozen(np.concatenate(
+            [np.full(t.rows, g) for t, g in zip(self.stacked, gains)]))
+        ends = np.cumsum([lv.M.shape[0] for lv in self.levels]).tolist()
+        self.ranges = [(slice(e - lv.M.shape[0], e), lv) for e, lv in zip(ends, self.levels)]
 
     def hierarchy(self, step, leaves: list[Affine]) -> Hierarchy:
-        """The hierarchy of ``step`` (whose leaves are ``leaves``): only its numbers are made.
-        A level's rows are valid exactly when ``upper - lower >= 0`` on every row: NaN (a
-        NaN bound, or ``inf - inf`` of a lower bound of ``+inf`` or an upper of ``-inf``)
-        and negative values fail."""
+        """The hierarchy of ``step`` (whose leaves are ``leaves``): only its numbers are made,
+        for all levels at once.  The rows are valid exactly when ``upper - lower >= 0`` on
+        every row: NaN (a NaN bound, or ``inf - inf`` of a lower bound of ``+inf`` or an upper
+        bound of ``-inf``) and negative values fail."""
         ms = [a.m for a in leaves]
-        levels = []
-        for lv in self.levels:
-            tasks = lv.tasks
-            if len(tasks) == 1:
-                t = tasks[0]
-                m = offset(t.op, ms)
-                lo, hi = t.bounds(step)
-            else:
-                parts = [(offset(t.op, ms),) + t.bounds(step) for t in tasks]
-                m, lo, hi = (np.concatenate(p) for p in zip(*parts))
-                if lv.targets:
-                    hi = lo
-            lower = lo - m
-            if lv.gains is not None:
-                lower *= lv.gains
-            if hi is lo:
-                upper = lower.copy()
-            else:
-                upper = hi - m
-                if lv.gains is not None:
-                    upper *= lv.gains
-            if not (upper - lower).min(initial=_INF) >= 0.0:
-                self._raise(step, ms)
-            lower.setflags(write=False)
-            upper.setflags(write=False)
-            levels.append(Level.stacked_rows(lv.M, lower, upper, lv.weights, lv.spans))
-        return Hierarchy.trusted(self.variables, tuple(levels))
+        m_parts, lo_parts, hi_parts = [], [], []
+        for t in self.stacked:
+            lo, hi = t.bounds(step)
+            m_parts.append(offset(t.op, ms))
+            lo_parts.append(lo)
+            hi_parts.append(hi)
+        m = np.concatenate(m_parts)
+        lower = np.concatenate(lo_parts) - m
+        upper = np.concatenate(hi_parts) - m
+        if self.gains is not None:
+            lower *= self.gains
+            upper *= self.gains
+        if upper.size and not np.minimum.reduce(upper - lower) >= 0.0:
+            self._raise(step, ms)
+        lower.setflags(write=False)
+        upper.setflags(write=False)
+        return Hierarchy.trusted(self.variables, tuple(Level.stacked_rows(lv.M, lower[r], upper[r], lv.weights, lv.spans)
+                                                       for r, lv in self.ranges))
 
     def _raise(self, step, ms: list[np.ndarray]) -> None:
         """Report the first ill-defined task in the spec's order, as :class:`Task` does."""
         for t in self.order:
             m = offset(t.op, ms)
             lo, hi = t.bounds(step)
-            g = self.levels[t.level].gains
-            g = 1.0 if g is None else g[t.span]
+            g = self.gain[t.name]
             Task(t.name, t.A, g * (lo - m), g * (hi - m))
-        raise AssertionError("a level's rows failed the check but none of its tasks")
+        raise AssertionError("the rows failed the check but none of the tasks")
 
 
 class Structures:
@@ -262,7 +262,7 @@ class Structures:
             self.leaf_names = leaf_names(program.definitions, [t.expression for t in program.tasks.values()])
         exprs = step.expressions
         leaves = [exprs[name] for name in self.leaf_names]
-        key = tuple(id(x) for a in leaves for x in (a.M, a.layout))
+        key = tuple([id(x) for a in leaves for x in (a.M, a.layout)])
         s = self.kept.get(key)
         if s is None or s.variables != step.variables:
             s = Structure(program, step, self.leaf_names, leaves)

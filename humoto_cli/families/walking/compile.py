@@ -46,13 +46,22 @@ class WalkingScenario(Scenario):
 
 
 def scheduled_references(spec: ReferencesSpec) -> Callable[[float], WalkReferences]:
-    """The references of a scenario's ``references`` (constants or schedules) at time ``t``."""
+    """The references of a scenario's ``references`` (constants or schedules) at time ``t``
+    (constants: the same object at every ``t``)."""
     def at(t: float) -> WalkReferences:
         v = scheduled(spec.com_velocity, t)
         first = v if spec.first_stance_com_velocity is None else scheduled(spec.first_stance_com_velocity, t)
         return WalkReferences(v, first, scheduled(spec.last_stance_com_velocity, t))
 
+    if not any(_is_schedule(r) for r in (spec.com_velocity, spec.first_stance_com_velocity, spec.last_stance_com_velocity)):
+        constant = at(0.0)
+        return lambda t: constant
     return at
+
+
+def _is_schedule(reference) -> bool:
+    """Whether a reference is a schedule ``[{at, value}, ...]`` (not ``None`` nor a constant)."""
+    return bool(reference) and not isinstance(reference[0], (int, float))
 
 
 def compile_scenario(family, docs: Documents) -> WalkingScenario:

@@ -41,6 +41,8 @@ from .wrench_forecast import WrenchTracker, wrenches
 from .wrench_walking_mpc import WrenchForecast, advance as jerk_advance, cop_of_state, form_step as wrench_step
 
 _SS = (StanceType.LSS, StanceType.RSS)
+#: the parts of a record's plan: the expressions they are
+_PLAN = {"cop": "cop", "footsteps": "footsteps", "com": "com_position"}
 
 
 @lru_cache(maxsize=64)
@@ -121,7 +123,7 @@ class StepRecord:
     step_s: float = 0.0
     wrench: np.ndarray | None = None  # WPG v.03: the wrench acting at t (f, n) on the CoM, world
     disturbance: dict | None = None  # what disturbed the robot at t (humoto_cli.families.disturbances)
-    _plan: dict | None = field(default=None, repr=False)
+    _plan: dict = field(default_factory=dict, repr=False)  # the parts of plan() made so far
 
     @property
     def preview(self) -> PreviewHorizon | None:
@@ -142,12 +144,16 @@ class StepRecord:
         return feet
 
     def plan(self) -> dict[str, np.ndarray]:
-        """The solution in the world frame: CoP and CoM at each interval's end, footsteps."""
-        if self._plan is None:
-            chi, e = self.solution.chi, self.program_step.expressions
-            self._plan = {"cop": e["cop"].value(chi).reshape(-1, 2), "footsteps": e["footsteps"].value(chi).reshape(-1, 2),
-                          "com": e["com_position"].value(chi).reshape(-1, 2)}
-        return self._plan
+        """The solution in the world frame: CoP and CoM at each interval's end, footsteps
+        (each evaluated once, for the advance, the monitor and the log)."""
+        return {key: self.planned(key) for key in _PLAN}
+
+    def planned(self, key: str) -> np.ndarray:
+        """One part of :meth:`plan` (``cop``, ``footsteps`` or ``com``), rows [x, y]."""
+        made = self._plan.get(key)
+        if made is None:
+            made = self._plan[key] = self.program_step.expressions[_PLAN[key]].value(self.solution.chi).reshape(-1, 2)
+        return made
 
 
 class WalkingModel:
@@ -176,7 +182,7 @@ class WalkingModel:
     def form(self) -> WalkingStep | None:
         """The preview and condensed model of this control step; ``None`` when the walk is over."""
         st = self.state
-        if not np.all(np.isfinite(st.cstate)):
+        if not np.isfinite(st.cstate).all():
             raise NonFiniteData(f"step {self.k} (t = {self.t:g} s): the CoM state is not finite")
         cfg = self.config
         preview = self._previews(self.fsm, st.feet["left"].yaw, st.feet["right"].yaw, self.references(self.t))
@@ -237,8 +243,8 @@ class WalkingModel:
     def command(self, record: StepRecord) -> dict:
         """What the robot applies from a step's plan: the CoP at the end of the first interval
         and the first variable footstep (world; ``None`` when the horizon has none)."""
-        plan = record.plan()
-        return {"cop": plan["cop"][0], "footstep": plan["footsteps"][0] if len(plan["footsteps"]) else None}
+        cop, footsteps = record.planned("cop"), record.planned("footsteps")
+        return {"cop": cop[0], "footstep": footsteps[0] if len(footsteps) else None}
 
     def measured(self) -> dict[str, np.ndarray]:
         c = self.state.cstate

@@ -21,6 +21,7 @@ entries (it is ``[0 0 0 0 1 0]``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,7 +50,8 @@ def two_axes(M: np.ndarray) -> np.ndarray:
 
 def omega(com_height: float, g: float = G) -> float:
     """``ω = sqrt(g / c^z)`` (1/s)."""
-    return float(np.sqrt(g / com_height))
+    x = g / com_height
+    return math.sqrt(x) if x >= 0.0 else float(np.sqrt(x))  # (the same rounding; NaN below 0 as NumPy has it)
 
 
 @dataclass(frozen=True)

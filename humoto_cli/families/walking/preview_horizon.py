@@ -21,7 +21,7 @@ support foot.
 from __future__ import annotations
 
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 
 import numpy as np
@@ -68,6 +68,8 @@ class PreviewHorizon:
     states: list[WalkState]
     intervals: list[Interval]
     variable_steps: list[int]  # interval index of each variable footstep (its TDS)
+    #: what a model derives from the horizon (its condensed matrices), by the model's key
+    derived: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def M(self) -> int:
@@ -181,15 +183,19 @@ class PreviewCache:
         self.cap = N * T_ms // (timing.ss_ms + timing.tds_ms) + 2  # more steps than a horizon can make
         self.size = size
         self.kept: OrderedDict[tuple, PreviewHorizon | None] = OrderedDict()
+        self._refs: WalkReferences | None = None  # the last references seen, and their part of the key
+        self._refs_key: tuple = ()
 
     def __call__(self, fsm: StanceFSM, left_yaw: float, right_yaw: float, refs: WalkReferences) -> PreviewHorizon | None:
         feet, yaw_increment, N, T_ms, tds = self.args
         if fsm.timing is not self.timing and fsm.timing != self.timing:
             raise ValueError("a stance machine of another gait timing")
         cap = self.cap
+        if refs is not self._refs:  # constant references are one object: their key is made once
+            self._refs, self._refs_key = refs, (_bytes(refs.com_velocity), _bytes(refs.first_stance_com_velocity),
+                                                _bytes(refs.last_stance_com_velocity))
         key = (fsm.type, fsm.subtype, fsm.time_ms, fsm.duration_ms, min(fsm.steps_left, cap), fsm.previous_non_ds,
-               fsm.previous_non_tds, left_yaw, right_yaw, _bytes(refs.com_velocity),
-               _bytes(refs.first_stance_com_velocity), _bytes(refs.last_stance_com_velocity))
+               fsm.previous_non_tds, left_yaw, right_yaw, self._refs_key)
         try:
             made = self.kept[key]
         except KeyError:

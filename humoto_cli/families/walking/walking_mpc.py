@@ -200,7 +200,9 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     """Condense the model over ``preview`` from the CoM state ``cstate`` (6,) and the current
     support position ``p_0`` (world, m)."""
     w = omega(com_height, g)
-    S = _shape(preview.shape, w)
+    S = preview.derived.get(("cop_position", w))
+    if S is None:
+        S = preview.derived[("cop_position", w)] = _shape(preview.shape, w)
     p0 = np.asarray(support_position, dtype=float)
     c0 = np.asarray(cstate, dtype=float)
     references, regions = walk_bounds_and_references(preview)
