@@ -68,6 +68,8 @@ class HotStart:
     _chi: np.ndarray | None = None
     _variables: dict[str, int] | None = None
     _active: ActiveSet | None = None
+    _spans: tuple = ()  # the spans of the last hierarchy's levels, and the rows of each task
+    _sizes: dict | None = None
 
     def guesses(self, step, hierarchy: Hierarchy, task_layouts: dict[str, Layout]) -> tuple[np.ndarray | None, ActiveSet | None]:
         """The solution and active-set guesses of ``step`` (``None`` where the mode has none)."""
@@ -77,8 +79,10 @@ class HotStart:
         if self.mode in ("solution_and_active_set", "solution"):
             guess = shift_solution(self._chi, self._variables, step.variables, step.layouts)
         if self.mode in ("solution_and_active_set", "active_set"):
-            sizes = {name: s.stop - s.start for level in hierarchy.levels for name, _, s in level.spans}
-            active = shift_active_set(self._active, task_layouts, sizes)
+            spans = tuple(level.spans for level in hierarchy.levels)
+            if spans != self._spans:  # (one structure's levels share their spans: compared by identity first)
+                self._spans, self._sizes = spans, {name: s.stop - s.start for lv in spans for name, _, s in lv}
+            active = shift_active_set(self._active, task_layouts, self._sizes)
         return guess, active
 
     def remember(self, step, solution) -> None:

@@ -62,6 +62,7 @@ def predictions(system: LinearSystem, N: int) -> dict[str, Prediction]:
         for s in sigs:
             rows = interval_rows(N, width, s)
             out[s.name] = Prediction(X[rows], U[rows], Layout(INTERVAL, s.size, s.components))
+            out[s.name].U.setflags(write=False)  # the same matrix at every step: the program compiles it once
     return out
 
 

@@ -291,7 +291,7 @@ class WalkingModel:
         if self.support is None:
             self.support = self._first_interval_support(preview)
         s = self.support
-        return Support(self.fsm.type, s.position, s.yaw, s.lower, s.upper)
+        return s if s.phase is self.fsm.type else Support(self.fsm.type, s.position, s.yaw, s.lower, s.upper)
 
     def _first_interval_support(self, preview: PreviewHorizon) -> Support:
         s0 = preview.interval_state(0)

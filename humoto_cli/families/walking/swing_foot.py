@@ -61,38 +61,39 @@ class SwingState:
     jerk: np.ndarray  # initial jerk of x, y (2.61)-(2.62); z is not penalised (0)
 
 
-def swing_plan(position, velocity, landing_xy, elapsed: float, remaining: float, ss_duration: float,
-               step_height: float, ground: float) -> Cubic:
-    """The cubic from the current swing state: x, y to ``landing_xy`` in ``remaining`` s;
-    z to ``ground + step_height`` at half of the single support, to ``ground`` after it."""
+def swing_step(position, velocity, landing_xy, elapsed: float, ss_duration: float, step_height: float,
+               ground: float, dt: float) -> tuple[SwingState, np.ndarray, np.ndarray]:
+    """The swing state now (with the desired acceleration and jerk of the plan) and the
+    position and velocity ``dt`` later.  A step across the apex switches the z target at
+    half of the single support, as (2.54) prescribes.
+
+    The cubic (x, y to ``landing_xy`` in the remaining time; z to ``ground + step_height`` at
+    half of the single support, to ``ground`` after it) is evaluated axis by axis on Python floats, by the same
+    operations as :class:`Cubic` (the powers of ``t_f`` by NumPy): three-element arrays
+    cost more in calls than in arithmetic."""
+    remaining = ss_duration - elapsed
     half = ss_duration / 2
     if elapsed < half:
         t_z, z_f = half - elapsed, ground + step_height
     else:
         t_z, z_f = remaining, ground
     t_f = np.array([remaining, remaining, t_z])
-    y_f = np.array([landing_xy[0], landing_xy[1], z_f])
-    return Cubic.to_rest(position, velocity, y_f, t_f)
-
-
-def swing_step(position, velocity, landing_xy, elapsed: float, ss_duration: float, step_height: float,
-               ground: float, dt: float) -> tuple[SwingState, np.ndarray, np.ndarray]:
-    """The swing state now (with the desired acceleration and jerk of the plan) and the
-    position and velocity ``dt`` later.  A step across the apex switches the z target at
-    half of the single support, as (2.54) prescribes."""
-    remaining = ss_duration - elapsed
-    plan = swing_plan(position, velocity, landing_xy, elapsed, remaining, ss_duration, step_height, ground)
-    now = swing_state(plan, position, velocity)
+    t2, t3, tf = (t_f**2).tolist(), (t_f**3).tolist(), t_f.tolist()
+    position, velocity = np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)
+    y_i, v_i = position.tolist(), velocity.tolist()
+    y_f = (float(landing_xy[0]), float(landing_xy[1]), float(z_f))
+    a, b = [0.0] * 3, [0.0] * 3
+    for k in range(3):  # Cubic.to_rest
+        delta = y_f[k] - y_i[k]
+        a[k] = v_i[k] / t2[k] - 2 * delta / t3[k]
+        b[k] = 3 * delta / t2[k] - 2 * v_i[k] / tf[k]
+    jerk = [6 * a[0], 6 * a[1], 0.0]
+    now = SwingState(position, velocity, np.array([6 * a[k] * 0.0 + 2 * b[k] for k in range(3)]), np.array(jerk))
     dt = min(dt, remaining)
-    p, v = plan.position(dt), plan.velocity(dt)
+    p = np.array([((a[k] * dt + b[k]) * dt + v_i[k]) * dt + y_i[k] for k in range(3)])
+    v = np.array([(3 * a[k] * dt + 2 * b[k]) * dt + v_i[k] for k in range(3)])
     to_apex = ss_duration / 2 - elapsed
     if 0 < to_apex < dt:
         descent = Cubic.to_rest(ground + step_height, 0.0, ground, remaining - to_apex)
         p[2], v[2] = descent.position(dt - to_apex), descent.velocity(dt - to_apex)
     return now, p, v
-
-
-def swing_state(plan: Cubic, position, velocity) -> SwingState:
-    jerk = plan.jerk.copy()
-    jerk[2] = 0.0
-    return SwingState(np.asarray(position, float), np.asarray(velocity, float), plan.acceleration(0.0), jerk)

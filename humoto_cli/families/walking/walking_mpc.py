@@ -112,6 +112,7 @@ class _Shape:
     M: int
     C: _Condensed
     matrices: dict[str, np.ndarray]  # expression -> M
+    zeros: dict[str, np.ndarray]  # the offsets of the expressions that are variables (zero)
     D: np.ndarray  # the capture-point velocity ċ + c̈/ω of a state [x ẋ ẍ y ẏ ÿ] (2 x 6)
 
 
@@ -136,9 +137,10 @@ def _shape(shape: tuple, w: float) -> _Shape:
         "footsteps": footsteps_world(Rp_d, np.zeros(2), 2 * N, n).M,
         "capture_point_velocity_end": D @ state[6 * (N - 1):6 * N],
     }
-    for a in matrices.values():
+    zeros = {"cop_local": np.zeros(2 * N), "footsteps_local": np.zeros(2 * M)}
+    for a in (*matrices.values(), *zeros.values()):
         a.setflags(write=False)
-    return _Shape(N, M, C, matrices, D)
+    return _Shape(N, M, C, matrices, zeros, D)
 
 
 def _state(e: Expressions) -> Affine:  # (2.18)
@@ -177,8 +179,8 @@ def _repeat(p: np.ndarray, k: int) -> np.ndarray:
 
 def _local(name: str, layout: Layout):
     def made(e: Expressions) -> Affine:
-        M = e.context[0].matrices[name]
-        return Affine(M, np.zeros(M.shape[0]), layout)
+        S = e.context[0]
+        return Affine(S.matrices[name], S.zeros[name], layout)
     return made
 
 
