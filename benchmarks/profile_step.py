@@ -2,9 +2,11 @@
 each phase's cumulative time per step (issue 13 asks for this breakdown before optimising).
 
 Phases (indented: part of the phase above): form (preview, condensed model), the hierarchy
-(expressions, tasks), hot start, solve (level QPs: the DAQP wrapper, the polish; the answer:
-its certificate and ``Solution.evaluate``), record, the monitor, advance, and the sinks (the summary; the MCAP log: state and
-preview messages, the Foxglove scene, JSON, protobuf, MCAP writes).  The profiler slows Python
+(the model's expressions the tasks use, the tasks' numbers written into the rows compiled for
+the step's structure; the rest of the phase is compiling a new structure), hot start, solve
+(level QPs: the DAQP wrapper, the polish; the answer: its certificate and
+``Solution.evaluate``), record, the monitor, advance, and the sinks (the summary; the MCAP
+log: state and preview messages, the Foxglove scene, JSON, protobuf, MCAP writes).  The profiler slows Python
 code more than C calls: the shares are what to read; the first line gives the step time of
 the same run without the profiler.
 Run: ``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/profile_step.py [scenario ...]``.
@@ -31,8 +33,8 @@ PHASES = [
     ("preview", 1, [("walking/preview_horizon.py", "preview_horizon"), ("pepper/motion_plan.py", "horizon")]),
     ("condensed model (condensing, model expressions)", 1, [("walking_mpc.py", "form_step"), ("two_point_mass.py", "form_step")]),
     ("hierarchy (tasks on the expressions)", 0, [("spec/program.py", "hierarchy")]),
-    ("expressions", 1, [("spec/expressions.py", "evaluate")]),
-    ("tasks (rows, Task validation and copies)", 1, [("spec/program.py", "rows")]),
+    ("expressions (the model's, for the tasks)", 1, [("spec/structure.py", "leaves")]),
+    ("tasks (the numbers into the compiled rows)", 1, [("spec/structure.py", "rows")]),
     ("hot start (shift, remember)", 0, [("mpc/shift.py", "guesses"), ("mpc/shift.py", "remember")]),
     ("solve", 0, [("solvers/__init__.py", "solve")]),
     ("level QPs (solve_level)", 1, [("solvers/level_qp.py", "solve_level")]),

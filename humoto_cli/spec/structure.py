@@ -207,26 +207,31 @@ class Structure:
             self.levels.append(_LevelRows([tasks[name][0] for name, _ in lv], [tasks[name][1] for name, _ in lv],
                                           [float(w) for _, w in lv]))
         self.layouts = {rows.name: rows.layout for rows in self.order}
-        self.stacked = [t for lv in self.levels for t in lv.tasks]  # every task, level by level
+        # every task, level by level, with its leaf when its expression is one
+        self.stacked = [(t, t.op[1] if t.op[0] == _LEAF else None) for lv in self.levels for t in lv.tasks]
         self.gain = {name: t.gain for name, t in program.tasks.items()}
-        gains = [self.gain[t.name] for t in self.stacked]
+        gains = [self.gain[t.name] for t, _ in self.stacked]
         self.gains = None if all(g == 1.0 for g in gains) else _frozen(np.concatenate(
-            [np.full(t.rows, g) for t, g in zip(self.stacked, gains)]))
+            [np.full(t.rows, g) for (t, _), g in zip(self.stacked, gains)]))
         ends = np.cumsum([lv.M.shape[0] for lv in self.levels]).tolist()
         self.ranges = [(slice(e - lv.M.shape[0], e), lv) for e, lv in zip(ends, self.levels)]
 
-    def hierarchy(self, step, leaves: list[Affine]) -> Hierarchy:
+    def rows(self, step, leaves: list[Affine]) -> Hierarchy:
         """The hierarchy of ``step`` (whose leaves are ``leaves``): only its numbers are made,
         for all levels at once.  The rows are valid exactly when ``upper - lower >= 0`` on
         every row: NaN (a NaN bound, or ``inf - inf`` of a lower bound of ``+inf`` or an upper
         bound of ``-inf``) and negative values fail."""
         ms = [a.m for a in leaves]
         m_parts, lo_parts, hi_parts = [], [], []
-        for t in self.stacked:
-            lo, hi = t.bounds(step)
-            m_parts.append(offset(t.op, ms))
-            lo_parts.append(lo)
-            hi_parts.append(hi)
+        for t, leaf in self.stacked:
+            m_parts.append(ms[leaf] if leaf is not None else offset(t.op, ms))
+            if t.lower is not None:  # numbers of the spec
+                lo_parts.append(t.lower)
+                hi_parts.append(t.upper)
+            else:
+                lo, hi = t.bounds(step)
+                lo_parts.append(lo)
+                hi_parts.append(hi)
         m = np.concatenate(m_parts)
         lower = np.concatenate(lo_parts) - m
         upper = np.concatenate(hi_parts) - m
@@ -258,10 +263,7 @@ class Structures:
         self.leaf_names: tuple[str, ...] | None = None
 
     def hierarchy(self, program, step) -> tuple[Hierarchy, dict[str, Layout]]:
-        if self.leaf_names is None:
-            self.leaf_names = leaf_names(program.definitions, [t.expression for t in program.tasks.values()])
-        exprs = step.expressions
-        leaves = [exprs[name] for name in self.leaf_names]
+        leaves = self.leaves(program, step)
         key = tuple([id(x) for a in leaves for x in (a.M, a.layout)])
         s = self.kept.get(key)
         if s is None or s.variables != step.variables:
@@ -272,7 +274,14 @@ class Structures:
                     self.kept.popitem(last=False)
         else:
             self.kept.move_to_end(key)
-        return s.hierarchy(step, leaves), s.layouts
+        return s.rows(step, leaves), s.layouts
+
+    def leaves(self, program, step) -> list[Affine]:
+        """The model's expressions of ``step`` that the tasks use (made by the model now)."""
+        if self.leaf_names is None:
+            self.leaf_names = leaf_names(program.definitions, [t.expression for t in program.tasks.values()])
+        exprs = step.expressions
+        return [exprs[name] for name in self.leaf_names]
 
 
 def leaf_names(definitions: dict[str, Node], expressions: list[Node]) -> tuple[str, ...]:

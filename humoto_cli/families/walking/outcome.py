@@ -20,6 +20,7 @@ step's first interval (m/s, world).
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -32,14 +33,15 @@ from .point_mass import omega
 def outside(point: np.ndarray, support) -> float:
     """The distance (m) of ``point`` (world [x, y]) to the support rectangle, 0 inside."""
     q = _local(point, support)
-    return float(np.linalg.norm(np.maximum(np.maximum(support.lower - q, q - support.upper), 0.0)))
+    d = np.maximum(np.maximum(support.lower - q, q - support.upper), 0.0)
+    return math.sqrt(d.dot(d))  # np.linalg.norm of a vector, without its wrapper
 
 
 def margin(point: np.ndarray, support) -> float:
     """The signed distance (m) of ``point`` to the boundary of the support rectangle: positive
     inside, minus :func:`outside` outside."""
     q = _local(point, support)
-    inside = float(np.min(np.minimum(q - support.lower, support.upper - q)))
+    inside = float(np.minimum.reduce(np.minimum(q - support.lower, support.upper - q)))
     return inside if inside >= 0 else -outside(point, support)
 
 
