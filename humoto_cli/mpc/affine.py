@@ -55,6 +55,8 @@ class Layout:
         return np.arange(self.components.index(name), rows, self.width), Layout(self.kind, 1, ())
 
 
+#: rows that do not move, unnamed (the layout of an expression that says none)
+FIXED_ROWS = Layout()
 #: [x, y] pairs per sampling interval, the layout of most walking and Pepper expressions
 XY_INTERVALS = Layout(INTERVAL, 2, ("x", "y"))
 #: [x, y] pairs per variable footstep
@@ -92,6 +94,11 @@ class Affine:
     M: np.ndarray  # (rows, n)
     m: np.ndarray  # (rows,)
     layout: Layout = Layout()
+
+    def __init__(self, M: np.ndarray, m: np.ndarray, layout: Layout = FIXED_ROWS) -> None:
+        # (frozen: the fields are written once, here, without the generated __init__'s
+        # object.__setattr__ per field: a step makes a few tens of expressions)
+        self.__dict__.update(M=M, m=m, layout=layout)
 
     @property
     def size(self) -> int:
