@@ -30,7 +30,7 @@ from humoto_cli.sim.run import McapSink, Summary, simulate
 # (label, depth, [(path suffix, function name) or a function])
 PHASES = [
     ("form", 0, [("/model.py", "form")]),
-    ("preview", 1, [("walking/preview_horizon.py", "preview_horizon"), ("pepper/motion_plan.py", "horizon")]),
+    ("preview", 1, [("walking/preview_horizon.py", "__call__"), ("pepper/motion_plan.py", "horizon")]),
     ("condensed model (condensing, model expressions)", 1, [("walking_mpc.py", "form_step"), ("two_point_mass.py", "form_step")]),
     ("hierarchy (tasks on the expressions)", 0, [("spec/program.py", "hierarchy")]),
     ("expressions (the model's, for the tasks)", 1, [("spec/structure.py", "leaves")]),

@@ -150,3 +150,11 @@ def test_a_structure_rejects_what_a_hierarchy_rejects():
     with pytest.raises(ValueError, match="columns"):
         Program({}, {"t": TaskProgram("t", parse("x"), "bounds", 1.0, lower=-1.0)}, [[("t", 1.0)]]).hierarchy(step)
     assert Structures().kept == {}
+
+
+def test_a_pickled_program_keeps_no_structure():
+    """The keys are object ids of one process: a program sent to a worker starts afresh."""
+    import pickle
+    s = load_scenario(specs_dir() / "wpg04/walk_forward.yaml")
+    collect(s, max_steps=3)
+    assert s.program.structures.kept and not pickle.loads(pickle.dumps(s.program)).structures.kept

@@ -10,11 +10,13 @@ task's expression is evaluated on the model's expressions (the *leaves*), its ro
 no task twice), and the map from the leaves' offsets to each task's offset is kept as a
 small tree of row selections, scalings, negations and sums (the same floating-point
 operations as :class:`~humoto_cli.mpc.affine.Affine`, so the numbers are the same).  Every
-later step of that structure writes only its numbers: per level
-``lower = gain * (lo - m)``, ``upper = gain * (hi - m)`` over the stacked rows, and one
-cheap check per level (no NaN, ``lower <= upper``, no lower bound of ``+inf`` nor upper of
-``-inf``); an ill-defined row is then reported by :class:`~humoto_cli.core.task.Task`'s own
-validation, naming the task, as without a structure.
+later step of that structure writes only its numbers, into fresh read-only vectors over the
+stacked rows of all levels: ``lower = gain * (lo - m)``, ``upper = gain * (hi - m)``, and one
+cheap check (no NaN, ``lower <= upper``, no lower bound of ``+inf`` nor upper of ``-inf``);
+an ill-defined row is then reported by :class:`~humoto_cli.core.task.Task`'s own validation,
+naming the task, as without a structure.  The levels share the structure's read-only ``M``
+and per-row weights (the same objects at every step of the structure: a solver may keep what
+it made of them) and their tasks' spans; their tasks are views, made when asked for.
 
 The key of a structure is the identity of the leaves' matrices and layouts; the structure
 holds them, so that no other array can take their ``id`` while it is kept (at most
@@ -222,16 +224,25 @@ class Structure:
         every row: NaN (a NaN bound, or ``inf - inf`` of a lower bound of ``+inf`` or an upper
         bound of ``-inf``) and negative values fail."""
         ms = [a.m for a in leaves]
+        regions, references = step.regions, step.references
         m_parts, lo_parts, hi_parts = [], [], []
-        for t, leaf in self.stacked:
+        for t, leaf in self.stacked:  # (TaskRows.bounds, inline: a step's tasks are few, its calls count)
             m_parts.append(ms[leaf] if leaf is not None else offset(t.op, ms))
             if t.lower is not None:  # numbers of the spec
                 lo_parts.append(t.lower)
                 hi_parts.append(t.upper)
-            else:
-                lo, hi = t.bounds(step)
+            elif t.reference is None:
+                lo, hi = regions[t.region]
+                if lo.size != t.rows:
+                    raise ValueError(f"region '{t.region}' has {lo.size} rows, the expression {t.rows}")
                 lo_parts.append(lo)
                 hi_parts.append(hi)
+            else:
+                lo = references[t.reference]
+                if type(lo) is not np.ndarray or lo.shape != (t.rows,) or lo.dtype != np.float64:
+                    lo = per_row(lo, t.rows, t.layout)
+                lo_parts.append(lo)
+                hi_parts.append(lo)
         m = np.concatenate(m_parts)
         lower = np.concatenate(lo_parts) - m
         upper = np.concatenate(hi_parts) - m
@@ -261,6 +272,11 @@ class Structures:
     def __init__(self) -> None:
         self.kept: OrderedDict[tuple, Structure] = OrderedDict()
         self.leaf_names: tuple[str, ...] | None = None
+
+    def __reduce__(self):
+        """Pickled (a compiled scenario sent to a worker) or copied empty: the keys are object
+        ids of this process."""
+        return (Structures, ())
 
     def hierarchy(self, program, step) -> tuple[Hierarchy, dict[str, Layout]]:
         leaves = self.leaves(program, step)
