@@ -213,8 +213,8 @@ class Structure:
         self.stacked = [(t, t.op[1] if t.op[0] == _LEAF else None) for lv in self.levels for t in lv.tasks]
         self.gain = {name: t.gain for name, t in program.tasks.items()}
         gains = [self.gain[t.name] for t, _ in self.stacked]
-        self.gains = None if all(g == 1.0 for g in gains) else _frozen(np.concatenate(
-            [np.full(t.rows, g) for (t, _), g in zip(self.stacked, gains)]))
+        self.gains = None if all(g == 1.0 for g in gains) else _frozen(np.tile(np.concatenate(  # (of [lower; upper])
+            [np.full(t.rows, g) for (t, _), g in zip(self.stacked, gains)]), 2))
         ends = np.cumsum([lv.M.shape[0] for lv in self.levels]).tolist()
         self.ranges = [(slice(e - lv.M.shape[0], e), lv) for e, lv in zip(ends, self.levels)]
 
@@ -243,16 +243,15 @@ class Structure:
                     lo = per_row(lo, t.rows, t.layout)
                 lo_parts.append(lo)
                 hi_parts.append(lo)
-        m = np.concatenate(m_parts)
-        lower = np.concatenate(lo_parts) - m
-        upper = np.concatenate(hi_parts) - m
+        # lower and upper in one vector: [lo; hi] - [m; m], times the gains
+        bounds = np.concatenate(lo_parts + hi_parts) - np.concatenate(m_parts + m_parts)
         if self.gains is not None:
-            lower *= self.gains
-            upper *= self.gains
-        if upper.size and not np.minimum.reduce(upper - lower) >= 0.0:
+            bounds *= self.gains
+        bounds.setflags(write=False)
+        rows = bounds.size // 2
+        lower, upper = bounds[:rows], bounds[rows:]
+        if rows and not np.minimum.reduce(upper - lower) >= 0.0:
             self._raise(step, ms)
-        lower.setflags(write=False)
-        upper.setflags(write=False)
         return Hierarchy.trusted(self.variables, tuple(Level.stacked_rows(lv.M, lower[r], upper[r], lv.weights, lv.spans)
                                                        for r, lv in self.ranges))
 
