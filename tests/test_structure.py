@@ -105,8 +105,12 @@ def test_writeable_matrices_are_compiled_per_step_and_the_kept_are_bounded():
     assert len(program.structures.kept) == KEPT
 
 
-def test_kept_horizons_are_those_made_afresh():
-    s = load_scenario(specs_dir() / "wpg04/walk_forward.yaml", ["controller.gait.steps=9"])
+@pytest.mark.parametrize("overrides", [["controller.gait.steps=9"], ["controller.gait.steps=9", "controller.horizon.N=23"],
+                                       ["controller.gait.steps=4", "controller.horizon.N=12"]])
+def test_kept_horizons_are_those_made_afresh(overrides):
+    """Every step's horizon, kept or made (the steps left capped in the key), is the one
+    made afresh from a stance machine that walked the same steps."""
+    s = load_scenario(specs_dir() / "wpg04/walk_forward.yaml", overrides)
     cfg = s.config
     records, _ = collect(s)
     fsm = StanceFSM(cfg.timing)

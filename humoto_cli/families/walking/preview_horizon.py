@@ -174,13 +174,16 @@ class PreviewCache:
     references (a horizon is a function of these alone): a walk's horizons repeat from one
     footstep to the next and between runs, each is made once.  The steps left matter only
     when they run out inside the horizon, so they enter the key capped at more than a
-    horizon can use up.  At most ``size`` horizons are kept (the least recently used dropped)."""
+    horizon can count.  At most ``size`` horizons are kept (the least recently used dropped)."""
 
     def __init__(self, feet: FootParameters, timing: GaitTiming, yaw_increment: float, N: int, T_ms: int,
                  tds_sampling_ms: int, size: int = 256) -> None:
         self.args = (feet, yaw_increment, N, T_ms, tds_sampling_ms)
         self.timing = timing
-        self.cap = N * T_ms // (timing.ss_ms + timing.tds_ms) + 2  # more steps than a horizon can make
+        # a step is counted where a TDS gives way to a single support: these instants lie at
+        # least ss + tds apart, inside the horizon or (the stance after a TDS that ends it) up to
+        # one TDS after, so a horizon counts at most (D + tds) // (ss + tds) + 1 of them
+        self.cap = (N * T_ms + timing.tds_ms) // (timing.ss_ms + timing.tds_ms) + 2
         self.size = size
         self.kept: OrderedDict[tuple, PreviewHorizon | None] = OrderedDict()
         self._refs: WalkReferences | None = None  # the last references seen, and their part of the key
