@@ -4,9 +4,9 @@ Results go to stdout, diagnostics and progress to stderr.  Exit codes: see
 :class:`humoto_cli.errors.ExitCode` (design.md).
 """
 
-from __future__ import annotations
-
+import gc
 import json
+import os
 import sys
 import time
 import warnings
@@ -15,9 +15,6 @@ from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
-from rich import box
-from rich.console import Console
-from rich.table import Table
 from typer.core import TyperArgument, TyperCommand, TyperGroup
 
 from . import signals
@@ -42,9 +39,16 @@ class _PlainHelp:
                 p.get_usage_pieces = lambda ctx, p=p: [p.display_name_raw + ("..." if p.nargs != 1 else "")]
         return params
 
+    def get_short_help_str(self, limit: int = 45) -> str:
+        """A command's line in ``hmt --help``: the first sentence of its help, whole (click
+        would cut it to fit the terminal's width and end it with "...")."""
+        return super().get_short_help_str(limit=10_000)
+
 
 class _Command(_PlainHelp, TyperCommand):
-    pass
+    def invoke(self, ctx):
+        _command_starts()
+        return super().invoke(ctx)
 
 
 class _Group(_PlainHelp, TyperGroup):
@@ -58,6 +62,7 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=True,
     pretty_exceptions_show_locals=False,
+    rich_markup_mode=None,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
@@ -107,7 +112,7 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def main(
-    version: Annotated[Optional[bool], typer.Option("--version", callback=_version, is_eager=True, help="Show the version.")] = None,
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True, help="Show the version.")] = False,
 ) -> None:
     """hmt: describe variables, tasks and priorities in YAML; solve them exactly."""
 
@@ -123,16 +128,17 @@ def solve(
     time_limit: Annotated[Optional[float], typer.Option(metavar="SECONDS", callback=_positive_seconds, help="Time limit of the whole solve, seconds (> 0).")] = None,
 ) -> None:
     """Solve a `kind: problem` spec and print levels, violations and status."""
-    from .solvers import Solver
-    from .spec import load_problem
-
     path = resolve_spec(spec)
     if path is None:
         raise _fail(ExitCode.INVALID_INPUT, f"{spec}: no such file or shipped spec (see `hmt list`)")
     overrides = list(set_ or []) + _solver_overrides("", method=method, backend=backend,
                                                      max_iterations=max_iterations, time_limit=time_limit)
     try:
-        problem, hierarchy = load_problem(path, overrides)
+        with _loading():
+            from .solvers import Solver
+            from .spec import load_problem
+
+            problem, hierarchy = load_problem(path, overrides)
         try:
             solver = Solver(problem.solver.method, problem.solver.backend, options=problem.solver.options)
         except ImportError as exc:
@@ -158,6 +164,9 @@ def solve(
 
 
 def _print_solution(solution, title: str) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
     out = Console(highlight=False)
     table = Table(title=f"{title}: {solution.status.value}", title_justify="left")
     for col in ("level", "task", "weight", "‖v‖", "level objective"):
@@ -185,16 +194,18 @@ def simulate(
     set_: Annotated[Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a value: key=value (scenario), controller.key=value, robot.key=value.")] = None,
 ) -> None:
     """Run a scenario in closed loop; log every control step to MCAP; print a summary."""
-    from .families import load_scenario
-    from .sim.run import simulate as run_scenario
-
     path = resolve_spec(scenario)
     if path is None:
         raise _fail(ExitCode.INVALID_INPUT, f"{scenario}: no such file or shipped scenario (see `hmt list`)")
     _checked_output(output)
     overrides = list(set_ or []) + _solver_overrides("controller.", method=method, backend=backend)
     try:
-        loaded = load_scenario(path, overrides)
+        _blas_starts_as_the_loop_runs_it()
+        with _loading():
+            from .families import load_scenario
+            from .sim.run import simulate as run_scenario
+
+            loaded = load_scenario(path, overrides)
         _checked_output(output, [path, *loaded.files.values()])
         with _progress() as on_step:
             result = run_scenario(loaded, output, on_step=on_step)
@@ -267,6 +278,10 @@ def analyze(
     if json_out:
         typer.echo(json.dumps({"scenario": str(path), "reference": reference, "versions": [r.to_json() for r in reports]}))
         return
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
     table = Table(title=f"{path.stem}: condition numbers over the run's steps (κ(H) of the objective Hessian, "
                         f"κ(A) of the constraints); largest distance from {reference}'s trajectory",
                   title_justify="left", box=box.SIMPLE_HEAD, show_edge=False, collapse_padding=True, pad_edge=False)
@@ -437,12 +452,58 @@ def _plot_study(tables: list[Path], output: Path, **choice) -> None:
     typer.echo(f"wrote {output}")
 
 
+# The cyclic garbage collector at start-up and exit: importing typer, pydantic and numpy and
+# loading a spec make some 10^5 objects that live as long as the process and free few, and
+# every collection meanwhile scans them again (30-50 ms of a simulate's start-up), the last one
+# at exit too (~60 ms).  So the console script (run) parses its command line with the
+# collector paused, a command imports and loads what it runs with it paused (_loading), what
+# was made by then is frozen (later collections scan only the objects made after it; the
+# loop unfreezes them when it ends), and the process is frozen whole before it exits.  Called
+# in-process (tests, typer's CliRunner), the commands leave the collector as it is.
+_console = False  # run() runs: the process is the console script's, its command the only one
+_managed_gc = False  # run() paused the collector and resumes it when a command starts
+
+
+def _command_starts() -> None:
+    """The command line is parsed: freeze what that made, resume collecting."""
+    if _managed_gc:
+        gc.freeze()
+        gc.enable()
+
+
+@contextmanager
+def _loading():
+    """The collector paused while a command imports and loads what it runs, and what that
+    made frozen after (run by the console script; in-process, nothing)."""
+    if not _managed_gc:
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+        gc.enable()
+
+
+def _blas_starts_as_the_loop_runs_it() -> None:
+    """numpy's OpenBLAS starts a thread per core when it is imported, and they spin a while
+    (~40 ms of CPU on 2 cores, taken from the command on a busy machine) before the loop limits
+    BLAS to its one thread: where the loop will (``HMT_BLAS_THREADS`` unset or 1) and no BLAS or
+    OpenMP variable says otherwise, the console script has BLAS start with one."""
+    if (_console and "numpy" not in sys.modules and os.environ.get("HMT_BLAS_THREADS", "1").strip() == "1"
+            and not any(v in os.environ for v in ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"))):
+        os.environ["OPENBLAS_NUM_THREADS"] = "1"
+
+
 @contextmanager
 def _progress():
     """A one-line progress display on stderr when it is a terminal (nothing otherwise)."""
     if not sys.stderr.isatty():
         yield None
         return
+    from rich.console import Console
+
     console = Console(stderr=True)
     with console.status("simulating") as status:
         def update(rec) -> None:
@@ -457,6 +518,7 @@ def _spinner(what: str):
     if not sys.stderr.isatty():
         yield
         return
+    from rich.console import Console
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
@@ -468,6 +530,9 @@ def _spinner(what: str):
 @app.command("list", cls=_Command)
 def list_specs() -> None:
     """List the shipped specs and scenarios (name, kind, title) and the installed backends."""
+    from rich.console import Console
+    from rich.table import Table
+
     from .solvers import available_backends
     from .spec.yaml_loader import load_file
 
@@ -505,10 +570,16 @@ def schema(
         typer.echo(f"wrote {path}")
 
 
-def run() -> None:
+def run(collector_paused: bool = False) -> None:
     """The console script: SIGTERM and SIGHUP stop a command like Ctrl-C does (outputs
-    removed), and the exit code is the shell's 128 + signal number."""
+    removed), and the exit code is the shell's 128 + signal number.  ``collector_paused``:
+    the caller paused the garbage collector, for this to resume it (see above)."""
+    global _console, _managed_gc
     signals.install()
+    _console = True
+    _managed_gc = collector_paused or gc.isenabled()
+    if _managed_gc:
+        gc.disable()
     try:
         app(prog_name="hmt")
     except KeyboardInterrupt as exc:  # while typer builds the command line, before it handles them
@@ -517,3 +588,5 @@ def run() -> None:
         if signals.received is not None:
             raise SystemExit(signals.exit_code()) from None
         raise
+    finally:
+        gc.freeze()  # the process ends: its last collections need not scan all it made
