@@ -15,12 +15,17 @@ interval (m/s).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .model import PepperRecord
 
 
 class PepperCriteria:
+    """The checks of every record, on the few numbers they need (Python floats: a record's
+    check is a handful of arithmetic operations)."""
+
     def __init__(self, scenario) -> None:
         o, cfg = scenario.spec.outcome, scenario.config
         self.tolerance, self.divergence_distance = o.cop_tolerance, o.divergence_distance
@@ -28,10 +33,10 @@ class PepperCriteria:
         self.omega_body = float(np.sqrt(cfg.model.gravity / cfg.model.body_height))
 
     def check(self, r: PepperRecord) -> tuple[str, str] | None:
-        st = r.state
-        if not (np.all(np.isfinite(st.base)) and np.all(np.isfinite(st.body))):
+        base, body = r.state.base.tolist(), r.state.body.tolist()
+        if not all(map(math.isfinite, (*base[0], *base[1], *body[0], *body[1]))):
             return "diverged", "the state is not finite"
-        d = float(np.linalg.norm(st.body[:, 0] - st.base[:, 0]))
+        d = math.hypot(body[0][0] - base[0][0], body[1][0] - base[1][0])
         if d > self.divergence_distance:
             return "diverged", f"the body is {d:.3g} m from the base (divergence_distance {self.divergence_distance:g} m)"
         out = -self._margin(r)
@@ -40,15 +45,26 @@ class PepperCriteria:
         return None
 
     def _margin(self, r: PepperRecord) -> float:
-        return float(self.half_side - np.max(np.abs(r.cop - r.state.base[:, 0])))
+        (bx, _, _), (by, _, _) = r.state.base.tolist()
+        px, py = r.cop.tolist()
+        return self.half_side - _max_abs(px - bx, py - by)
 
     def measures(self, r: PepperRecord) -> dict:
         st = r.state
-        xi = st.body[:, 0] + st.body[:, 1] / self.omega_body
+        (bx, bvx, _), (by, bvy, _) = st.base.tolist()
+        (dx, dvx, _), (dy, dvy, _) = st.body.tolist()
+        w = self.omega_body
+        xi_x, xi_y = dx + dvx / w, dy + dvy / w  # the capture point of the body
         tracking = None if r.horizon is None else st.base[:, 1] - r.horizon.velocity_ref[0]
         return {"cop_margin": self._margin(r),
-                "capture_point_error": max(0.0, float(np.max(np.abs(xi - st.base[:, 0]))) - self.half_side),
+                "capture_point_error": max(0.0, _max_abs(xi_x - bx, xi_y - by) - self.half_side),
                 "tracking_error": tracking}
+
+
+def _max_abs(a: float, b: float) -> float:
+    """``max(|a|, |b|)``, NaN when either is (as ``np.max`` of them)."""
+    a, b = abs(a), abs(b)
+    return a if a >= b or a != a else b
 
 
 def criteria(scenario) -> PepperCriteria:

@@ -49,20 +49,19 @@ relative to the base ``c_d - c_s`` (the bounds of the original are symmetric).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
 
 from ...mpc.condensing import condense, condense_output, condense_time_invariant
-from ...mpc.kronecker import block_diag, block_kron
+from ...mpc.kronecker import block_kron
 from ...mpc.triple_integrator import from_jerk_law, integrate_jerk, jerk_matrices, triple_integrator, velocity_and_relative_position
-from ...mpc.affine import INTERVAL, XY_INTERVALS, Affine, Expressions, Layout
+from ...mpc.affine import INTERVAL, XY_INTERVALS, Affine, Layout
 from ...mpc.frames import rotations
 
 VERSIONS = ("basic", "v1", "v1_sparse", "v2", "v3")
-#: a mass's state at each interval's end, rows (axis, derivative): [x ẋ ẍ y ẏ ÿ]
-MASS_STATE = Layout(INTERVAL, 6, ("x", "vx", "ax", "y", "vy", "ay"))
 _I2 = np.eye(2)
 
 
@@ -188,10 +187,17 @@ class Horizon:
     thetas: np.ndarray  # θ_{k+1}, (N,)
     velocity_ref: np.ndarray  # (N, 2) m/s
     position_ref: np.ndarray  # (N, 2) m
+    headings: np.ndarray | None = None  # (N, 2) [cos θ_{k+1}, sin θ_{k+1}] when known (the motion plan has them)
 
     @property
     def N(self) -> int:
         return self.thetas.size
+
+    def rotation(self) -> np.ndarray:
+        """``[cos θ_{k+1}, sin θ_{k+1}]`` (N, 2)."""
+        if self.headings is None:
+            return np.exp(1j * self.thetas).view(float).reshape(-1, 2)
+        return self.headings
 
 
 @dataclass(frozen=True)
@@ -235,20 +241,42 @@ REFERENCES = {
 
 @dataclass
 class PepperStep:
-    """Everything one control step's tasks are built from (see :mod:`humoto_cli.spec.program`)."""
+    """Everything one control step's tasks are built from (see :mod:`humoto_cli.spec.program`).
+
+    The expressions' matrices ``M`` that do not change from step to step (all but v2's and
+    the body offset's, which turn with the heading) are the same read-only arrays at every
+    step, as are the regions, ``variables`` and ``layouts``; per step only the offsets ``m``
+    (a product of the state), the body offset's rotation and the references are new."""
 
     N: int
     version: str
     variables: dict[str, int]
-    expressions: Expressions
+    expressions: Mapping[str, Affine]
     references: dict[str, np.ndarray]
     regions: dict[str, tuple[np.ndarray, np.ndarray]]
     horizon: Horizon | None = None  # what the step was condensed over
+    condensed: Condensed | None = field(default=None, repr=False)
+    offsets: np.ndarray | None = field(default=None, repr=False)  # m of every expression (:class:`Condensed` rows)
 
     @property
     def layouts(self) -> dict[str, Layout]:
         """Every variable block holds the controls of each interval: it recedes by one."""
+        if self.condensed is not None:
+            return self.condensed.layouts
         return {name: Layout(INTERVAL, size // self.N) for name, size in self.variables.items()}
+
+    def values(self, chi: np.ndarray) -> dict[str, np.ndarray]:
+        """The planned base and body positions and the CoP over the horizon at ``chi`` (2N
+        each, [x, y] per interval; the log's plan): one product."""
+        c = self.condensed
+        v = c.planned @ chi + self.offsets[:c.planned.shape[0]]
+        return {name: v[c.slices[name]] for name in PLANNED}
+
+    def command(self, chi: np.ndarray) -> np.ndarray:
+        """The base and body jerks [x, y] of the first interval at ``chi`` (4,): what the
+        robot applies."""
+        c = self.condensed
+        return c.M_command @ chi + self.offsets[c.command_rows]
 
 
 def _variables(version: str, N: int) -> dict[str, int]:
@@ -264,72 +292,181 @@ def _select(rows: np.ndarray, n: int) -> Affine:
     return Affine(M, np.zeros(rows.size), XY_INTERVALS)
 
 
+#: what :meth:`PepperStep.values` evaluates (the plan of the log), the first rows of the tables
+PLANNED = ("base_position", "body_position", "cop")
+#: the model's expressions in the order of the rows of :class:`Condensed`
+_ORDER = PLANNED + ("base_jerk", "body_jerk", "base_velocity", "base_acceleration", "body_velocity", "body_acceleration",
+                    "cop_offset", "body_offset")
+assert set(_ORDER) == set(EXPRESSIONS)
+#: the state the tables multiply: ``base.ravel()`` then ``body.ravel()`` (each ``(2, 3)``: axis, derivative)
+STATE_SIZE = 12
+#: the dense versions' state order ``(s^x, d^x, s^y, d^y)`` as positions in that vector
+_DENSE_STATE = np.array([0, 1, 2, 6, 7, 8, 3, 4, 5, 9, 10, 11])
+
+
+def _combined(version: str, model: TwoPointMass, T: float, N: int, thetas: np.ndarray | None) -> dict[str, Affine]:
+    """Every expression as the linear map ``[M | G]`` of the controls and the state ``x``
+    (:data:`STATE_SIZE`): ``value = M chi + G x``; the body offset unrotated (``c_d - c_s``)
+    unless it is a control (v2)."""
+    n = 4 * N
+    w = n + STATE_SIZE
+    if version == "v1_sparse":
+        S = _separated(T, N)
+        z6, z2 = np.zeros((6 * N, 6)), np.zeros((6 * N, 2 * N))
+        base_state = Affine(np.hstack([S.Usu, z2, S.Usx, z6]), np.zeros(6 * N))  # rows (k, axis, derivative)
+        body_state = Affine(np.hstack([z2, S.Udu, z6, S.Udx]), np.zeros(6 * N))
+        base_jerk = Affine(np.hstack([S.Oju, np.zeros((2 * N, 2 * N)), S.Ojx, np.zeros((2 * N, 6))]), np.zeros(2 * N), XY_INTERVALS)
+        body_jerk = _select(np.arange(2 * N, 4 * N), w)
+        controls_base = np.arange(2 * N)  # the base velocities
+        controls_body = np.arange(2 * N, 4 * N)
+    else:
+        C = _dense(version, model, T, thetas) if version == "v2" else _dense_invariant(version, model, T, N)
+        Gx, Gj = np.zeros((12 * N, STATE_SIZE)), np.zeros((4 * N, STATE_SIZE))
+        Gx[:, _DENSE_STATE], Gj[:, _DENSE_STATE] = C.Ux, C.Ox
+        X = Affine(np.hstack([C.Uu, Gx]), np.zeros(12 * N))
+        rows = 12 * np.arange(N)[:, None, None] + 6 * np.arange(2)[None, :, None] + np.arange(3)[None, None, :]
+        base_state = X.rows(rows.ravel())
+        body_state = X.rows(rows.ravel() + 3)
+        jr = (4 * np.arange(N)[:, None] + 2 * np.arange(2)).ravel()  # jerk rows of s^x, s^y
+        Jk = Affine(np.hstack([C.Ou, Gj]), np.zeros(4 * N))
+        base_jerk = Jk.rows(jr, XY_INTERVALS)
+        body_jerk = Jk.rows(jr + 1, XY_INTERVALS)
+        controls_base, controls_body = jr, jr + 1  # controls are ordered like the jerks
+    Dps, Dpd = model.cop_rows()
+    deriv = lambda state, d: state.rows(slice(d, None, 3), XY_INTERVALS)  # noqa: E731
+    Ps, Pd = np.kron(np.eye(2 * N), Dps[None]), np.kron(np.eye(2 * N), Dpd[None])  # rows (k, axis)
+    e = {"base_position": deriv(base_state, 0), "base_velocity": deriv(base_state, 1), "base_acceleration": deriv(base_state, 2),
+         "base_jerk": base_jerk, "body_position": deriv(body_state, 0), "body_velocity": deriv(body_state, 1),
+         "body_acceleration": deriv(body_state, 2), "body_jerk": body_jerk,
+         "cop_offset": Affine(Ps @ base_state.M + Pd @ body_state.M, np.zeros(2 * N), XY_INTERVALS)}
+    e["body_offset"] = e["body_position"] - e["base_position"]  # rotated to the base frame at every step
+    # where a control is a physical quantity, that expression is the selection of it
+    if version == "basic":
+        e["base_jerk"], e["body_jerk"] = _select(controls_base, w), _select(controls_body, w)
+    else:  # every other version controls the base by its velocity
+        e["base_velocity"] = _select(controls_base, w)
+    if version == "v2":
+        e["body_offset"] = _select(controls_body, w)
+    elif version == "v3":
+        e["cop_offset"] = _select(controls_body, w)
+    e["cop"] = e["base_position"] + e["cop_offset"]
+    return e
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+class Condensed:
+    """A version's condensed model for a horizon of ``N`` intervals of ``T`` s (v2: and its
+    headings), made once: every expression's matrix ``M`` of the controls and ``G`` of the
+    state, stacked in the order of :data:`_ORDER`.  A step (:meth:`form_step`) is then the product
+    ``G x`` of the current state, the rotation of the body offset by the headings (its rows
+    and offsets: ``R(θ_{k+1})ᵀ``) and the references: no condensing, no matrix made anew."""
+
+    def __init__(self, version: str, model: TwoPointMass, T: float, N: int, thetas: np.ndarray | None = None) -> None:
+        if version not in VERSIONS:
+            raise ValueError(f"unknown version {version!r} (choose from {', '.join(VERSIONS)})")
+        self.version, self.model, self.T, self.N = version, model, T, N
+        n = self.n = 4 * N
+        e = _combined(version, model, T, N, thetas)
+        C = np.vstack([e[name].M for name in _ORDER])  # [M | G]
+        rows = 2 * N
+        self.slices = {name: slice(i * rows, (i + 1) * rows) for i, name in enumerate(_ORDER)}
+        self.M_all = _readonly(np.ascontiguousarray(C[:, :n]))
+        self.G = _readonly(np.ascontiguousarray(C[:, n:]))
+        self.M = {name: self.M_all[sl] for name, sl in self.slices.items()}
+        self.planned = self.M_all[:len(PLANNED) * rows]
+        # the command: the first interval's base and body jerks [x, y]
+        self.command_rows = _readonly(np.concatenate([np.arange(2) + self.slices[name].start for name in ("base_jerk", "body_jerk")]))
+        self.M_command = _readonly(self.M_all[self.command_rows])
+        #: the body offset turns with the heading (but for v2, where it is a control)
+        self.rotated = version != "v2"
+        if self.rotated:
+            # rows (k, axis) of [M | G] of r = c_d - c_s: R(θ)ᵀ r = cos θ r + sin θ (r_y, -r_x) per
+            # interval, one product [cos θ_k, sin θ_k] [r_k; (r_y, -r_x)_k] per interval
+            U = C[self.slices["body_offset"]].reshape(N, 2, -1)
+            UV = np.empty((N, 2) + U.shape[1:])
+            UV[:, 0], UV[:, 1, 0], UV[:, 1, 1] = U, U[:, 1], -U[:, 0]
+            self._UV = _readonly(UV.reshape(N, 2, -1))
+        self.variables = _variables(version, N)
+        self.layouts = {name: Layout(INTERVAL, size // N) for name, size in self.variables.items()}
+
+    def rotate(self, headings: np.ndarray) -> np.ndarray:
+        """``[M | G]`` of the body offset ``R(θ_{k+1})ᵀ (c_d - c_s)`` at the ``headings``
+        ``[cos θ_{k+1}, sin θ_{k+1}]`` (N, 2): ``(2N, n + 12)``."""
+        return np.matmul(headings.reshape(self.N, 1, 2), self._UV).reshape(2 * self.N, -1)
+
+    def form_step(self, horizon: Horizon, x: np.ndarray, regions: dict[str, tuple[np.ndarray, np.ndarray]]) -> PepperStep:
+        """The step from the state ``x`` (:data:`STATE_SIZE`) over ``horizon`` with the
+        tasks' ``regions`` (:func:`regions`)."""
+        m = self.G @ x
+        body_offset = None
+        if self.rotated:
+            B = _readonly(self.rotate(horizon.rotation()))
+            body_offset = (B[:, :self.n], B[:, self.n:] @ x)
+        return PepperStep(self.N, self.version, self.variables, _StepExpressions(self, m, body_offset),
+                          {"base_velocity_ref": horizon.velocity_ref.ravel(), "base_position_ref": horizon.position_ref.ravel()},
+                          regions, horizon, self, m)
+
+
+class _StepExpressions(Mapping):
+    """A step's expressions, each an :class:`Affine` made when first asked for."""
+
+    __slots__ = ("_c", "_m", "_body_offset", "_made")
+
+    def __init__(self, condensed: Condensed, m: np.ndarray, body_offset: tuple[np.ndarray, np.ndarray] | None) -> None:
+        self._c, self._m, self._body_offset, self._made = condensed, m, body_offset, {}
+
+    def __getitem__(self, name: str) -> Affine:
+        made = self._made.get(name)
+        if made is None:
+            if name == "body_offset" and self._body_offset is not None:
+                made = Affine(*self._body_offset, XY_INTERVALS)
+            else:
+                sl = self._c.slices[name]
+                made = Affine(self._c.M[name], self._m[sl], XY_INTERVALS)
+            self._made[name] = made
+        return made
+
+    def __contains__(self, name) -> bool:
+        return name in EXPRESSIONS
+
+    def __iter__(self):
+        return iter(EXPRESSIONS)
+
+    def __len__(self) -> int:
+        return len(EXPRESSIONS)
+
+
+@lru_cache(maxsize=32)
+def condensed(version: str, model: TwoPointMass, T: float, N: int) -> Condensed:
+    """The tables of a version whose model does not depend on the heading (all but v2)."""
+    return Condensed(version, model, T, N)
+
+
+def regions(limits: Limits, N: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The tasks' regions over ``N`` intervals (read-only: the same at every step)."""
+    tile = lambda v: _readonly(np.tile(np.asarray(v, dtype=float), N))  # noqa: E731
+    c, v, a = limits.cop_half_side, limits.velocity, limits.acceleration
+    return {"cop_support": (tile([-c, -c]), tile([c, c])), "base_velocity_limits": (tile([-v, -v]), tile([v, v])),
+            "base_acceleration_limits": (tile([-a, -a]), tile([a, a])),
+            "body_offset_limits": (tile(limits.body_lower), tile(limits.body_upper))}
+
+
+def state_vector(base: np.ndarray, body: np.ndarray) -> np.ndarray:
+    """The state :class:`Condensed` multiplies: ``base.ravel()`` then ``body.ravel()``."""
+    return np.concatenate((base.ravel(), body.ravel()))
+
+
 def form_step(version: str, model: TwoPointMass, horizon: Horizon, base: np.ndarray, body: np.ndarray,
               limits: Limits) -> PepperStep:
     """Condense ``version`` over ``horizon`` from the states ``base, body`` (each ``(2, 3)``:
     axis, derivative; world frame)."""
     N, T = horizon.N, horizon.T
-    n = 4 * N
-    if version == "v1_sparse":
-        S = _separated(T, N)
-        xs, xd = base.ravel(), body.ravel()
-        zeros = np.zeros((6 * N, 2 * N))
-        base_state = Affine(np.hstack([S.Usu, zeros]), S.Usx @ xs, MASS_STATE)  # rows (k, axis, derivative)
-        body_state = Affine(np.hstack([zeros, S.Udu]), S.Udx @ xd, MASS_STATE)
-        base_jerk = Affine(np.hstack([S.Oju, np.zeros((2 * N, 2 * N))]), S.Ojx @ xs, XY_INTERVALS)
-        body_jerk = _select(np.arange(2 * N, 4 * N), n)
-        controls_base = np.arange(2 * N)  # the base velocities
-        controls_body = np.arange(2 * N, 4 * N)
-    else:
-        C = _dense(version, model, T, horizon.thetas) if version == "v2" else _dense_invariant(version, model, T, N)
-        x0 = np.concatenate([base[0], body[0], base[1], body[1]])  # (s^x, d^x, s^y, d^y)
-        X = Affine(C.Uu, C.Ux @ x0)
-        rows = 12 * np.arange(N)[:, None, None] + 6 * np.arange(2)[None, :, None] + np.arange(3)[None, None, :]
-        base_state = X.rows(rows.ravel(), MASS_STATE)
-        body_state = X.rows(rows.ravel() + 3, MASS_STATE)
-        jr = (4 * np.arange(N)[:, None] + 2 * np.arange(2)).ravel()  # jerk rows of s^x, s^y
-        J = Affine(C.Ou, C.Ox @ x0)
-        base_jerk = J.rows(jr, XY_INTERVALS)
-        body_jerk = J.rows(jr + 1, XY_INTERVALS)
-        controls_base, controls_body = jr, jr + 1  # controls are ordered like the jerks
-    Dps, Dpd = model.cop_rows()
-    deriv = lambda state, d: state.rows(slice(d, None, 3), XY_INTERVALS)  # noqa: E731
-    Rt = block_diag(np.transpose(rotations(horizon.thetas), (0, 2, 1)))
-
-    def cop_offset(e):
-        Ps, Pd = np.kron(np.eye(2 * N), Dps[None]), np.kron(np.eye(2 * N), Dpd[None])  # rows (k, axis)
-        return Affine(Ps @ base_state.M + Pd @ body_state.M, Ps @ base_state.m + Pd @ body_state.m, XY_INTERVALS)
-
-    def body_offset(e):
-        rel = e["body_position"] - e["base_position"]
-        return Affine(Rt @ rel.M, Rt @ rel.m, XY_INTERVALS)
-
-    factories = {
-        "base_position": lambda e: deriv(base_state, 0), "base_velocity": lambda e: deriv(base_state, 1),
-        "base_acceleration": lambda e: deriv(base_state, 2), "base_jerk": lambda e: base_jerk,
-        "body_position": lambda e: deriv(body_state, 0), "body_velocity": lambda e: deriv(body_state, 1),
-        "body_acceleration": lambda e: deriv(body_state, 2), "body_jerk": lambda e: body_jerk,
-        "cop_offset": cop_offset, "body_offset": body_offset,
-        "cop": lambda e: e["base_position"] + e["cop_offset"],
-    }
-    # where a control is a physical quantity, that expression is the selection of it
-    if version == "basic":
-        factories["base_jerk"] = lambda e: _select(controls_base, n)
-        factories["body_jerk"] = lambda e: _select(controls_body, n)
-    else:  # every other version controls the base by its velocity
-        factories["base_velocity"] = lambda e: _select(controls_base, n)
-    if version == "v2":
-        factories["body_offset"] = lambda e: _select(controls_body, n)
-    elif version == "v3":
-        factories["cop_offset"] = lambda e: _select(controls_body, n)
-    tile = lambda v: np.tile(np.asarray(v, dtype=float), N)  # noqa: E731
-    c, v, a = limits.cop_half_side, limits.velocity, limits.acceleration
-    return PepperStep(
-        N, version, _variables(version, N), Expressions(factories),
-        references={"base_velocity_ref": horizon.velocity_ref.ravel(), "base_position_ref": horizon.position_ref.ravel()},
-        regions={"cop_support": (tile([-c, -c]), tile([c, c])), "base_velocity_limits": (tile([-v, -v]), tile([v, v])),
-                 "base_acceleration_limits": (tile([-a, -a]), tile([a, a])),
-                 "body_offset_limits": (tile(limits.body_lower), tile(limits.body_upper))})
+    c = Condensed(version, model, T, N, horizon.thetas) if version == "v2" else condensed(version, model, T, N)
+    return c.form_step(horizon, state_vector(base, body), regions(limits, N))
 
 
 def advance(base: np.ndarray, body: np.ndarray, base_jerk: np.ndarray, body_jerk: np.ndarray,

@@ -13,11 +13,10 @@ so ``w = T (R(yaw)ᵀ v_world, ω)`` with one row of ``T`` per wheel.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from ...mpc.frames import rotations
 
 
 @dataclass(frozen=True)
@@ -41,8 +40,9 @@ def wheel_matrix(wheels: list[Wheel]) -> np.ndarray:
 def wheel_speeds(T: np.ndarray, yaw: float, velocity_world: np.ndarray, omega: float) -> np.ndarray:
     """Wheel speeds (rad/s) of the base at ``yaw`` moving at ``velocity_world`` (m/s) and
     turning at ``omega`` (rad/s)."""
-    v_base = rotations([yaw])[0].T @ np.asarray(velocity_world, dtype=float)
-    return T @ np.array([v_base[0], v_base[1], omega])
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy = float(velocity_world[0]), float(velocity_world[1])
+    return T @ np.array([c * vx + s * vy, c * vy - s * vx, omega])  # (R(yaw)ᵀ v, ω)
 
 
 def saturated(speeds: np.ndarray, limit: float) -> np.ndarray:
