@@ -4,7 +4,8 @@ each phase's cumulative time per step (issue 13 asks for this breakdown before o
 Phases (indented: part of the phase above): form (preview, condensed model), the hierarchy
 (expressions, tasks), hot start, solve (level QPs: the DAQP wrapper, the polish; the answer:
 its certificate and ``Solution.evaluate``), record, the monitor, advance, and the sinks (the summary; the MCAP log: state and
-preview messages, the Foxglove scene, JSON, protobuf, MCAP writes).  The profiler slows Python
+preview messages, the Foxglove scene, JSON, MCAP writes; ``benchmarks/bench_log.py`` times them
+without the profiler).  The profiler slows Python
 code more than C calls: the shares are what to read; the first line gives the step time of
 the same run without the profiler.
 Run: ``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/profile_step.py [scenario ...]``.
@@ -44,13 +45,12 @@ PHASES = [
     ("monitor (fell, diverged)", 0, [("sim/monitor.py", "step")]),
     ("advance", 0, [("/model.py", "advance")]),
     ("summary sink", 0, [Summary.step]),
-    ("MCAP sink", 0, [McapSink.step]),
+    ("MCAP sink (its steps; every 32nd encodes and writes the last 32)", 0, [McapSink.step]),
     ("state message", 1, [("/messages.py", "state_message")]),
     ("preview message", 1, [("/messages.py", "preview_message")]),
-    ("Foxglove scene", 1, [("/__init__.py", "foxglove_scene")]),
-    ("json.dumps", 1, [("json/__init__.py", "dumps")]),
-    ("protobuf serialisation", 1, [("~", "SerializeToString")]),
-    ("MCAP writes", 1, [("mcap/writer.py", "add_message")]),
+    ("Foxglove scene (templates)", 1, [(f"families/{f}/foxglove.py", "encode") for f in ("walking", "pepper", "linear")]),
+    ("JSON (orjson)", 1, [("log/mcap_log.py", "json_bytes")]),
+    ("MCAP writes", 1, [("log/mcap_log.py", "write_all")]),
 ]
 
 

@@ -8,6 +8,8 @@ primitives below (world frame, metres, radians; z up).
 from __future__ import annotations
 
 import math
+import operator
+import struct
 
 from foxglove_schemas_protobuf.Color_pb2 import Color
 from foxglove_schemas_protobuf.CubePrimitive_pb2 import CubePrimitive
@@ -64,3 +66,170 @@ def rectangle(center, yaw: float, lower, upper) -> list[tuple[float, float, floa
     """The corners of the box ``lower <= local <= upper`` of a frame at ``center``, ``yaw``,
     just above the ground."""
     return [(float(x), float(y), 0.001) for x, y in geometry.rectangle(center, yaw, lower, upper)]
+
+
+# -- serialised scenes from templates ----------------------------------------------------------
+#
+# Building a SceneUpdate from the protobuf classes costs ~130 µs a step (a hundred small
+# messages made and filled one field at a time).  A family's scene has the same structure step
+# after step (the same entities, colours, sizes, frame ids; a plan of the same length): it is
+# built once with the protobuf classes, a *sentinel* in every double that changes, and
+# serialised; a double is a fixed 8-byte field, so a step writes its numbers in place of the
+# sentinels' bytes (one struct.pack) and adds the step's timestamp to every entity.  The
+# bytes decode to the message the classes would build from the same numbers (a double that is
+# 0.0 is written rather than left out: the same message once decoded), which
+# ``tests/test_log_encoding.py`` checks on whole runs against the families' scene builders.
+
+_SENTINEL = 0x0123_4567_89AB_0000  # the bits of the first sentinel: a tiny normal double (~3.5e-303)
+
+
+class Slots:
+    """Hands out the sentinels of a template's changing doubles, in the order the step's
+    values will come in."""
+
+    def __init__(self) -> None:
+        self.marks: list[bytes] = []
+
+    def __call__(self) -> float:
+        mark = struct.pack("<Q", _SENTINEL + len(self.marks))
+        self.marks.append(mark)
+        return struct.unpack("<d", mark)[0]
+
+    def many(self, n: int) -> list[float]:
+        return [self() for _ in range(n)]
+
+
+def _varint(n: int) -> bytes:
+    """A protobuf varint of ``n >= 0``."""
+    out = bytearray()
+    while n > 0x7F:
+        out.append(n & 0x7F | 0x80)
+        n >>= 7
+    out.append(n)
+    return bytes(out)
+
+
+def _tag(message_type, name: str) -> bytes:
+    """The tag of a length-delimited field (a message or a string)."""
+    return _varint(message_type.DESCRIPTOR.fields_by_name[name].number << 3 | 2)
+
+
+_TIMESTAMP_TAG = _tag(SceneEntity, "timestamp")
+assert _TIMESTAMP_TAG == _tag(FrameTransform, "timestamp")
+_ENTITIES_TAG = _tag(SceneUpdate, "entities")
+_last_stamp: tuple[float, bytes] = (math.nan, b"")
+
+
+def timestamp_field(t: float) -> bytes:
+    """The ``timestamp`` field (number 1 of SceneEntity and FrameTransform) of :func:`stamp`'s
+    Timestamp, serialised (the last one kept: the transform and the scene of a step share it)."""
+    global _last_stamp
+    if _last_stamp[0] == t:
+        return _last_stamp[1]
+    seconds, nanos = divmod(int(round(t * 1e9)), 10**9)
+    if seconds < 0:  # (a negative int64 is ten bytes: as protobuf writes it)
+        data = stamp(t).SerializeToString()
+    else:  # google.protobuf.Timestamp: seconds (1) and nanos (2), varints, left out when 0
+        data = (b"\x08" + _varint(seconds) if seconds else b"") + (b"\x10" + _varint(nanos) if nanos else b"")
+    field = _TIMESTAMP_TAG + _varint(len(data)) + data
+    _last_stamp = (t, field)
+    return field
+
+
+class _Patched:
+    """Serialised messages (``parts``) whose sentinels a step replaces by its values: the bytes
+    between the sentinels are the fixed arguments of one ``struct`` format, the values the
+    others."""
+
+    def __init__(self, parts: list[bytes], slots: Slots) -> None:
+        data = b"".join(parts)
+        at = []
+        for k, mark in enumerate(slots.marks):
+            i = data.find(mark)
+            if i < 0 or data.find(mark, i + 1) >= 0:
+                raise ValueError(f"the template's sentinel {k} is {'missing' if i < 0 else 'ambiguous'} in its serialisation")
+            at.append(i)
+        order = sorted(range(len(at)), key=at.__getitem__)
+        # the values in the order of their bytes (the order they were handed out in, unless
+        # the serialisation puts fields in another)
+        self._reorder = None if order == list(range(len(at))) else (lambda v, get=operator.itemgetter(*order): get(v))
+        fixed, start = [], 0
+        for i in sorted(at):
+            fixed.append(data[start:i])
+            start = i + 8
+        fixed.append(data[start:])
+        self._format = struct.Struct("<" + "".join(f"{len(f)}sd" for f in fixed[:-1]) + f"{len(fixed[-1])}s")
+        self._args: list = [None] * (2 * len(at) + 1)
+        self._args[0::2] = fixed
+        self._spans, start = [], 0
+        for part in parts:
+            self._spans.append((start, start + len(part)))
+            start += len(part)
+
+    def patch(self, values) -> list[memoryview]:
+        """The parts with ``values`` (as many as sentinels, in their order) in place (a
+        template is shared by the runs of a process, threads included)."""
+        args = self._args.copy()
+        args[1::2] = values if self._reorder is None else self._reorder(values)
+        data = memoryview(self._format.pack(*args))
+        return [data[a:b] for a, b in self._spans]
+
+
+class SceneTemplate(_Patched):
+    """A ``SceneUpdate`` of ``entities`` (``SceneEntity`` without a timestamp, their changing
+    doubles from ``slots``), serialised with a step's timestamp and values."""
+
+    def __init__(self, entities: list[SceneEntity], slots: Slots) -> None:
+        for e in entities:
+            assert not e.HasField("timestamp"), "a template's entities get the step's timestamp"
+        super().__init__([e.SerializeToString() for e in entities], slots)
+        self._heads: dict[int, list[bytes]] = {}
+
+    def encode(self, t: float, values) -> bytes:
+        ts = timestamp_field(t)
+        parts = self.patch(values)
+        heads = self._heads.get(len(ts))
+        if heads is None:  # each entity's tag and length, for a timestamp of this length
+            heads = self._heads[len(ts)] = [_ENTITIES_TAG + _varint(len(ts) + len(p)) for p in parts]
+        out = []
+        for head, part in zip(heads, parts):
+            out += (head, ts, part)
+        return b"".join(out)
+
+
+class TransformTemplate(_Patched):
+    """A ``FrameTransform`` (without its timestamp, the changing doubles from ``slots``),
+    serialised with a step's timestamp and values."""
+
+    def __init__(self, transform: FrameTransform, slots: Slots) -> None:
+        assert not transform.HasField("timestamp")
+        super().__init__([transform.SerializeToString()], slots)
+
+    def encode(self, t: float, values) -> bytes:
+        return timestamp_field(t) + self.patch(values)[0]
+
+
+def template_entity(name: str, **primitives) -> SceneEntity:
+    """:func:`entity` without the timestamp (a template's; the step adds its own)."""
+    return SceneEntity(frame_id=WORLD, id=name, **primitives)
+
+
+def quaternion_pose(x: float, y: float, z: float, qz: float, qw: float) -> Pose:
+    """:func:`pose` given the yaw's quaternion (``qz = sin(yaw / 2)``, ``qw = cos(yaw / 2)``)."""
+    return Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(x=0.0, y=0.0, z=qz, w=qw))
+
+
+def yaw_zw(yaw: float) -> tuple[float, float]:
+    """The z, w components of :func:`yaw_quaternion` (x, y are 0)."""
+    return math.sin(yaw / 2), math.cos(yaw / 2)
+
+
+class SerialisedScene:
+    """The scene of a family without a template: its :meth:`Family.foxglove_scene`, serialised."""
+
+    def __init__(self, family, metadata: dict[str, str]) -> None:
+        self.family, self.metadata = family, metadata
+
+    def encode(self, state: dict, preview: dict | None) -> tuple[bytes, bytes]:
+        tf, scene = self.family.foxglove_scene(state, preview, self.metadata)
+        return tf.SerializeToString(), scene.SerializeToString()

@@ -25,6 +25,7 @@ Time is in seconds, lengths in metres, angles in radians, world frame z up.
 from __future__ import annotations
 
 import importlib
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Protocol
@@ -194,8 +195,10 @@ class Family:
         raise NotImplementedError
 
     def module(self, name: str):
-        """The family's own module ``name`` (``messages``, ``compile`` ...), imported once."""
-        return importlib.import_module(f"{type(self).__module__}.{name}")
+        """The family's own module ``name`` (``messages``, ``compile`` ...), imported once
+        (then found in ``sys.modules``: the log asks for it at every step)."""
+        full = f"{type(self).__module__}.{name}"
+        return sys.modules.get(full) or importlib.import_module(full)
 
     def criteria(self, scenario: Scenario):
         """How a run of ``scenario`` fails and its metrics: an object with ``check(record) ->
@@ -225,6 +228,15 @@ class Family:
     def foxglove_scene(self, state: dict, preview: dict | None, metadata: dict[str, str]):
         """``(FrameTransform, SceneUpdate)`` of one step (Foxglove's protobuf messages)."""
         raise NotImplementedError
+
+    def foxglove_encoder(self, metadata: dict[str, str]):
+        """What the log serialises :meth:`foxglove_scene` with: an object whose
+        ``encode(state, preview)`` gives the two messages' bytes.  By default the messages
+        serialised; a family gives a faster one that decodes to the same messages
+        (:mod:`humoto_cli.draw.foxglove`'s templates)."""
+        from ..draw.foxglove import SerialisedScene
+
+        return SerialisedScene(self, metadata)
 
     def trajectory(self, record: Record) -> np.ndarray:
         """The positions ``hmt analyze`` compares between model variants (m)."""

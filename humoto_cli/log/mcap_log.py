@@ -2,21 +2,60 @@
 when complete; removed when the run is interrupted or crashes, so that a file at the target
 path is always a finished log.  Channels carry JSON messages with a JSON Schema each, or
 protobuf messages with their FileDescriptorSet (the Foxglove types); ``log_time`` is the
-simulated time in integer nanoseconds.
+simulated time in integer nanoseconds.  The file is written by :mod:`.mcap_writer` (the
+``mcap`` library's format and records, a cheaper ``add_message``); JSON is encoded by
+:func:`json_bytes`.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
+from functools import cache
 from pathlib import Path
 
+import orjson
 from mcap.well_known import MessageEncoding, SchemaEncoding
-from mcap.writer import CompressionType, Writer
-from mcap_protobuf.schema import register_schema
+from mcap_protobuf.schema import build_file_descriptor_set
 
 from .._version import __version__
 from ..outputs import partial_path
+from .mcap_writer import Writer
+
+_ORJSON = orjson.OPT_SERIALIZE_NUMPY
+_NULL = re.compile(b"null").search  # (twice as fast as ``b"null" in data``)
+
+
+def _plain(value):
+    """What ``json.dumps`` cannot write of a message: numpy arrays and scalars as lists and numbers."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+
+
+def json_bytes(message) -> bytes:
+    """``message`` as compact JSON, by orjson: what ``json.dumps(message, separators=(",",
+    ":"))`` wrote before once decoded (every float in its shortest form that reads back
+    exactly, ``1e-05`` written ``0.00001``), ~10x faster on a step's messages, whose numbers
+    make most of their cost.  orjson writes NaN and ±inf as ``null``: a message with a
+    ``null`` (or with anything orjson does not take: keys that are not strings, integers
+    beyond 64 bits) is written by ``json.dumps`` as before (``NaN``, ``Infinity``; ``None`` is
+    ``null`` in both)."""
+    try:
+        data = orjson.dumps(message, option=_ORJSON)
+    except TypeError:  # orjson.JSONEncodeError: a type or an integer it does not take
+        data = b"null"
+    if _NULL(data) is not None:
+        return json.dumps(message, separators=(",", ":"), default=_plain).encode()
+    return data
+
+
+@cache
+def _protobuf_schema(message_type) -> tuple[str, bytes]:
+    """The schema of a protobuf channel: the type's name and FileDescriptorSet (as
+    ``mcap_protobuf.schema.register_schema`` writes it)."""
+    return message_type.DESCRIPTOR.full_name, build_file_descriptor_set(message_type).SerializeToString()
 
 
 class McapLog:
@@ -34,7 +73,7 @@ class McapLog:
 
     def _start(self, channels: dict[str, dict], metadata: dict[str, str], attachments: dict[str, bytes],
                protobuf_channels: dict[str, type]) -> None:
-        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._writer = Writer(self._file)
         self._writer.start(profile="", library=f"hmt {__version__}")
         self._channels = {}
         for topic, schema in channels.items():
@@ -42,23 +81,33 @@ class McapLog:
                                                json.dumps(schema).encode())
             self._channels[topic] = self._writer.register_channel(topic, MessageEncoding.JSON, sid)
         for topic, message_type in protobuf_channels.items():
-            sid = register_schema(self._writer, message_type)
+            name, data = _protobuf_schema(message_type)
+            sid = self._writer.register_schema(name, SchemaEncoding.Protobuf, data)
             self._channels[topic] = self._writer.register_channel(topic, MessageEncoding.Protobuf, sid)
         self._writer.add_metadata("hmt", {"version": __version__, **metadata})
         for name, data in attachments.items():
             self._writer.add_attachment(create_time=0, log_time=0, name=name, media_type="application/yaml", data=data)
 
     def write(self, topic: str, t: float, message: dict) -> None:
-        ns = int(round(t * 1e9))
-        self._writer.add_message(self._channels[topic], log_time=ns, publish_time=ns, sequence=self.count,
-                                 data=json.dumps(message, separators=(",", ":")).encode())
-        self.count += 1
+        """A JSON message (:func:`json_bytes`)."""
+        self.write_data(topic, t, json_bytes(message))
 
     def write_protobuf(self, topic: str, t: float, message) -> None:
+        self.write_data(topic, t, message.SerializeToString())
+
+    def write_data(self, topic: str, t: float, data: bytes) -> None:
+        """A message already encoded as its channel's encoding says."""
         ns = int(round(t * 1e9))
-        self._writer.add_message(self._channels[topic], log_time=ns, publish_time=ns, sequence=self.count,
-                                 data=message.SerializeToString())
+        self._writer.add_message(self._channels[topic], ns, data, ns, self.count)
         self.count += 1
+
+    def write_all(self, t: float, messages) -> None:
+        """Messages ``(topic, data)`` of one time, already encoded, in their order."""
+        ns, add, channels, count = int(round(t * 1e9)), self._writer.add_message, self._channels, self.count
+        for topic, data in messages:
+            add(channels[topic], ns, data, ns, count)
+            count += 1
+        self.count = count
 
     def close(self) -> Path:
         """Finish the file and move it into place."""

@@ -4,8 +4,10 @@ models give the JSON Schemas (in the file and in ``schemas/``)."""
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Optional
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 Vec2 = list[float]
@@ -68,14 +70,21 @@ class StateMessage(StepMessage):
     disturbance: Optional[DisturbanceInfo] = Field(None, description="what disturbed the robot at this step (a scenario's disturbances)")
 
 
+_F8 = np.dtype(np.float64)
+
+
 def floats(a) -> list[float]:
+    """A vector as a list of Python floats (``tolist`` for a float64 array: the same floats,
+    without one ``float()`` call each)."""
+    if type(a) is np.ndarray and a.dtype is _F8 and a.ndim == 1:
+        return a.tolist()
     return [float(v) for v in a]
 
 
 def solver_info(sol) -> dict:
     """The ``solver`` part of a state message."""
     info = {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
-            "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives], "certified": sol.certified,
+            "iterations": int(sol.iterations), "objectives": floats(sol.objectives), "certified": sol.certified,
             "widening": float(sol.widening), "warnings": list(sol.warnings)}
     if not sol.certified:
         info["uncertified_reason"] = sol.uncertified_reason
@@ -93,4 +102,11 @@ def with_step(msg: dict, record) -> dict:
 
 
 def channel_schemas(channels: dict) -> dict[str, dict]:
-    return {topic: model.model_json_schema() for topic, model in channels.items()}
+    """Topic -> the JSON Schema of its model, generated once per model in a process (pydantic
+    takes milliseconds per model): the dicts are shared, not to be changed."""
+    return {topic: _schema(model) for topic, model in channels.items()}
+
+
+@cache
+def _schema(model: type) -> dict:
+    return model.model_json_schema()

@@ -3,8 +3,10 @@
 The log is read front to back with the mcap library's stream reader (not through its
 summary section, which a cut-off file lacks).  Reading stops cleanly at the first record
 that is incomplete or damaged: what came before is kept, the messages of a chunk that is cut
-off included (its compressed data is decoded as far as it goes), and a :class:`TruncatedLog`
-warning says where the file was cut.  A file that is not an MCAP log at all raises
+off included (its compressed data is decoded as far as it goes), or damaged where the
+decompressor stops at the damage (hmt's writer gives every zstd frame its content checksum:
+a damage never decodes into wrong bytes unnoticed), and a :class:`TruncatedLog` warning says
+where the file was cut.  A file that is not an MCAP log at all raises
 :class:`UnreadableLog` with a message in words.
 """
 
@@ -115,7 +117,10 @@ def read_log(f: BinaryIO) -> Log:
                 inner_records = breakup_chunk(record, validate_crc=True)
             except Exception as exc:  # noqa: BLE001  (a decompressor's own error types)
                 damage = _damage(exc)
-                if not isinstance(exc, CRCValidationError):  # what decodes before the damage is whole
+                # what decodes before the damage is whole, unless the whole chunk decoded into
+                # wrong bytes (its CRC, or its zstd frame's content checksum, does not match):
+                # then nothing of it is kept
+                if not isinstance(exc, CRCValidationError) and "checksum" not in str(exc).lower():
                     f.seek(start)
                     for inner in _cut_chunk(f.read(source.offset - start)):
                         log.add(inner)

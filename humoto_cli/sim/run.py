@@ -81,14 +81,23 @@ class Summary:
         self._last = None
 
 
+#: steps whose messages the MCAP log encodes and writes together: a step builds its messages
+#: (the record does not outlive it), the batch encodes them (JSON, the Foxglove scene) while
+#: the encoders' code is in the caches, which a control step between them evicts (inside the
+#: loop: ~30 % less time per step than one step at a time; ``benchmarks/bench_log.py``).
+#: The writer holds a chunk of 128 kiB before it writes anyway.
+BATCH = 32
+
+
 class McapSink:
     """The MCAP log: ``/hmt/state`` (and ``/hmt/preview``) per step from the family's message
     builders, the Foxglove channels ``/tf`` and ``/scene``, the state after the last step,
-    and ``/hmt/run``.  Written to a temporary name and renamed when complete."""
+    and ``/hmt/run``.  Written to a temporary name and renamed when complete; the messages of
+    :data:`BATCH` steps are encoded together."""
 
     def __init__(self, scenario: Scenario, output: str | Path) -> None:
         from ..draw import foxglove
-        from ..log.mcap_log import McapLog
+        from ..log.mcap_log import McapLog, json_bytes
         from ..log.messages import RunStatus, channel_schemas
 
         self.family, self.preview = scenario.family, scenario.preview
@@ -99,29 +108,38 @@ class McapSink:
                                      "backend": scenario.solver.backend, **scenario.metadata},
                            attachments={name: path.read_bytes() for name, path in scenario.files.items()},
                            protobuf_channels=foxglove.CHANNELS)
+        self.scene = self.family.foxglove_encoder(self.metadata)
+        self._json = json_bytes
+        self._pending: list[tuple[float, dict, dict | None]] = []  # (t, state, preview) not yet written
         self.path: Path | None = None
         self.t = 0.0
         self.steps = 0
 
-    def _state(self, record: Record, preview: dict | None) -> None:
-        msg = self.family.state_message(record)
-        self.log.write("/hmt/state", record.t, msg)
-        tf, scene = self.family.foxglove_scene(msg, preview, self.metadata)
-        self.log.write_protobuf("/tf", record.t, tf)
-        self.log.write_protobuf("/scene", record.t, scene)
-        self.t = record.t
-
     def step(self, record: Record) -> None:
-        """The step's state first: a log cut after any message of a step holds its state."""
         preview = self.family.preview_message(record) if self.preview else None
-        self._state(record, preview)
-        if preview is not None:
-            self.log.write("/hmt/preview", record.t, preview)
+        self._pending.append((record.t, self.family.state_message(record), preview))
+        self.t = record.t
         self.steps += 1
+        if len(self._pending) >= BATCH:
+            self._write_pending()
+
+    def _write_pending(self) -> None:
+        """Every pending step's messages in the order they are written: the state first (a
+        log cut after any message of a step holds its state), its Foxglove scene, the preview."""
+        write, json_bytes, scene = self.log.write_all, self._json, self.scene.encode
+        for t, state, preview in self._pending:
+            tf, update = scene(state, preview)
+            messages = [("/hmt/state", json_bytes(state)), ("/tf", tf), ("/scene", update)]
+            if preview is not None:
+                messages.append(("/hmt/preview", json_bytes(preview)))
+            write(t, messages)
+        self._pending.clear()
 
     def finish(self, last: Record | None, outcome: Outcome) -> None:
         if last is not None:
-            self._state(last, None)
+            self._pending.append((last.t, self.family.state_message(last), None))
+            self.t = last.t
+        self._write_pending()
         self.log.write("/hmt/run", self.t, {"t": self.t, "step": self.steps, "status": outcome.status.value,
                                             "outcome": outcome.outcome, "message": outcome.message})
         self.path = self.log.close()

@@ -35,6 +35,9 @@ class LinearFamily(Family):
     def foxglove_scene(self, state: dict, preview: dict | None, metadata: dict[str, str]):
         return self.module("scene").foxglove_scene(state, preview)
 
+    def foxglove_encoder(self, metadata: dict[str, str]):
+        return self.module("foxglove").scene_encoder()
+
     def viewer_scene(self, server, run, index: int):
         return self.module("scene").LinearRunScene(server, run, index)
 

@@ -43,6 +43,11 @@ class Pepper(Family):
 
         return pepper_scene(state, preview, float(metadata["cop_half_side"]))
 
+    def foxglove_encoder(self, metadata: dict[str, str]):
+        from .foxglove import scene_encoder
+
+        return scene_encoder(float(metadata["cop_half_side"]))
+
     def trajectory(self, record) -> np.ndarray:
         """Base and body positions [x, y, x, y] (m)."""
         return np.concatenate([record.state.base[:, 0], record.state.body[:, 0]])

@@ -10,6 +10,7 @@ the headings).  ``/hmt/run``: how the run ended (as for walking).
 
 from __future__ import annotations
 
+import numpy as np
 from pydantic import ConfigDict, Field
 
 from ...log.messages import Message as _M
@@ -57,15 +58,19 @@ CHANNELS = {"/hmt/state": PepperState, "/hmt/preview": PepperPreview}
 
 
 def state_message(r: PepperRecord) -> dict:
-    b, d = r.state.base, r.state.body
+    (bp, bv, ba), (dp, dv, da) = _columns(r.state.base), _columns(r.state.body)
     return with_step({
         "t": r.t, "step": r.step,
-        "base": {"position": _l(b[:, 0]), "velocity": _l(b[:, 1]), "acceleration": _l(b[:, 2]),
-                 "yaw": float(r.state.yaw), "angular_velocity": float(r.angular_velocity)},
-        "body": {"position": _l(d[:, 0]) + [r.body_height], "velocity": _l(d[:, 1]), "acceleration": _l(d[:, 2])},
+        "base": {"position": bp, "velocity": bv, "acceleration": ba, "yaw": float(r.state.yaw), "angular_velocity": float(r.angular_velocity)},
+        "body": {"position": dp + [r.body_height], "velocity": dv, "acceleration": da},
         "cop": _l(r.cop),
-        "wheels": {"velocity": _l(r.wheels), "saturated": [bool(s) for s in r.wheels_saturated]},
+        "wheels": {"velocity": _l(r.wheels), "saturated": [bool(s) for s in r.wheels_saturated.tolist()]},
     }, r)
+
+
+def _columns(a) -> list[list[float]]:
+    """The columns (position, velocity, acceleration) of a ``(2, 3)`` state as lists of floats."""
+    return a.T.tolist() if a.dtype == np.float64 else [_l(c) for c in a.T]
 
 
 def preview_message(r: PepperRecord) -> dict:

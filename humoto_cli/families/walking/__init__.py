@@ -40,6 +40,13 @@ class Walking(Family):
 
         return walking_scene(state, preview, tuple(json.loads(metadata["foot_size"])))
 
+    def foxglove_encoder(self, metadata: dict[str, str]):
+        import json
+
+        from .foxglove import scene_encoder
+
+        return scene_encoder(tuple(json.loads(metadata["foot_size"])))
+
     def trajectory(self, record) -> np.ndarray:
         c = record.state.cstate
         return np.array([c[0], c[3]])

@@ -3,6 +3,10 @@ plan; WPG v.03's external force), built from the step's ``/hmt/state`` and ``/hm
 
 from __future__ import annotations
 
+from functools import cache
+from itertools import chain
+from math import cos, sin
+
 from foxglove_schemas_protobuf.CubePrimitive_pb2 import CubePrimitive
 from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
@@ -37,3 +41,87 @@ def walking_scene(state: dict, preview: dict | None, foot_size: tuple[float, flo
             CubePrimitive(pose=fg.pose(p[0], p[1], 0.002), size=Vector3(x=length, y=width, z=0.004), color=fg.color(fg.PLAN))
             for p in preview["footsteps"]]))
     return tf, SceneUpdate(entities=entities)
+
+
+@cache
+def scene_encoder(foot_size: tuple[float, float]) -> WalkingSceneEncoder:
+    """The encoder of the robots with feet of this size (one per process: its templates serve
+    every run)."""
+    return WalkingSceneEncoder(foot_size)
+
+
+class WalkingSceneEncoder:
+    """:func:`walking_scene` serialised from templates (:mod:`humoto_cli.draw.foxglove`): one
+    per shape of the scene (the force drawn or not, the plan's lengths), each step's numbers
+    written in."""
+
+    def __init__(self, foot_size: tuple[float, float]) -> None:
+        self.foot_size = foot_size
+        self._tf = _transform_template()
+        self._scenes: dict[tuple, fg.SceneTemplate] = {}
+        self._support: tuple | None = None  # (the support's frame and bounds, its corners)
+
+    def encode(self, state: dict, preview: dict | None) -> tuple[bytes, bytes]:
+        t, com, cop, feet = state["t"], state["com"]["position"], state["cop"], state["feet"]
+        force = state["wrench"]["force"] if "wrench" in state else None
+        shape = (tuple(feet), force is not None,
+                 None if preview is None else (len(preview["cop"]), len(preview["com"]), len(preview["footsteps"])))
+        scene = self._scenes.get(shape)
+        if scene is None:
+            scene = self._scenes[shape] = self._template(*shape)
+        v = []
+        for f in feet.values():
+            p, half = f["position"], f["yaw"] / 2
+            v += (p[0], p[1], p[2] + 0.005, sin(half), cos(half))  # (fg.yaw_quaternion)
+        v += com
+        v += cop
+        if force is not None:
+            v += com
+            v += [c + 0.02 * fc for c, fc in zip(com, force)]
+        v += self._corners(state["support"])
+        if preview is not None:
+            z = com[2]
+            v += chain.from_iterable(preview["cop"])
+            for p in preview["com"]:
+                v += (p[0], p[1], z)
+            v += chain.from_iterable(preview["footsteps"])
+        return self._tf.encode(t, com), scene.encode(t, v)
+
+    def _corners(self, support: dict) -> list[float]:
+        """The support rectangle's corners [x, y, ...] (the last support's, while it holds)."""
+        frame = support["frame"]
+        key = (*frame["position"], frame["yaw"], *support["cop_lower"], *support["cop_upper"])
+        last = self._support
+        if last is None or last[0] != key:
+            corners = fg.rectangle(frame["position"], frame["yaw"], support["cop_lower"], support["cop_upper"])
+            last = self._support = key, [c for x, y, _ in corners for c in (x, y)]
+        return last[1]
+
+    def _template(self, sides: tuple[str, ...], force: bool, plan: tuple[int, int, int] | None) -> fg.SceneTemplate:
+        """The entities of :func:`walking_scene` in its order, a sentinel for every number a step changes."""
+        s = fg.Slots()
+        length, width = self.foot_size
+        entities = [fg.template_entity(f"foot_{side}", cubes=[CubePrimitive(pose=fg.quaternion_pose(s(), s(), s(), s(), s()),
+                                                                            size=Vector3(x=length, y=width, z=0.01), color=fg.color(fg.MASS))])
+                    for side in sides]
+        entities.append(fg.template_entity("com", spheres=[SpherePrimitive(pose=fg.pose(s(), s(), s()), size=Vector3(x=0.05, y=0.05, z=0.05),
+                                                                           color=fg.color(fg.COM))]))
+        entities.append(fg.template_entity("cop", spheres=[SpherePrimitive(pose=fg.pose(s(), s(), 0.0), size=Vector3(x=0.02, y=0.02, z=0.02),
+                                                                           color=fg.color(fg.COP))]))
+        if force:
+            entities.append(fg.template_entity("force", lines=[fg.line([s.many(3), s.many(3)], (0.8, 0.0, 0.5, 1.0))]))
+        entities.append(fg.template_entity("support", lines=[fg.line([(s(), s(), 0.001) for _ in range(4)], fg.SUPPORT, loop=True)]))
+        if plan is not None:
+            n_cop, n_com, n_steps = plan
+            entities.append(fg.template_entity("plan_cop", lines=[fg.line([(s(), s(), 0.002) for _ in range(n_cop)], fg.COP, thickness=2.0)]))
+            entities.append(fg.template_entity("plan_com", lines=[fg.line([s.many(3) for _ in range(n_com)], fg.PLAN, thickness=2.0)]))
+            entities.append(fg.template_entity("plan_footsteps", cubes=[
+                CubePrimitive(pose=fg.pose(s(), s(), 0.002), size=Vector3(x=length, y=width, z=0.004), color=fg.color(fg.PLAN))
+                for _ in range(n_steps)]))
+        return fg.SceneTemplate(entities, s)
+
+
+def _transform_template() -> fg.TransformTemplate:
+    s = fg.Slots()
+    return fg.TransformTemplate(FrameTransform(parent_frame_id=fg.WORLD, child_frame_id="com", translation=Vector3(x=s(), y=s(), z=s()),
+                                               rotation=fg.yaw_quaternion(0.0)), s)

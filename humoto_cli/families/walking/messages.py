@@ -12,6 +12,7 @@ messages are written from plain dicts built by the functions below.
 
 from __future__ import annotations
 
+from operator import attrgetter
 from typing import Literal, Optional
 
 from pydantic import ConfigDict, Field
@@ -91,19 +92,19 @@ CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview}
 
 
 def state_message(r: StepRecord) -> dict:
-    c, h = r.state.cstate, r.state.com_height
+    x, vx, ax, y, vy, ay = _l(r.state.cstate)
+    sup = r.support
     msg = {
         "t": r.t, "step": r.step,
-        "com": {"position": [float(c[0]), float(c[3]), h], "velocity": [float(c[1]), float(c[4]), 0.0],
-                "acceleration": [float(c[2]), float(c[5]), 0.0]},
+        "com": {"position": [x, y, r.state.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
         "cop": _l(r.cop),
         "feet": {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in r.feet().items()},
-        "support": {"phase": r.support.phase.value,
-                    "frame": {"position": _l(r.support.position), "yaw": float(r.support.yaw)},
-                    "cop_lower": _l(r.support.lower), "cop_upper": _l(r.support.upper)},
+        "support": {"phase": sup.phase.value, "frame": {"position": _l(sup.position), "yaw": float(sup.yaw)},
+                    "cop_lower": _l(sup.lower), "cop_upper": _l(sup.upper)},
     }
     if r.wrench is not None:
-        msg["wrench"] = {"force": _l(r.wrench[:3]), "torque": _l(r.wrench[3:])}
+        w = _l(r.wrench)
+        msg["wrench"] = {"force": w[:3], "torque": w[3:]}
         pred = r.wrench_prediction()
         if pred is not None:
             msg["wrench"]["predicted"] = {"force": pred[:, :3].tolist(), "torque": pred[:, 3:].tolist()}
@@ -117,9 +118,13 @@ def state_message(r: StepRecord) -> dict:
 def preview_message(r: StepRecord) -> dict:
     plan = r.plan()
     p = r.preview
-    return {"t": r.t, "step": r.step, "intervals": [iv.T for iv in p.intervals],
-            "phases": [p.interval_state(k).type.value for k in range(len(p.intervals))],
+    phases = [s.type.value for s in p.states]  # (the preview's few stances, not one per interval)
+    return {"t": r.t, "step": r.step, "intervals": list(map(_T, p.intervals)),
+            "phases": [phases[k] for k in map(_STATE, p.intervals)],
             "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
+
+
+_T, _STATE = attrgetter("T"), attrgetter("state")
 
 
 def final_line(final: dict) -> str:
