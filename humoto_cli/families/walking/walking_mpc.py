@@ -212,15 +212,9 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
                        {"cop": 2 * S.N, "footsteps": 2 * S.M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview)
 
 
-def support_geometry(preview: PreviewHorizon) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``I_R`` (2.6), ``diag_k R(θ_k)`` of the interval supports and ``diag_j R(θ_{p_j})`` of
-    the footstep frames."""
-    _, variable_steps, yaws, frames = preview.shape
-    return _geometry(len(preview.intervals), variable_steps, yaws, frames)
-
-
 def _geometry(N: int, variable_steps, yaws, frames) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`support_geometry` of ``N`` intervals, the footsteps made at the intervals
+    """``I_R`` (2.6), ``diag_k R(θ_k)`` of the interval supports and ``diag_j R(θ_{p_j})`` of
+    the footstep frames, for ``N`` intervals, the footsteps made at the intervals
     ``variable_steps``, the yaws of the intervals' supports and of the footsteps' frames."""
     M = len(variable_steps)
     Ir = np.zeros((N, M))

@@ -47,7 +47,7 @@ from ...mpc.triple_integrator import integrate_jerk, jerk_matrices
 from .preview_horizon import PreviewHorizon
 from ...mpc.affine import INTERVAL, XY_INTERVALS, XY_STEPS, Affine, Expressions, Layout
 from .point_mass import G
-from .walking_mpc import COM_STATE, WalkingStep, _selections, footsteps_world, support_geometry, walk_bounds_and_references
+from .walking_mpc import COM_STATE, WalkingStep, _geometry, _repeat, _selections, footsteps_world, walk_bounds_and_references
 
 _I2 = np.eye(2)
 #: rows of F_k = (n^y, f^x, n^x, f^y) holding the force [f^x, f^y] and the moment [n^x, n^y]
@@ -101,21 +101,41 @@ def _condensed(T_ms: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
     return out
 
 
-def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, support_position: np.ndarray,
-              mass: float, forecast: WrenchForecast, decision_wrench: bool = False,
-              path_start: np.ndarray | None = None, g: float = G) -> WalkingStep:
-    """Condense WPG v.03 over ``preview`` from the CoM state ``cstate`` (6,), the current
-    support position ``p_0`` (world) and the wrench ``forecast``.  ``path_start``: the
-    reference path's position now (world), for the trajectory-tracking expressions."""
-    N, M = len(preview.intervals), preview.M
-    Ux2, Uu2 = _condensed(tuple(iv.T_ms for iv in preview.intervals))
-    Ir, Rh_d, Rp_d = support_geometry(preview)
-    p0 = np.asarray(support_position, dtype=float)
-    c0 = np.asarray(cstate, dtype=float)
+@dataclass(frozen=True)
+class _Shape:
+    """The matrices of one step's expressions (read-only) for a horizon of one
+    :attr:`PreviewHorizon.shape`, the vertical forces of the forecast, the robot's mass and
+    CoM height, whether the wrench is decided and the mass of an object following the CoM:
+    the same objects at every step of that key, so that the program compiles its hierarchy
+    once for them (:mod:`humoto_cli.spec.structure`); the offsets are made per step."""
+
+    N: int
+    M: int
+    n: int
+    g: float
+    Ux2: np.ndarray  # I_2 ⊠ U_x (6N x 6)
+    Dbar: np.ndarray  # diag(D_k) (2N x 6N)
+    Gbar: np.ndarray  # diag(G_k) (2N x 4N)
+    RhT: np.ndarray  # diag(R_k)ᵀ (2N x 2N)
+    W: np.ndarray | None  # the object's moments of the CoM positions (4N x 2N), (3.47)-(3.49)
+    matrices: dict[str, np.ndarray]
+    zeros: dict[str, np.ndarray]  # the offsets of the expressions that are variables (zero)
+
+
+@lru_cache(maxsize=256)
+def _shape(shape: tuple, fz: tuple[float, ...], mass: float, com_height: float, g: float,
+           decision_wrench: bool, carried_mass: float | None) -> _Shape:
+    """The matrices of (3.21), (3.22), (3.31), (3.47)-(3.49), (3.52) and (2.3) (cached: a
+    walk's horizons repeat from one footstep to the next, and the vertical force of a
+    constant prediction with them)."""
+    T_ms, variable_steps, yaws, frames = shape
+    N, M = len(T_ms), len(variable_steps)
+    Ux2, Uu2 = _condensed(T_ms)
+    Ir, Rh_d, Rp_d = _geometry(N, variable_steps, yaws, frames)
     nJ, nP, nW = 2 * N, 2 * M, (4 * N if decision_wrench else 0)
     n = nJ + nP + nW
     pos, vel, acc = _selections(N)
-    mats = [cop_matrices(mass, com_height, fz, g) for fz in forecast.fz]
+    mats = [cop_matrices(mass, com_height, f, g) for f in fz]
     Dbar, Gbar = block_diag([D for D, _ in mats]), block_diag([Gk for _, Gk in mats])
 
     def pad(M_j: np.ndarray, start: int) -> np.ndarray:
@@ -123,66 +143,149 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
         out[:, start:start + M_j.shape[1]] = M_j
         return out
 
-    state = Affine(pad(Uu2, 0), Ux2 @ c0, COM_STATE)  # (3.21), (3.30)
-    rows = lambda sel: state.rows(sel, XY_INTERVALS)  # noqa: E731
-
-    def wrench(e) -> Affine:
-        F = Affine(np.zeros((4 * N, n)), forecast.planar.ravel(), WRENCH)
-        if forecast.carried is not None:  # (3.47)-(3.49): n^y = m g (o^x - c^x), n^x = -m g (o^y - c^y)
-            m_o, obj = forecast.carried
-            c = e["com_position"]
-            W = np.zeros((4 * N, 2 * N))
-            k = np.arange(N)
-            W[4 * k, 2 * k], W[4 * k + 2, 2 * k + 1] = -m_o * g, m_o * g
-            offset = np.zeros((N, 4))
-            offset[:, 0], offset[:, 2] = m_o * g * obj[:, 0], -m_o * g * obj[:, 1]
-            F = Affine(F.M + W @ c.M, F.m + W @ c.m + offset.ravel(), WRENCH)
-        if decision_wrench:  # (3.52)
-            F = F + e["wrench_decided"]
-        return F
-
-    def decided(e) -> Affine:
-        if not decision_wrench:
-            raise ValueError("the expression wrench_decided needs model.wrench: decision")
-        return Affine(pad(np.eye(nW), nJ + nP), np.zeros(nW), WRENCH)
-
-    def cop(e) -> Affine:  # (3.22)
-        F = e["wrench"]
-        return Affine(Dbar @ state.M + Gbar @ F.M, Dbar @ state.m + Gbar @ F.m, XY_INTERVALS)
-
+    state = pad(Uu2, 0)  # (3.21), (3.30)
+    F = np.zeros((4 * N, n))
+    W = None
+    if carried_mass is not None:  # (3.47)-(3.49): n^y = m g (o^x - c^x), n^x = -m g (o^y - c^y)
+        W = np.zeros((4 * N, 2 * N))
+        k = np.arange(N)
+        W[4 * k, 2 * k], W[4 * k + 2, 2 * k + 1] = -carried_mass * g, carried_mass * g
+        F = F + W @ state[pos]
+    decided = pad(np.eye(nW), nJ + nP)
+    if decision_wrench:  # (3.52)
+        F = F + decided
+    cop = Dbar @ state + Gbar @ F  # (3.22)
     V = pad(block_kron(_I2, Ir, (1, 1)) @ Rp_d, nJ) if M else np.zeros((2 * N, n))
+    force, torque = (np.ravel(4 * np.arange(N)[:, None] + list(w)) for w in (FORCE_ROWS, TORQUE_ROWS))
+    matrices = {
+        "com_state": state, "com_position": state[pos], "com_velocity": state[vel], "com_acceleration": state[acc],
+        "com_jerk": np.eye(nJ, n), "wrench": F, "wrench_decided": decided,
+        "wrench_force": F[force], "wrench_torque": F[torque],
+        "cop": cop, "cop_local": Rh_d.T @ (cop - V),  # (3.31)
+        "footsteps_local": np.eye(nP, n, nJ), "footsteps": footsteps_world(Rp_d, np.zeros(2), nJ, n).M,
+    }
+    zeros = {"com_jerk": np.zeros(nJ), "wrench_decided": np.zeros(nW), "footsteps_local": np.zeros(nP)}
+    RhT = np.ascontiguousarray(Rh_d.T)
+    for a in (*matrices.values(), *zeros.values(), Dbar, Gbar, RhT, *(() if W is None else (W,))):
+        a.setflags(write=False)
+    return _Shape(N, M, n, g, Ux2, Dbar, Gbar, RhT, W, matrices, zeros)
 
-    def cop_local(e) -> Affine:  # (3.31)
-        z = e["cop"]
-        return Affine(Rh_d.T @ (z.M - V), Rh_d.T @ (z.m - np.tile(p0, N)), XY_INTERVALS)
 
-    def planar_rows(which):
-        idx = np.ravel(4 * np.arange(N)[:, None] + list(which))
-        return lambda e: e["wrench"].rows(idx, XY_INTERVALS)
+class _Context:
+    """What the expressions of one step share: its :class:`_Shape`, the CoM state ``c0``,
+    the support ``p0``, the wrench forecast and the reference path and velocity."""
 
+    __slots__ = ("S", "c0", "p0", "forecast", "c_ref", "v_ref", "decision")
+
+    def __init__(self, S: _Shape, c0, p0, forecast: WrenchForecast, c_ref, v_ref, decision: bool) -> None:
+        self.S, self.c0, self.p0, self.forecast, self.c_ref, self.v_ref = S, c0, p0, forecast, c_ref, v_ref
+        self.decision = decision
+
+
+def _of(name: str, offset, layout: Layout):
+    def made(e: Expressions) -> Affine:
+        return Affine(e.context.S.matrices[name], offset(e), layout)
+    return made
+
+
+def _state_m(e):  # (3.21)
+    x = e.context
+    return x.S.Ux2 @ x.c0
+
+
+def _rows_m(index: int):
+    return lambda e: e["com_state"].m[_selections(e.context.S.N)[index]]
+
+
+def _wrench_m(e):
+    x = e.context
+    m = x.forecast.planar.ravel()
+    if x.forecast.carried is not None:  # (3.47)-(3.49)
+        m_o, obj = x.forecast.carried
+        offset = np.zeros((x.S.N, 4))
+        offset[:, 0], offset[:, 2] = m_o * x.S.g * obj[:, 0], -m_o * x.S.g * obj[:, 1]
+        m = m + x.S.W @ e["com_position"].m + offset.ravel()
+    return m
+
+
+def _decided(e) -> Affine:
+    if not e.context.decision:
+        raise ValueError("the expression wrench_decided needs model.wrench: decision")
+    return Affine(e.context.S.matrices["wrench_decided"], e.context.S.zeros["wrench_decided"], WRENCH)
+
+
+def _planar_m(which):
+    def m(e):
+        return e["wrench"].m[np.ravel(4 * np.arange(e.context.S.N)[:, None] + list(which))]
+    return m
+
+
+def _cop_m(e):  # (3.22)
+    S = e.context.S
+    return S.Dbar @ e["com_state"].m + S.Gbar @ e["wrench"].m
+
+
+def _cop_local_m(e):  # (3.31)
+    x = e.context
+    return x.S.RhT @ (e["cop"].m - _repeat(x.p0, x.S.N))
+
+
+def _zero(name: str, layout: Layout):
+    def made(e: Expressions) -> Affine:
+        S = e.context.S
+        return Affine(S.matrices[name], S.zeros[name], layout)
+    return made
+_FACTORIES = {
+    "com_state": _of("com_state", _state_m, COM_STATE),
+    "com_position": _of("com_position", _rows_m(0), XY_INTERVALS),
+    "com_velocity": _of("com_velocity", _rows_m(1), XY_INTERVALS),
+    "com_acceleration": _of("com_acceleration", _rows_m(2), XY_INTERVALS),
+    "com_jerk": _zero("com_jerk", XY_INTERVALS),
+    "wrench": _of("wrench", _wrench_m, WRENCH), "wrench_decided": _decided,
+    "wrench_force": _of("wrench_force", _planar_m(FORCE_ROWS), XY_INTERVALS),
+    "wrench_torque": _of("wrench_torque", _planar_m(TORQUE_ROWS), XY_INTERVALS),
+    "cop": _of("cop", _cop_m, XY_INTERVALS), "cop_local": _of("cop_local", _cop_local_m, XY_INTERVALS),
+    "footsteps_local": _zero("footsteps_local", XY_STEPS),
+    "footsteps": _of("footsteps", lambda e: _repeat(e.context.p0, e.context.S.M), XY_STEPS),
+    # the errors of (3.50): the reference path (world) and its velocity
+    "com_position_error": _of("com_position", lambda e: e["com_position"].m - e.context.c_ref, XY_INTERVALS),
+    "com_velocity_error": _of("com_velocity", lambda e: e["com_velocity"].m - e.context.v_ref, XY_INTERVALS),
+}
+
+
+def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, support_position: np.ndarray,
+              mass: float, forecast: WrenchForecast, decision_wrench: bool = False,
+              path_start: np.ndarray | None = None, g: float = G) -> WalkingStep:
+    """Condense WPG v.03 over ``preview`` from the CoM state ``cstate`` (6,), the current
+    support position ``p_0`` (world) and the wrench ``forecast``.  ``path_start``: the
+    reference path's position now (world), for the trajectory-tracking expressions."""
+    carried = None if forecast.carried is None else float(forecast.carried[0])
+    S = _shape(preview.shape, tuple(forecast.fz.tolist()), float(mass), float(com_height), float(g),
+               bool(decision_wrench), carried)
+    N, M = S.N, S.M
+    p0 = np.asarray(support_position, dtype=float)
+    c0 = np.asarray(cstate, dtype=float)
     references, regions = walk_bounds_and_references(preview)
-    v_ref = references["walk_velocity"].reshape(N, 2)
+    v_ref = references["walk_velocity"]
     start = np.zeros(2) if path_start is None else np.asarray(path_start, dtype=float)
-    c_ref = start + np.cumsum(np.array([iv.T for iv in preview.intervals])[:, None] * v_ref, axis=0)
-    references["com_path"] = c_ref.ravel()
+    c_ref = (start + _path(preview)).ravel()
+    references["com_path"] = c_ref
     references["wrench_fz"] = np.asarray(forecast.fz, dtype=float)  # the vertical force of each interval (not a task target)
-    expressions = Expressions({
-        "com_state": lambda e: state,
-        "com_position": lambda e: rows(pos), "com_velocity": lambda e: rows(vel), "com_acceleration": lambda e: rows(acc),
-        "com_jerk": lambda e: Affine(np.eye(nJ, n), np.zeros(nJ), XY_INTERVALS),
-        "wrench": wrench, "wrench_decided": decided,
-        "wrench_force": planar_rows(FORCE_ROWS), "wrench_torque": planar_rows(TORQUE_ROWS),
-        "cop": cop, "cop_local": cop_local,
-        "footsteps_local": lambda e: Affine(np.eye(nP, n, nJ), np.zeros(nP), XY_STEPS),
-        "footsteps": lambda e: footsteps_world(Rp_d, p0, nJ, n),
-        # the errors of (3.50): the reference path (world) and its velocity
-        "com_position_error": lambda e: Affine(e["com_position"].M, e["com_position"].m - c_ref.ravel(), XY_INTERVALS),
-        "com_velocity_error": lambda e: Affine(e["com_velocity"].M, e["com_velocity"].m - v_ref.ravel(), XY_INTERVALS),
-    })
-    variables, layouts = {"com_jerk": nJ, "footsteps": nP}, {"com_jerk": XY_INTERVALS, "footsteps": XY_STEPS}
+    expressions = Expressions(_FACTORIES, _Context(S, c0, p0, forecast, c_ref, v_ref, decision_wrench))
+    variables, layouts = {"com_jerk": 2 * N, "footsteps": 2 * M}, {"com_jerk": XY_INTERVALS, "footsteps": XY_STEPS}
     if decision_wrench:
-        variables["wrench"], layouts["wrench"] = nW, WRENCH
+        variables["wrench"], layouts["wrench"] = 4 * N, WRENCH
     return WalkingStep(N, M, expressions, references, regions, float(np.sqrt(g / com_height)), variables, layouts, preview)
+
+
+def _path(preview: PreviewHorizon) -> np.ndarray:
+    """The reference path's displacement at each interval's end, ``Σ_k T_k v_k`` (N, 2),
+    made once per horizon."""
+    made = preview.derived.get("path")
+    if made is None:
+        made = preview.derived["path"] = np.cumsum(np.array([iv.T for iv in preview.intervals])[:, None]
+                                                   * preview.bounds["walk_velocity"].reshape(-1, 2), axis=0)
+    return made
 
 
 def advance(cstate: np.ndarray, jerk: np.ndarray, Ts: float) -> np.ndarray:
