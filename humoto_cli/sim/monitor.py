@@ -67,7 +67,7 @@ class Monitor:
         if _finite(error):
             self.capture_point_error = max(error, self.capture_point_error or 0.0)
         if _finite(tracking):
-            self.tracking[0] += float(np.dot(tracking, tracking))
+            self.tracking[0] += float(sum(e * e for e in tracking))
             self.tracking[1] += 1
         return None if event is None else Event(*event)
 
@@ -79,8 +79,11 @@ class Monitor:
 
 
 def _finite(value) -> bool:
+    """Whether a measure (a float, a tuple of floats or an array) is given and finite."""
     if value is None:
         return False
     if isinstance(value, float):
         return math.isfinite(value)
+    if isinstance(value, tuple):
+        return all(map(math.isfinite, value))
     return bool(np.isfinite(value).all())

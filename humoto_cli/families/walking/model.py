@@ -171,7 +171,7 @@ class WalkingModel:
         self.k = 0
         self.cop = cop_row(omega(initial.com_height, config.gravity)) @ initial.cstate  # z = c - c̈/ω² (1.11)
         self.support: Support | None = None
-        self._swing: tuple[tuple, str, np.ndarray, np.ndarray] | None = None
+        self._swing: tuple[tuple, str, list, list] | None = None  # (stance key, side, position, velocity)
         self._previews = preview_cache(config.feet, config.timing, config.yaw_increment, config.N, config.T_ms, config.Ttds_ms)
 
     @property
@@ -202,7 +202,7 @@ class WalkingModel:
             side = "right" if fsm.type is StanceType.LSS else "left"
             key = (fsm.steps_left, fsm.type)
             if self._swing is None or self._swing[0] != key:
-                self._swing = (key, side, st.feet[side].position.copy(), np.zeros(3))
+                self._swing = (key, side, st.feet[side].position.tolist(), (0.0, 0.0, 0.0))
             _, _, pos, vel = self._swing
             landing = self._landing(preview, command["footstep"], side == "left")
             ground = st.feet["left" if side == "right" else "right"].position[2]

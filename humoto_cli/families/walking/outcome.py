@@ -23,38 +23,38 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-import numpy as np
 
-from ...mpc.frames import rotations
 from .model import StepRecord
 from .point_mass import omega
 
 
-def outside(point: np.ndarray, support) -> float:
+def outside(point, support) -> float:
     """The distance (m) of ``point`` (world [x, y]) to the support rectangle, 0 inside."""
-    q = _local(point, support)
-    d = np.maximum(np.maximum(support.lower - q, q - support.upper), 0.0)
-    return math.sqrt(d.dot(d))  # np.linalg.norm of a vector, without its wrapper
+    (qx, qy), lo, hi = _local(point, support), support.lower, support.upper
+    dx = max(float(lo[0]) - qx, qx - float(hi[0]), 0.0)
+    dy = max(float(lo[1]) - qy, qy - float(hi[1]), 0.0)
+    return math.sqrt(dx * dx + dy * dy)
 
 
-def margin(point: np.ndarray, support) -> float:
+def margin(point, support) -> float:
     """The signed distance (m) of ``point`` to the boundary of the support rectangle: positive
     inside, minus :func:`outside` outside."""
-    q = _local(point, support)
-    inside = float(np.minimum.reduce(np.minimum(q - support.lower, support.upper - q)))
+    (qx, qy), lo, hi = _local(point, support), support.lower, support.upper
+    inside = min(qx - float(lo[0]), qy - float(lo[1]), float(hi[0]) - qx, float(hi[1]) - qy)
     return inside if inside >= 0 else -outside(point, support)
 
 
-def _local(point: np.ndarray, support) -> np.ndarray:
-    return _to_frame(support.yaw) @ (np.asarray(point, dtype=float) - support.position)
+def _local(point, support) -> tuple[float, float]:
+    """``R(yaw)ᵀ (point - position)``: the point in the support's frame, on floats."""
+    c, s = _cos_sin(support.yaw)
+    dx, dy = float(point[0]) - float(support.position[0]), float(point[1]) - float(support.position[1])
+    return c * dx + s * dy, c * dy - s * dx
 
 
 @lru_cache(maxsize=256)
-def _to_frame(yaw: float) -> np.ndarray:
-    """``R(yaw)ᵀ``: world -> the frame at ``yaw`` (a walk has few support yaws)."""
-    R = rotations([yaw])[0].T
-    R.setflags(write=False)
-    return R
+def _cos_sin(yaw: float) -> tuple[float, float]:
+    """``cos``, ``sin`` of a support's yaw (a walk has few)."""
+    return math.cos(yaw), math.sin(yaw)
 
 
 class WalkingCriteria:
@@ -67,22 +67,22 @@ class WalkingCriteria:
         self.since: float | None = None  # when the capture point left the reachable region
         self._height, self._omega = None, None  # ω of the last CoM height seen
 
-    def _capture_point(self, r: StepRecord) -> np.ndarray:
-        c = r.state.cstate
+    def _capture_point(self, r: StepRecord) -> tuple[float, float]:
+        x, vx, _, y, vy, _ = r.state.cstate.tolist()
         h = r.state.com_height
         if h != self._height:
             self._height, self._omega = h, omega(h, self.gravity)
-        return c[0::3] + c[1::3] / self._omega  # [x, y] + [ẋ, ẏ] / ω
+        return x + vx / self._omega, y + vy / self._omega  # [x, y] + [ẋ, ẏ] / ω
 
     def check(self, r: StepRecord) -> tuple[str, str] | None:
         return self._check(r, None)
 
     def _check(self, r: StepRecord, xi: float | None) -> tuple[str, str] | None:
         """:meth:`check`, with the capture point's distance outside the support if known."""
-        c = r.state.cstate
-        if not np.isfinite(c).all():
+        c = r.state.cstate.tolist()
+        if not all(map(math.isfinite, c)):
             return "diverged", "the CoM state is not finite"
-        d = outside(c[0::3], r.support)
+        d = outside((c[0], c[3]), r.support)
         if d > self.divergence_distance:
             return "diverged", f"the CoM is {d:.3g} m from the support (divergence_distance {self.divergence_distance:g} m)"
         if d > self.fall_distance:
@@ -104,7 +104,8 @@ class WalkingCriteria:
     def _measures(self, r: StepRecord, xi: float) -> dict:
         tracking = None
         if r.program_step is not None:
-            tracking = r.state.cstate[1::3] - r.program_step.references["walk_velocity"][:2]
+            c, v = r.state.cstate, r.program_step.references["walk_velocity"]
+            tracking = (float(c[1]) - float(v[0]), float(c[4]) - float(v[1]))
         return {"cop_margin": margin(r.cop, r.support), "capture_point_error": xi, "tracking_error": tracking}
 
     def assess(self, r: StepRecord) -> tuple[tuple[str, str] | None, dict]:

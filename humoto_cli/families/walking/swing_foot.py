@@ -62,38 +62,36 @@ class SwingState:
 
 
 def swing_step(position, velocity, landing_xy, elapsed: float, ss_duration: float, step_height: float,
-               ground: float, dt: float) -> tuple[SwingState, np.ndarray, np.ndarray]:
+               ground: float, dt: float) -> tuple[SwingState, list[float], list[float]]:
     """The swing state now (with the desired acceleration and jerk of the plan) and the
-    position and velocity ``dt`` later.  A step across the apex switches the z target at
-    half of the single support, as (2.54) prescribes.
+    position and velocity ``dt`` later (lists [x, y, z]).  A step across the apex switches
+    the z target at half of the single support, as (2.54) prescribes.
 
     The cubic (x, y to ``landing_xy`` in the remaining time; z to ``ground + step_height`` at
-    half of the single support, to ``ground`` after it) is evaluated axis by axis on Python floats, by the same
-    operations as :class:`Cubic` (the powers of ``t_f`` by NumPy): three-element arrays
-    cost more in calls than in arithmetic."""
+    half of the single support, to ``ground`` after it) is evaluated axis by axis on Python
+    floats, by the operations of :class:`Cubic`: three-element arrays cost more in calls
+    than in arithmetic."""
     remaining = ss_duration - elapsed
     half = ss_duration / 2
     if elapsed < half:
         t_z, z_f = half - elapsed, ground + step_height
     else:
         t_z, z_f = remaining, ground
-    t_f = np.array([remaining, remaining, t_z])
-    t2, t3, tf = (t_f**2).tolist(), (t_f**3).tolist(), t_f.tolist()
-    position, velocity = np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)
-    y_i, v_i = position.tolist(), velocity.tolist()
+    y_i, v_i = [float(x) for x in position], [float(x) for x in velocity]
     y_f = (float(landing_xy[0]), float(landing_xy[1]), float(z_f))
-    a, b = [0.0] * 3, [0.0] * 3
-    for k in range(3):  # Cubic.to_rest
-        delta = y_f[k] - y_i[k]
-        a[k] = v_i[k] / t2[k] - 2 * delta / t3[k]
-        b[k] = 3 * delta / t2[k] - 2 * v_i[k] / tf[k]
-    jerk = [6 * a[0], 6 * a[1], 0.0]
-    now = SwingState(position, velocity, np.array([6 * a[k] * 0.0 + 2 * b[k] for k in range(3)]), np.array(jerk))
     dt = min(dt, remaining)
-    p = np.array([((a[k] * dt + b[k]) * dt + v_i[k]) * dt + y_i[k] for k in range(3)])
-    v = np.array([(3 * a[k] * dt + 2 * b[k]) * dt + v_i[k] for k in range(3)])
-    to_apex = ss_duration / 2 - elapsed
+    a, b, p, v = [0.0] * 3, [0.0] * 3, [0.0] * 3, [0.0] * 3
+    for k, tf in enumerate((remaining, remaining, t_z)):  # Cubic.to_rest, then evaluated at dt
+        t2 = tf * tf
+        delta = y_f[k] - y_i[k]
+        a[k] = ak = v_i[k] / t2 - 2 * delta / (t2 * tf)
+        b[k] = bk = 3 * delta / t2 - 2 * v_i[k] / tf
+        p[k] = ((ak * dt + bk) * dt + v_i[k]) * dt + y_i[k]
+        v[k] = (3 * ak * dt + 2 * bk) * dt + v_i[k]
+    now = SwingState(np.array(y_i), np.array(v_i), np.array([2 * b[0], 2 * b[1], 2 * b[2]]),
+                     np.array([6 * a[0], 6 * a[1], 0.0]))
+    to_apex = half - elapsed
     if 0 < to_apex < dt:
         descent = Cubic.to_rest(ground + step_height, 0.0, ground, remaining - to_apex)
-        p[2], v[2] = descent.position(dt - to_apex), descent.velocity(dt - to_apex)
+        p[2], v[2] = float(descent.position(dt - to_apex)), float(descent.velocity(dt - to_apex))
     return now, p, v
