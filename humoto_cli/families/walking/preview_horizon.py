@@ -135,7 +135,25 @@ def _step_bounds(stance: Stance, feet: FootParameters) -> Bounds:
 
 
 def walk_states(stances: list[Stance], feet: FootParameters, left_yaw: float, right_yaw: float,
-                refs: WalkReferences, yaw_increment: float) -> list[WalkState]:
+                refs: WalkReferences, yaw_increment: float, memo: dict | None = None,
+                refs_key: tuple | None = None) -> list[WalkState]:
+    """The walk state of each stance.  What a state holds besides its stance depends only on
+    the sequence of stance types (with their subtypes and previous stances), the feet's yaws
+    and the references: with a ``memo`` (and the references' ``refs_key``) that part is made
+    once per such sequence (a walk's sequences repeat at every control step of a stance)."""
+    if memo is None:
+        return [WalkState(st, *part) for st, part in zip(stances, _state_parts(stances, feet, left_yaw, right_yaw, refs, yaw_increment))]
+    key = (tuple([(st.type, st.subtype, st.previous_non_tds) for st in stances]), left_yaw, right_yaw, refs_key)
+    parts = memo.get(key)
+    if parts is None:
+        parts = memo[key] = _state_parts(stances, feet, left_yaw, right_yaw, refs, yaw_increment)
+    return [WalkState(st, *part) for st, part in zip(stances, parts)]
+
+
+def _state_parts(stances: list[Stance], feet: FootParameters, left_yaw: float, right_yaw: float,
+                 refs: WalkReferences, yaw_increment: float) -> list[tuple]:
+    """Each stance's ``(yaw, velocity, cop_bounds, step_bounds)`` of :class:`WalkState` (the
+    velocity read-only)."""
     lss, rss = left_yaw, right_yaw
     ds = (lss + rss) / 2
     out = []
@@ -158,9 +176,10 @@ def walk_states(stances: list[Stance], feet: FootParameters, left_yaw: float, ri
                 v = refs.last_stance_com_velocity
                 yaw = ds = rss if prev is StanceType.RSS else lss
         tds = st.type is StanceType.TDS
-        out.append(WalkState(st, yaw, rotation(yaw) @ np.asarray(v, dtype=float),
-                             None if tds else feet.cop_bounds(st.type is StanceType.DS),
-                             None if tds else _step_bounds(st, feet)))
+        velocity = rotation(yaw) @ np.asarray(v, dtype=float)
+        velocity.setflags(write=False)
+        out.append((yaw, velocity, None if tds else feet.cop_bounds(st.type is StanceType.DS),
+                    None if tds else _step_bounds(st, feet)))
     return out
 
 
@@ -186,6 +205,7 @@ class PreviewCache:
         self.cap = (N * T_ms + timing.tds_ms) // (timing.ss_ms + timing.tds_ms) + 2
         self.size = size
         self.kept: OrderedDict[tuple, PreviewHorizon | None] = OrderedDict()
+        self.states: dict[tuple, list] = {}  # walk_states' memo (a walk has a few tens of stance sequences)
         self._refs: WalkReferences | None = None  # the last references seen, and their part of the key
         self._refs_key: tuple = ()
 
@@ -202,7 +222,10 @@ class PreviewCache:
         try:
             made = self.kept[key]
         except KeyError:
-            made = self.kept[key] = preview_horizon(fsm, feet, left_yaw, right_yaw, refs, yaw_increment, N, T_ms, tds)
+            if len(self.states) > self.size:
+                self.states.clear()
+            made = self.kept[key] = preview_horizon(fsm, feet, left_yaw, right_yaw, refs, yaw_increment, N, T_ms, tds,
+                                                    self.states, self._refs_key)
             if len(self.kept) > self.size:
                 self.kept.popitem(last=False)
             return made
@@ -219,9 +242,9 @@ def preview_cache(feet: FootParameters, timing: GaitTiming, yaw_increment: float
 
 def preview_horizon(fsm: StanceFSM, feet: FootParameters, left_yaw: float, right_yaw: float,
                     refs: WalkReferences, yaw_increment: float, N: int, T_ms: int,
-                    tds_sampling_ms: int) -> PreviewHorizon | None:
+                    tds_sampling_ms: int, memo: dict | None = None, refs_key: tuple | None = None) -> PreviewHorizon | None:
     """The horizon of ``N`` intervals of ``T_ms``; ``None`` when the walk has ended (the final
-    DS cannot fill it)."""
+    DS cannot fill it).  ``memo``, ``refs_key``: see :func:`walk_states`."""
     stances = fsm.preview(N * T_ms)
     if stances is None:
         return None
@@ -230,7 +253,7 @@ def preview_horizon(fsm: StanceFSM, feet: FootParameters, left_yaw: float, right
                 (st.type is not StanceType.TDS and st.total_ms % T_ms):
             raise ValueError(f"preview horizon: a {st.type.value} of {st.total_ms} ms is not a multiple of the "
                              f"sampling interval {T_ms} ms (a TDS must last one TDS interval, {tds_sampling_ms} ms)")
-    states = walk_states(stances, feet, left_yaw, right_yaw, refs, yaw_increment)
+    states = walk_states(stances, feet, left_yaw, right_yaw, refs, yaw_increment, memo, refs_key)
     intervals: list[Interval] = []
     variable: list[int] = []
     w = 0
