@@ -65,7 +65,13 @@ class Environment:
     gravity: float = G
 
     def object(self) -> np.ndarray:
-        return object_wrench(self.object_mass, self.object_offset, self.gravity)
+        """The carried object's wrench on the robot (:func:`object_wrench`), made once (read-only)."""
+        made = self.__dict__.get("_object")
+        if made is None:
+            made = object_wrench(self.object_mass, self.object_offset, self.gravity)
+            made.setflags(write=False)
+            self.__dict__["_object"] = made  # (a frozen dataclass: its fields are not this cache)
+        return made
 
     def partner(self, t: float, com_velocity: np.ndarray) -> np.ndarray:
         """The partner's wrench at ``t`` moved to the CoM, plus the damping force."""

@@ -43,7 +43,7 @@ import numpy as np
 
 from ...mpc.condensing import condense
 from ...mpc.kronecker import block_diag, block_kron
-from ...mpc.triple_integrator import integrate_jerk, jerk_matrices
+from ...mpc.triple_integrator import jerk_matrices
 from .preview_horizon import PreviewHorizon
 from ...mpc.affine import INTERVAL, XY_INTERVALS, XY_STEPS, Affine, Expressions, Layout
 from .point_mass import G
@@ -56,10 +56,12 @@ FORCE_ROWS, TORQUE_ROWS = (1, 3), (2, 0)
 WRENCH = Layout(INTERVAL, 4, ("ny", "fx", "nx", "fy"))
 
 
+_PLANAR = [4, 0, 3, 1]  # the entries of (f, n) that are (n^y, f^x, n^x, f^y)
+
+
 def planar_terms(wrench: np.ndarray) -> np.ndarray:
     """``(n^y, f^x, n^x, f^y)`` of wrenches ``(f^x, f^y, f^z, n^x, n^y, n^z)`` (..., 6)."""
-    w = np.asarray(wrench, dtype=float)
-    return np.stack([w[..., 4], w[..., 0], w[..., 3], w[..., 1]], axis=-1)
+    return np.asarray(wrench, dtype=float)[..., _PLANAR]
 
 
 def cop_matrices(mass: float, com_height: float, fz: float, g: float = G) -> tuple[np.ndarray, np.ndarray]:
@@ -73,9 +75,15 @@ def cop_matrices(mass: float, com_height: float, fz: float, g: float = G) -> tup
 
 
 def cop_of_state(cstate: np.ndarray, wrench: np.ndarray, mass: float, com_height: float, g: float = G) -> np.ndarray:
-    """The CoP (3.8) of the CoM state ``[x ẋ ẍ y ẏ ÿ]`` under the wrench ``(f, n)`` (6,)."""
-    D, Gk = cop_matrices(mass, com_height, float(wrench[2]), g)
-    return D @ cstate + Gk @ planar_terms(wrench)
+    """The CoP (3.8) of the CoM state ``[x ẋ ẍ y ẏ ÿ]`` under the wrench ``(f, n)`` (6,):
+    ``D c + G (n^y, f^x, n^x, f^y)`` of (3.19), on floats."""
+    x, _, ax, y, _, ay = np.asarray(cstate, dtype=float).tolist()
+    fx, fy, fz, nx, ny, _ = np.asarray(wrench, dtype=float).tolist()
+    support = mass * g - fz  # the vertical contact force
+    if not support > 0:
+        raise ValueError(f"the external force lifts the robot: m g - f^z = {support:g} N")
+    k = (com_height / g) * mass * g / support
+    return np.array([x - k * ax + (ny + com_height * fx) / support, y - k * ay + (com_height * fy - nx) / support])
 
 
 @dataclass(frozen=True)
@@ -289,5 +297,10 @@ def _path(preview: PreviewHorizon) -> np.ndarray:
 
 
 def advance(cstate: np.ndarray, jerk: np.ndarray, Ts: float) -> np.ndarray:
-    """The CoM state after ``Ts`` s under the constant jerk ``[x, y]`` (3.14)."""
-    return integrate_jerk(np.reshape(cstate, (2, 3)), np.asarray(jerk, dtype=float), Ts).ravel()
+    """The CoM state after ``Ts`` s under the constant jerk ``[x, y]`` (3.14), per axis
+    ``x + T ẋ + T²/2 ẍ + T³/6 j``, ``ẋ + T ẍ + T²/2 j``, ``ẍ + T j`` on floats."""
+    x, vx, ax, y, vy, ay = np.asarray(cstate, dtype=float).tolist()
+    jx, jy = float(jerk[0]), float(jerk[1])
+    T2, T3 = Ts * Ts / 2, Ts ** 3 / 6
+    return np.array([x + Ts * vx + T2 * ax + T3 * jx, vx + Ts * ax + T2 * jx, ax + Ts * jx,
+                     y + Ts * vy + T2 * ay + T3 * jy, vy + Ts * ay + T2 * jy, ay + Ts * jy])
