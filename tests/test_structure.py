@@ -103,6 +103,36 @@ def test_writeable_matrices_are_compiled_per_step_and_the_kept_are_bounded():
         np.testing.assert_array_equal(h.levels[0].stacked[0], 2.0 * A)
         np.testing.assert_array_equal(h.levels[0].stacked[2], [1.0, 1.0])  # 2 (1 - 0.5)
     assert len(program.structures.kept) == KEPT
+    assert len(program.structures.shapes) == 1  # compiled once: the other steps restacked it
+
+
+def test_new_matrices_of_a_known_shape_restack_its_structure():
+    """A step whose matrices are new arrays of a shape seen before gets the rows of its own
+    matrices (as the task-by-task hierarchy), a non-finite one reported at its task."""
+    from humoto_cli.spec.program import Program, TaskProgram
+    from humoto_cli.spec.expressions import parse
+    tasks = {"t": TaskProgram("t", parse("-(2 * x[0:2]) + x[1:3]"), "bounds", 3.0, lower=-1.0, upper=1.0),
+             "u": TaskProgram("u", parse("x.x"), "target", 0.5, target=0.25)}
+    program = Program({}, tasks, [[("t", 1.0)], [("u", 2.0)]])
+    rng = np.random.default_rng(0)
+
+    def step_of(M, m):
+        M.setflags(write=False)
+        step = _Step(M, m)
+        step.expressions["x"] = Affine(M, m, Layout(INTERVAL, 2, ("x", "y")))
+        return step
+
+    for k in range(4):
+        step = step_of(rng.normal(size=(4, 3)), rng.normal(size=4))
+        h, _ = program.hierarchy(step)
+        ref = validated(program, step)
+        for a, b in zip(h.levels, ref.levels):
+            for x, y in zip(a.stacked, b.stacked):
+                np.testing.assert_array_equal(x, y)
+    assert len(program.structures.shapes) == 1 and len(program.structures.kept) == 4
+    with pytest.raises(ValueError, match="task 't': A has non-finite entries"):
+        program.hierarchy(step_of(np.full((4, 3), np.nan), np.zeros(4)))
+    assert len(program.structures.shapes) == 1
 
 
 @pytest.mark.parametrize("overrides", [["controller.gait.steps=9"], ["controller.gait.steps=9", "controller.horizon.N=23"],

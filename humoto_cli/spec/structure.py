@@ -21,7 +21,15 @@ it made of them) and their tasks' spans; their tasks are views, made when asked 
 The key of a structure is the identity of the leaves' matrices and layouts; the structure
 holds them, so that no other array can take their ``id`` while it is kept (at most
 :data:`KEPT` structures, the least recently used dropped).  A leaf whose matrix is writeable
-could change in place: such a step is compiled for itself and not kept.
+could change in place: such a step is not kept by identity.
+
+What a structure compiles besides its rows ``gain * M`` (the tasks' maps, their spans and
+weights, the checks of columns and names) depends only on the shapes and layouts of the
+leaves and on the variables: a step whose leaves are new matrices of shapes seen before (a
+model whose matrices change at every step, a walk that turns) takes the structure of those
+shapes *restacked*: its rows made from the new matrices by the tasks' maps (the operations
+of :class:`Affine` on the matrices, so the same numbers as a compile) and checked finite,
+the rest shared.
 """
 
 from __future__ import annotations
@@ -34,8 +42,10 @@ from ..core.task import Level, Task
 from ..mpc.affine import Affine, Layout
 from .expressions import Node, evaluate, names
 
-#: how many structures a program keeps (a walk has a few tens: one per footstep pattern)
-KEPT = 64
+#: how many structures a program keeps by identity and by shape (a straight walk has a few tens,
+#: one per footstep pattern; a turning walk about a hundred: as many as the horizons' matrices
+#: kept, :func:`~humoto_cli.families.walking.walking_mpc._shape`)
+KEPT = 256
 
 _INF = np.inf
 
@@ -130,7 +140,7 @@ class TaskRows:
     """A task on an expression of ``affine``'s shape: its bounds' sources and, in a
     structure, where its rows are and its offset map ``op``."""
 
-    __slots__ = ("name", "kind", "op", "rows", "layout", "region", "reference", "lower", "upper", "A")
+    __slots__ = ("name", "kind", "op", "rows", "layout", "region", "reference", "lower", "upper")
 
     def __init__(self, t, affine: Affine, op: tuple | None = None) -> None:
         self.name, self.kind, self.op = t.name, t.kind, op
@@ -172,8 +182,12 @@ class _LevelRows:
         self.weights = _frozen(np.concatenate([np.full(m, w) for m, w in zip(sizes, weights)]))
         starts = np.concatenate([[0], np.cumsum(sizes)]).tolist()
         self.spans = tuple((t.name, w, slice(a, b)) for t, w, a, b in zip(tasks, weights, starts[:-1], starts[1:]))
-        for t, (_, _, s) in zip(tasks, self.spans):
-            t.A = self.M[s]
+
+    def restacked(self, M: np.ndarray) -> _LevelRows:
+        """This level with the stacked rows ``M`` (read-only) of another step of its shape."""
+        out = object.__new__(_LevelRows)
+        out.tasks, out.M, out.weights, out.spans = self.tasks, M, self.weights, self.spans
+        return out
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -218,6 +232,27 @@ class Structure:
         ends = np.cumsum([lv.M.shape[0] for lv in self.levels]).tolist()
         self.ranges = [(slice(e - lv.M.shape[0], e), lv) for e, lv in zip(ends, self.levels)]
 
+    def restacked(self, leaves: list[Affine]) -> Structure:
+        """This structure on leaves of the same shapes and layouts whose matrices differ: each
+        task's rows ``gain * M`` made by its map from the leaves (the operations of
+        :class:`Affine` on the matrices, as its offset from the offsets) and checked finite,
+        stacked per level; the rest is shared."""
+        Ms = [a.M for a in leaves]
+        out = object.__new__(Structure)
+        out.__dict__.update(self.__dict__)
+        out.leaves = [(a.M, a.layout) for a in leaves]
+        out.levels = []
+        for lv in self.levels:
+            blocks = []
+            for t in lv.tasks:
+                A = self.gain[t.name] * offset(t.op, Ms)
+                if not np.isfinite(A).all():
+                    raise ValueError(f"task {t.name!r}: A has non-finite entries")
+                blocks.append(A)
+            out.levels.append(lv.restacked(_frozen(np.vstack(blocks))))
+        out.ranges = [(r, new) for (r, _), new in zip(self.ranges, out.levels)]
+        return out
+
     def rows(self, step, leaves: list[Affine]) -> Hierarchy:
         """The hierarchy of ``step`` (whose leaves are ``leaves``): only its numbers are made,
         for all levels at once.  The rows are valid exactly when ``upper - lower >= 0`` on
@@ -257,19 +292,22 @@ class Structure:
 
     def _raise(self, step, ms: list[np.ndarray]) -> None:
         """Report the first ill-defined task in the spec's order, as :class:`Task` does."""
+        A = {name: lv.M[span] for lv in self.levels for name, _, span in lv.spans}
         for t in self.order:
             m = offset(t.op, ms)
             lo, hi = t.bounds(step)
             g = self.gain[t.name]
-            Task(t.name, t.A, g * (lo - m), g * (hi - m))
+            Task(t.name, A[t.name], g * (lo - m), g * (hi - m))
         raise AssertionError("the rows failed the check but none of the tasks")
 
 
 class Structures:
-    """The structures of one program, by the identity of their leaves (see the module docstring)."""
+    """The structures of one program, by the identity of their leaves, and by their shapes
+    (see the module docstring)."""
 
     def __init__(self) -> None:
         self.kept: OrderedDict[tuple, Structure] = OrderedDict()
+        self.shapes: OrderedDict[tuple, Structure] = OrderedDict()  # by the leaves' shapes, layouts and the variables
         self.leaf_names: tuple[str, ...] | None = None
 
     def __reduce__(self):
@@ -282,7 +320,7 @@ class Structures:
         key = tuple([id(x) for a in leaves for x in (a.M, a.layout)])
         s = self.kept.get(key)
         if s is None or s.variables != step.variables:
-            s = Structure(program, step, self.leaf_names, leaves)
+            s = self._made(program, step, leaves)
             if not any(a.M.flags.writeable for a in leaves):
                 self.kept[key] = s
                 if len(self.kept) > KEPT:
@@ -290,6 +328,18 @@ class Structures:
         else:
             self.kept.move_to_end(key)
         return s.rows(step, leaves), s.layouts
+
+    def _made(self, program, step, leaves: list[Affine]) -> Structure:
+        """The structure of leaves not seen: a structure of their shapes restacked, or compiled."""
+        shape = (tuple([(a.M.shape, a.layout) for a in leaves]), tuple(step.variables.items()))
+        template = self.shapes.get(shape)
+        if template is not None:
+            self.shapes.move_to_end(shape)
+            return template.restacked(leaves)
+        s = self.shapes[shape] = Structure(program, step, self.leaf_names, leaves)
+        if len(self.shapes) > KEPT:
+            self.shapes.popitem(last=False)
+        return s
 
     def leaves(self, program, step) -> list[Affine]:
         """The model's expressions of ``step`` that the tasks use (made by the model now)."""
