@@ -216,13 +216,13 @@ class WalkingModel:
         cstate = self._advance_com(record, command)
         for f in forcing:
             cstate = cstate + f.effect(self._force_response, cfg.Ts_ms / 1000).ravel()
-        feet = dict(st.feet)
+        feet = st.feet  # (the states share their feet until one lands)
         if fsm.type is StanceType.TDS and fsm.tds_started and previous in _SS:
             landing_left = previous is StanceType.RSS
             side, support = ("left", "right") if landing_left else ("right", "left")
             s = preview.step_state(0)
             xy = self._landing(preview, command["footstep"], landing_left)
-            feet[side] = Foot(np.array([xy[0], xy[1], feet[support].position[2]]), s.yaw)
+            feet = {**feet, side: Foot(np.array([xy[0], xy[1], feet[support].position[2]]), s.yaw)}
             self._swing = None
         self.state = WalkingState(cstate, st.com_height, feet, fsm.type, fsm.next_stance())
         self.cop = command["cop"].copy()
