@@ -110,10 +110,11 @@ class _Shape:
 
     N: int
     M: int
-    C: _Condensed
     matrices: dict[str, np.ndarray]  # expression -> M
     zeros: dict[str, np.ndarray]  # the offsets of the expressions that are variables (zero)
-    D: np.ndarray  # the capture-point velocity ċ + c̈/ω of a state [x ẋ ẍ y ẏ ÿ] (2 x 6)
+    #: the offsets that depend on the state: expression -> ``K`` with ``m = K [p_0; ĉ_0]``
+    #: (``K = [U_u 1_N, U_x]`` of (2.18), its rows, ``[O_u 1_N, O_x]`` of (2.19), ...)
+    offsets: dict[str, np.ndarray]
 
 
 @lru_cache(maxsize=256)
@@ -138,31 +139,25 @@ def _shape(shape: tuple, w: float) -> _Shape:
         "capture_point_velocity_end": D @ state[6 * (N - 1):6 * N],
     }
     zeros = {"cop_local": np.zeros(2 * N), "footsteps_local": np.zeros(2 * M)}
-    for a in (*matrices.values(), *zeros.values()):
+    K = np.hstack([C.Uu1, C.Ux2])
+    offsets = {"com_state": K, "com_position": K[pos], "com_velocity": K[vel], "com_acceleration": K[acc],
+               "cop_velocity": np.hstack([C.Ou1, C.Ox2]), "capture_point_velocity_end": D @ K[6 * (N - 1):6 * N]}
+    for a in (*matrices.values(), *zeros.values(), *offsets.values()):
         a.setflags(write=False)
-    return _Shape(N, M, C, matrices, zeros, D)
+    return _Shape(N, M, matrices, zeros, offsets)
 
 
-def _state(e: Expressions) -> Affine:  # (2.18)
-    S, c0, p0 = e.context
-    return Affine(S.matrices["com_state"], S.C.Uu1 @ p0 + S.C.Ux2 @ c0, COM_STATE)
-
-
-def _rows(name: str, index: int):
+def _of_state(name: str, layout: Layout):
+    """The factory of an expression whose offset is linear in the state: ``K [p_0; ĉ_0]``."""
     def made(e: Expressions) -> Affine:
-        S = e.context[0]
-        return Affine(S.matrices[name], e["com_state"].m[_selections(S.N)[index]], XY_INTERVALS)
+        S, x0, _ = e.context
+        return Affine(S.matrices[name], S.offsets[name] @ x0, layout)
     return made
 
 
 def _cop(e: Expressions) -> Affine:  # (2.9), V = (I_R ⊗ I) diag(R_{p_j}) (2.5)
     S, _, p0 = e.context
     return Affine(S.matrices["cop"], _repeat(p0, S.N), XY_INTERVALS)
-
-
-def _cop_velocity(e: Expressions) -> Affine:  # (2.19)
-    S, c0, p0 = e.context
-    return Affine(S.matrices["cop_velocity"], S.C.Ou1 @ p0 + S.C.Ox2 @ c0, XY_INTERVALS)
 
 
 def _footsteps(e: Expressions) -> Affine:  # (2.3)
@@ -184,16 +179,13 @@ def _local(name: str, layout: Layout):
     return made
 
 
-def _capture_point_velocity(e: Expressions) -> Affine:  # ċ + c̈/ω at the horizon's end
-    S = e.context[0]
-    return Affine(S.matrices["capture_point_velocity_end"], S.D @ e["com_state"].m[6 * (S.N - 1):6 * S.N], XY)
-
-
 _FACTORIES = {
-    "com_state": _state, "com_position": _rows("com_position", 0), "com_velocity": _rows("com_velocity", 1),
-    "com_acceleration": _rows("com_acceleration", 2), "cop_local": _local("cop_local", XY_INTERVALS), "cop": _cop,
-    "cop_velocity": _cop_velocity, "footsteps_local": _local("footsteps_local", XY_STEPS), "footsteps": _footsteps,
-    "capture_point_velocity_end": _capture_point_velocity,
+    "com_state": _of_state("com_state", COM_STATE),  # (2.18)
+    "com_position": _of_state("com_position", XY_INTERVALS), "com_velocity": _of_state("com_velocity", XY_INTERVALS),
+    "com_acceleration": _of_state("com_acceleration", XY_INTERVALS), "cop_local": _local("cop_local", XY_INTERVALS),
+    "cop": _cop, "cop_velocity": _of_state("cop_velocity", XY_INTERVALS),  # (2.19)
+    "footsteps_local": _local("footsteps_local", XY_STEPS), "footsteps": _footsteps,
+    "capture_point_velocity_end": _of_state("capture_point_velocity_end", XY),  # ċ + c̈/ω at the horizon's end
 }
 
 
@@ -205,10 +197,10 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     S = preview.derived.get(("cop_position", w))
     if S is None:
         S = preview.derived[("cop_position", w)] = _shape(preview.shape, w)
-    p0 = np.asarray(support_position, dtype=float)
-    c0 = np.asarray(cstate, dtype=float)
+    x0 = np.empty(8)  # [p_0; ĉ_0]
+    x0[:2], x0[2:] = support_position, cstate
     references, regions = walk_bounds_and_references(preview)
-    return WalkingStep(S.N, S.M, Expressions(_FACTORIES, (S, c0, p0)), references, regions, w,
+    return WalkingStep(S.N, S.M, Expressions(_FACTORIES, (S, x0, x0[:2])), references, regions, w,
                        {"cop": 2 * S.N, "footsteps": 2 * S.M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview)
 
 
