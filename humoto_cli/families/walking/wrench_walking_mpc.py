@@ -56,7 +56,7 @@ FORCE_ROWS, TORQUE_ROWS = (1, 3), (2, 0)
 WRENCH = Layout(INTERVAL, 4, ("ny", "fx", "nx", "fy"))
 
 
-_PLANAR = [4, 0, 3, 1]  # the entries of (f, n) that are (n^y, f^x, n^x, f^y)
+_PLANAR = np.array([4, 0, 3, 1])  # the entries of (f, n) that are (n^y, f^x, n^x, f^y)
 
 
 def planar_terms(wrench: np.ndarray) -> np.ndarray:
@@ -268,8 +268,10 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
     support position ``p_0`` (world) and the wrench ``forecast``.  ``path_start``: the
     reference path's position now (world), for the trajectory-tracking expressions."""
     carried = None if forecast.carried is None else float(forecast.carried[0])
-    S = _shape(preview.shape, tuple(forecast.fz.tolist()), float(mass), float(com_height), float(g),
-               bool(decision_wrench), carried)
+    key = ("com_jerk", tuple(forecast.fz.tolist()), float(mass), float(com_height), float(g), bool(decision_wrench), carried)
+    S = preview.derived.get(key)
+    if S is None:
+        S = preview.derived[key] = _shape(preview.shape, *key[1:])
     N, M = S.N, S.M
     p0 = np.asarray(support_position, dtype=float)
     c0 = np.asarray(cstate, dtype=float)
