@@ -164,7 +164,7 @@ def _shape(shape: tuple, fz: tuple[float, ...], mass: float, com_height: float, 
         F = F + decided
     cop = Dbar @ state + Gbar @ F  # (3.22)
     V = pad(block_kron(_I2, Ir, (1, 1)) @ Rp_d, nJ) if M else np.zeros((2 * N, n))
-    force, torque = (np.ravel(4 * np.arange(N)[:, None] + list(w)) for w in (FORCE_ROWS, TORQUE_ROWS))
+    force, torque = _planar_rows(N, FORCE_ROWS), _planar_rows(N, TORQUE_ROWS)
     matrices = {
         "com_state": state, "com_position": state[pos], "com_velocity": state[vel], "com_acceleration": state[acc],
         "com_jerk": np.eye(nJ, n), "wrench": F, "wrench_decided": decided,
@@ -191,6 +191,7 @@ class _Context:
 
 
 def _of(name: str, offset, layout: Layout):
+    """The factory of expression ``name``: its matrix of the step's shape, ``offset(e)``."""
     def made(e: Expressions) -> Affine:
         return Affine(e.context.S.matrices[name], offset(e), layout)
     return made
@@ -202,10 +203,12 @@ def _state_m(e):  # (3.21)
 
 
 def _rows_m(index: int):
+    """The offset of the CoM positions (0), velocities (1) or accelerations (2)."""
     return lambda e: e["com_state"].m[_selections(e.context.S.N)[index]]
 
 
 def _wrench_m(e):
+    """The forecast's planar terms, with a carried object's moments about the predicted CoM."""
     x = e.context
     m = x.forecast.planar.ravel()
     if x.forecast.carried is not None:  # (3.47)-(3.49)
@@ -222,10 +225,17 @@ def _decided(e) -> Affine:
     return Affine(e.context.S.matrices["wrench_decided"], e.context.S.zeros["wrench_decided"], WRENCH)
 
 
+@lru_cache(maxsize=64)
+def _planar_rows(N: int, which: tuple[int, int]) -> np.ndarray:
+    """The rows of the wrench ``F`` holding its entries ``which`` of every interval."""
+    rows = np.ravel(4 * np.arange(N)[:, None] + list(which))
+    rows.setflags(write=False)
+    return rows
+
+
 def _planar_m(which):
-    def m(e):
-        return e["wrench"].m[np.ravel(4 * np.arange(e.context.S.N)[:, None] + list(which))]
-    return m
+    """The offset of the wrench's forces or moments."""
+    return lambda e: e["wrench"].m[_planar_rows(e.context.S.N, which)]
 
 
 def _cop_m(e):  # (3.22)
@@ -239,10 +249,13 @@ def _cop_local_m(e):  # (3.31)
 
 
 def _zero(name: str, layout: Layout):
+    """The factory of a variable block's expression (its offset zero)."""
     def made(e: Expressions) -> Affine:
         S = e.context.S
         return Affine(S.matrices[name], S.zeros[name], layout)
     return made
+
+
 _FACTORIES = {
     "com_state": _of("com_state", _state_m, COM_STATE),
     "com_position": _of("com_position", _rows_m(0), XY_INTERVALS),
