@@ -171,7 +171,7 @@ class WalkingModel:
         self.k = 0
         self.cop = cop_row(omega(initial.com_height, config.gravity)) @ initial.cstate  # z = c - c̈/ω² (1.11)
         self.support: Support | None = None
-        self._swing: tuple[tuple, str, np.ndarray, np.ndarray] | None = None
+        self._swing: tuple[tuple, str, list, list] | None = None  # (stance key, side, position, velocity)
         self._previews = preview_cache(config.feet, config.timing, config.yaw_increment, config.N, config.T_ms, config.Ttds_ms)
 
     @property
@@ -202,7 +202,7 @@ class WalkingModel:
             side = "right" if fsm.type is StanceType.LSS else "left"
             key = (fsm.steps_left, fsm.type)
             if self._swing is None or self._swing[0] != key:
-                self._swing = (key, side, st.feet[side].position.copy(), np.zeros(3))
+                self._swing = (key, side, st.feet[side].position.tolist(), (0.0, 0.0, 0.0))
             _, _, pos, vel = self._swing
             landing = self._landing(preview, command["footstep"], side == "left")
             ground = st.feet["left" if side == "right" else "right"].position[2]
@@ -216,13 +216,13 @@ class WalkingModel:
         cstate = self._advance_com(record, command)
         for f in forcing:
             cstate = cstate + f.effect(self._force_response, cfg.Ts_ms / 1000).ravel()
-        feet = dict(st.feet)
+        feet = st.feet  # (the states share their feet until one lands)
         if fsm.type is StanceType.TDS and fsm.tds_started and previous in _SS:
             landing_left = previous is StanceType.RSS
             side, support = ("left", "right") if landing_left else ("right", "left")
             s = preview.step_state(0)
             xy = self._landing(preview, command["footstep"], landing_left)
-            feet[side] = Foot(np.array([xy[0], xy[1], feet[support].position[2]]), s.yaw)
+            feet = {**feet, side: Foot(np.array([xy[0], xy[1], feet[support].position[2]]), s.yaw)}
             self._swing = None
         self.state = WalkingState(cstate, st.com_height, feet, fsm.type, fsm.next_stance())
         self.cop = command["cop"].copy()
