@@ -24,6 +24,7 @@ from closed_loop import per_step_minima
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
 from humoto_cli.sim.run import McapSink, Summary, simulate
+from humoto_cli.solvers.hot_start import Candidate
 
 # (label, depth, [(path suffix, function name) or a function])
 PHASES = [
@@ -35,8 +36,11 @@ PHASES = [
     ("tasks (rows, Task validation and copies)", 1, [("spec/program.py", "rows")]),
     ("hot start (shift, remember)", 0, [("mpc/shift.py", "guesses"), ("mpc/shift.py", "remember")]),
     ("solve", 0, [("solvers/__init__.py", "solve")]),
+    ("one QP from cached pieces (_fast_one_qp)", 1, [("solvers/lexicographic.py", "_fast_one_qp")]),
+    ("hot-start candidate and its certificate", 1, [Candidate.__init__, Candidate.certify]),
+    ("DAQP's hierarchical mode (cold-start active set)", 1, [("solvers/hot_start.py", "hierarchical_guess")]),
     ("level QPs (solve_level)", 1, [("solvers/level_qp.py", "solve_level")]),
-    ("DAQP wrapper (backend.solve)", 2, [("backends/daqp_backend.py", "solve")]),
+    ("DAQP wrapper (backend.solve, every call)", 2, [("backends/daqp_backend.py", "solve")]),
     ("polish (the KKT certificate)", 2, [("solvers/polish.py", "polish")]),
     ("the answer (certificate, Solution.evaluate, warnings)", 1, [("solvers/certificate.py", "finish")]),
     ("Solution.evaluate (violations, active set)", 2, [("core/hierarchy.py", "evaluate")]),

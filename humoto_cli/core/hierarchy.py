@@ -8,7 +8,7 @@ minimises the objective of level ``i + 1`` without increasing the optimum of any
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -86,16 +86,8 @@ class Hierarchy:
         lower bounds), ``upper`` likewise, ``equality`` when ``lower == upper``.
         """
         out: ActiveSet = {}
-        codes = (Activation.INACTIVE, Activation.LOWER, Activation.UPPER, Activation.EQUALITY)
         for level in self.levels:
-            M, lo, hi, _ = level.stacked
-            r = M @ chi
-            with np.errstate(invalid="ignore"):
-                at_lo = np.isfinite(lo) & (r <= lo + tol * (1 + np.abs(lo)))
-                at_hi = np.isfinite(hi) & (r >= hi - tol * (1 + np.abs(hi)))
-            acts = np.where(lo == hi, 3, np.where(at_lo, 1, np.where(at_hi, 2, 0))).tolist()
-            for e, rows in level.task_slices:
-                out[e.task.name] = [codes[a] for a in acts[rows]]
+            level_activations(level, level.stacked[0] @ chi, tol, out)
         return out
 
     @classmethod
@@ -128,7 +120,27 @@ class LevelResult:
     tasks: dict[str, TaskResult]
 
 
-@dataclass
+_ACTIVATIONS = (Activation.INACTIVE, Activation.LOWER, Activation.UPPER, Activation.EQUALITY)
+
+
+def level_activations(level: Level, r: np.ndarray, tol: float, out: ActiveSet) -> None:
+    """The activation of the rows of ``level`` at row values ``r = M chi`` into ``out`` (see
+    :meth:`Hierarchy.active_set`)."""
+    _, lo, hi, _ = level.stacked
+    eq = lo == hi
+    if eq.all():  # equality rows only (tracking levels): nothing to compare
+        for e, rows in level.task_slices:
+            out[e.task.name] = [Activation.EQUALITY] * (rows.stop - rows.start)
+        return
+    with np.errstate(invalid="ignore"):
+        at_lo = np.isfinite(lo) & (r <= lo + tol * (1 + np.abs(lo)))
+        at_hi = np.isfinite(hi) & (r >= hi - tol * (1 + np.abs(hi)))
+    acts = np.where(eq, 3, np.where(at_lo, 1, np.where(at_hi, 2, 0))).tolist()
+    codes = _ACTIVATIONS.__getitem__
+    for e, rows in level.task_slices:
+        out[e.task.name] = list(map(codes, acts[rows]))
+
+
 class Solution:
     """What a solver returns: ``chi``, per-level objectives and per-task violations.
 
@@ -138,49 +150,117 @@ class Solution:
     not otherwise.  ``widening`` is the largest relative widening of the retained rows of
     higher levels that a backend needed (0 when none; the higher levels then hold to
     within ``2 widening (1 + |b|)``).  ``warnings`` are things the caller should know even
-    about a certified answer (weights beyond double precision, a widening)."""
+    about a certified answer (weights beyond double precision, a widening).
 
-    chi: np.ndarray
-    status: Status
-    levels: list[LevelResult]
-    active_set: ActiveSet
-    variables: dict[str, np.ndarray]
-    method: str
-    backend: str
-    time_s: float  # wall time of the whole solve (formulation + backend calls)
-    backend_time_s: float  # wall time of the backend calls alone
-    iterations: int
-    message: str = ""
-    uncertified_reason: str = ""
-    widening: float = 0.0
-    warnings: list[str] = field(default_factory=list)
+    ``levels`` (violations and objectives), ``objectives``, ``active_set`` and ``variables``
+    are computed from ``chi`` when first read (a solver's answer made by :meth:`evaluate`),
+    then kept; they can also be given (and assigned) like plain attributes."""
+
+    __slots__ = ("chi", "status", "method", "backend", "time_s", "backend_time_s", "iterations", "message",
+                 "uncertified_reason", "widening", "warnings", "_levels", "_active_set", "_variables",
+                 "_objectives", "_hierarchy", "_active_tol", "_values")
+
+    def __init__(self, chi: np.ndarray, status: Status, levels: list[LevelResult] | None = None,
+                 active_set: ActiveSet | None = None, variables: dict[str, np.ndarray] | None = None,
+                 method: str = "", backend: str = "", time_s: float = 0.0, backend_time_s: float = 0.0,
+                 iterations: int = 0, message: str = "", uncertified_reason: str = "", widening: float = 0.0,
+                 warnings: list[str] | None = None) -> None:
+        self.chi = chi
+        self.status = status
+        self.method = method
+        self.backend = backend
+        self.time_s = time_s  # wall time of the whole solve (formulation + backend calls)
+        self.backend_time_s = backend_time_s  # wall time of the backend calls alone
+        self.iterations = iterations
+        self.message = message
+        self.uncertified_reason = uncertified_reason
+        self.widening = widening
+        self.warnings = [] if warnings is None else warnings
+        self._levels, self._active_set, self._variables = levels, active_set, variables
+        self._objectives = None
+        self._hierarchy, self._active_tol, self._values = None, 0.0, None
+
+    def __repr__(self) -> str:
+        return (f"Solution(status={self.status.value!r}, method={self.method!r}, backend={self.backend!r}, "
+                f"n={self.chi.size}, iterations={self.iterations}, time_s={self.time_s:.3g})")
 
     @property
     def certified(self) -> bool:
         return self.status == Status.OPTIMAL
 
+    # -- what is computed from chi when first asked -----------------------------------------
+    def _row_values(self, k: int) -> np.ndarray:
+        """``M chi`` of level ``k`` (from 0), computed once."""
+        r = self._values[k]
+        if r is None:
+            r = self._values[k] = self._hierarchy.levels[k].stacked[0] @ self.chi
+        return r
+
+    @property
+    def levels(self) -> list[LevelResult]:
+        if self._levels is None and self._hierarchy is not None:
+            levels = []
+            for k, lv in enumerate(self._hierarchy.levels):  # one product per level, split into its tasks
+                _, lo, hi, w = lv.stacked
+                v = violation(self._row_values(k), lo, hi)
+                tasks = {e.task.name: TaskResult(v[rows], e.weight) for e, rows in lv.task_slices}
+                levels.append(LevelResult(float(w @ (v * v)), tasks))
+            self._levels = levels
+        return self._levels
+
+    @levels.setter
+    def levels(self, value: list[LevelResult]) -> None:
+        self._levels, self._objectives = value, None
+
     @property
     def objectives(self) -> list[float]:
-        return [lv.objective for lv in self.levels]
+        if self._objectives is None:
+            if self._levels is None and self._hierarchy is not None:  # without the per-task split
+                out = []
+                for k, lv in enumerate(self._hierarchy.levels):
+                    _, lo, hi, w = lv.stacked
+                    v = violation(self._row_values(k), lo, hi)
+                    out.append(float(w @ (v * v)))
+                self._objectives = out
+            else:
+                self._objectives = [lv.objective for lv in self.levels]
+        return self._objectives
+
+    @property
+    def active_set(self) -> ActiveSet:
+        if self._active_set is None and self._hierarchy is not None:
+            out: ActiveSet = {}
+            for k, lv in enumerate(self._hierarchy.levels):
+                level_activations(lv, self._row_values(k), self._active_tol, out)
+            self._active_set = out
+        return self._active_set
+
+    @active_set.setter
+    def active_set(self, value: ActiveSet) -> None:
+        self._active_set = value
+
+    @property
+    def variables(self) -> dict[str, np.ndarray]:
+        if self._variables is None and self._hierarchy is not None:
+            self._variables = self._hierarchy.split(self.chi)
+        return self._variables
+
+    @variables.setter
+    def variables(self, value: dict[str, np.ndarray]) -> None:
+        self._variables = value
 
     @classmethod
-    def evaluate(cls, hierarchy: Hierarchy, chi: np.ndarray, status: Status, *, active_tol: float, **info) -> Solution:
-        """Violations, objectives and the active set (within ``active_tol``, see
-        :meth:`Hierarchy.active_set`) of ``hierarchy`` at ``chi``."""
-        levels = []
-        for lv in hierarchy.levels:  # one product per level, split into its tasks
-            M, lo, hi, w = lv.stacked
-            v = violation(M @ chi, lo, hi)
-            tasks = {e.task.name: TaskResult(v[rows], e.weight) for e, rows in lv.task_slices}
-            levels.append(LevelResult(float(w @ (v * v)), tasks))
-        return cls(
-            chi=chi,
-            status=status,
-            levels=levels,
-            active_set=hierarchy.active_set(chi, active_tol),
-            variables=hierarchy.split(chi),
-            **info,
-        )
+    def evaluate(cls, hierarchy: Hierarchy, chi: np.ndarray, status: Status, *, active_tol: float,
+                 row_values: list[np.ndarray | None] | None = None, **info) -> Solution:
+        """The solution of ``hierarchy`` at ``chi``: its violations, objectives and active set
+        (within ``active_tol``, see :meth:`Hierarchy.active_set`) are computed when first
+        read.  ``row_values``: ``M chi`` of the levels that the caller has already computed
+        (``None`` for the others)."""
+        solution = cls(chi, status, **info)
+        solution._hierarchy, solution._active_tol = hierarchy, active_tol
+        n_levels = len(hierarchy.levels)
+        solution._values = list(row_values) if row_values is not None else [None] * n_levels
+        return solution
 
     def to_json(self) -> dict:
         """The ``hmt solve --json`` document (design.md)."""

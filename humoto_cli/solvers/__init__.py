@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..core.hierarchy import ActiveSet, Hierarchy, Solution
 from .backends import BACKEND_NAMES, available_backends, backend_name_error, make_backend
 from .backends.base import Backend
-from .lexicographic import solve_lexicographic
+from .lexicographic import Workspace, solve_lexicographic
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 from .two_level_qp import solve_two_level_qp
 
@@ -26,6 +26,7 @@ class Solver:
         self.method = method
         self.tolerances = tolerances
         self.backend = make_backend(backend, tolerances, options) if isinstance(backend, str) else backend
+        self.workspace = Workspace()  # the levels' Hessians and patterns, reused while their numbers repeat
 
     def solve(
         self,
@@ -39,7 +40,8 @@ class Solver:
         """Solve ``hierarchy``: ``guess`` a solution guess (chi), ``active_set_guess`` as
         returned in :attr:`Solution.active_set`, ``time_limit`` in seconds."""
         return METHODS[self.method](hierarchy, self.backend, guess=guess, active_set_guess=active_set_guess,
-                                    max_iterations=max_iterations, time_limit=time_limit, tol=self.tolerances)
+                                    max_iterations=max_iterations, time_limit=time_limit, tol=self.tolerances,
+                                    workspace=self.workspace)
 
 
 def solve(hierarchy: Hierarchy, method: str = "lexicographic", backend: str | Backend = "daqp", **options) -> Solution:

@@ -18,18 +18,22 @@ from .tolerances import Tolerances
 
 
 def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances, *,
-           outcomes: dict[int, LevelOutcome], time_limit: float | None, message: str = "", **info) -> Solution:
+           outcomes: dict[int, LevelOutcome], time_limit: float | None, message: str = "",
+           row_values: list[np.ndarray] | None = None, weights_checked: bool = False, **info) -> Solution:
     """The :class:`Solution` at ``x``; ``outcomes``: level number (from 1) -> the outcome of
     its QP, for the levels that needed one.  A solve that took longer than ``time_limit``
-    (backends check their limit while iterating, not while setting up) gets a warning."""
-    uncertified = {k: o for k, o in outcomes.items() if not o.certified}
+    (backends check their limit while iterating, not while setting up) gets a warning.
+    ``row_values``: each level's ``M x`` when the caller has them; ``weights_checked``: the
+    caller knows that no level's weights span more than :attr:`Tolerances.weight_ratio`.  The violations and the
+    active set of the answer are computed when first read (:class:`Solution`)."""
+    uncertified = {k: o for k, o in outcomes.items() if not o.certified} if outcomes else {}
     reason = "; ".join(f"level {k}: {o.message}" for k, o in uncertified.items())
     if status == Status.OPTIMAL and uncertified:
         status = Status.UNCERTIFIED
         message = message or reason
     elif status != Status.OPTIMAL:
         reason = message or status.value
-    widened = {k: o.widening for k, o in outcomes.items() if o.widening > 0}
+    widened = {k: o.widening for k, o in outcomes.items() if o.widening > 0} if outcomes else {}
     warnings = [f"level {k}: the retained rows of the levels above were widened by {w:g} (relative) "
                 f"for the backend; they hold to within that" for k, w in widened.items()]
     if time_limit is not None and info["time_s"] > time_limit:
@@ -37,8 +41,9 @@ def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances,
                         f"(backends check their limit while iterating, not while setting up)")
     solution = Solution.evaluate(hierarchy, x, status, active_tol=tol.report_active, message=message,
                                  uncertified_reason=reason, widening=max(widened.values(), default=0.0),
-                                 warnings=warnings, **info)
-    solution.warnings.extend(weight_warnings(hierarchy, solution, tol.weight_ratio))
+                                 warnings=warnings, row_values=row_values, **info)
+    if not weights_checked:
+        solution.warnings.extend(weight_warnings(hierarchy, solution, tol.weight_ratio))
     return solution
 
 
@@ -48,10 +53,15 @@ def weight_warnings(hierarchy: Hierarchy, solution: Solution, ratio: float) -> l
     violated inequality rows (satisfied inequality rows add neither cost nor gradient, so
     their weights do not matter)."""
     out = []
-    for k, (level, result) in enumerate(zip(hierarchy.levels, solution.levels), start=1):
+    for k, level in enumerate(hierarchy.levels, start=1):
+        M, lo, hi, w = level.stacked
+        eff = w * np.einsum("ij,ij->i", M, M)
+        eff = eff[eff > 0]
+        if not eff.size or eff.max() <= ratio * eff.min():
+            continue  # the span over all rows bounds that over any of them: no warning
+        result = solution.levels[k - 1]
         if result.objective == 0.0:
             continue  # every row holds: the weights decide nothing
-        M, lo, hi, w = level.stacked
         v = np.concatenate([t.violation for t in result.tasks.values()])
         shaping = (lo == hi) | (v != 0)
         eff = w[shaping] * np.einsum("ij,ij->i", M[shaping], M[shaping])

@@ -34,7 +34,8 @@ from .polish import polish
 from .qp import EQUALITY, LOWER, QP, QPResult, UPPER
 from .tolerances import Tolerances
 
-_CODES = {Activation.LOWER: LOWER, Activation.UPPER: UPPER, Activation.EQUALITY: EQUALITY}
+_EMPTY = np.zeros(0)
+_CODES = {Activation.LOWER: LOWER, Activation.UPPER: UPPER, Activation.EQUALITY: EQUALITY, Activation.INACTIVE: 0}
 
 
 @dataclass
@@ -57,24 +58,67 @@ class LevelOutcome:
     widening: float = 0.0  # the relative widening of the retained rows the answer needed
 
 
-def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0.0) -> tuple[QP, int, Origins, Origins, Origins]:
+class HessianCache:
+    """A level's Hessian kept between solves, with its regularisation verdict: reused
+    (the same object, which backends recognise) when the rows that make it, their weights
+    and the slack count are the numbers of last time (the common case in a receding
+    horizon, where only right-hand sides and bounds move)."""
+
+    __slots__ = ("MzE", "WE", "WI", "H", "singular")
+
+    def __init__(self) -> None:
+        self.MzE = self.WE = self.WI = self.H = None
+        self.singular: bool | None = None
+
+    def get(self, MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray) -> np.ndarray | None:
+        if self.H is not None and MzE.shape == self.MzE.shape and WI.shape == self.WI.shape \
+                and np.array_equal(MzE, self.MzE) and np.array_equal(WE, self.WE) and np.array_equal(WI, self.WI):
+            return self.H
+        return None
+
+    def put(self, MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray, H: np.ndarray) -> None:
+        self.MzE, self.WE, self.WI, self.H, self.singular = MzE.copy(), WE.copy(), WI.copy(), H, None
+
+
+def level_hessian(MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray, cache: HessianCache | None) -> np.ndarray:
+    """``H = 2 diag(Mz_E' W Mz_E, W_I)`` (from ``cache`` when the numbers repeat)."""
+    if cache is not None:
+        H = cache.get(MzE, WE, WI)
+        if H is not None:
+            return H
+    d, mi = MzE.shape[1], WI.size
+    H = np.zeros((d + mi, d + mi))
+    H[:d, :d] = 2.0 * (MzE.T * WE) @ MzE
+    if mi:
+        H[d:, d:] = np.diag(2.0 * WI)
+    if cache is not None:
+        cache.put(MzE, WE, WI, H)
+    return H
+
+
+def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0.0,
+             cache: HessianCache | None = None) -> tuple[QP, int, Origins, Origins, Origins]:
     """The QP of ``rows`` over ``fs`` (retained constraints widened by ``relax``, see
-    :meth:`FeasibleSet.constraints`)."""
+    :meth:`FeasibleSet.constraints`); ``cache``: where the level's Hessian is kept."""
     d = fs.dof
     Mz = fs.reduce(rows.M)
     r0 = rows.M @ fs.x
     eq = rows.lo == rows.hi
-    # rows with no finite bound can never be violated: no slack for them
-    ineq = ~eq & (np.isfinite(rows.lo) | np.isfinite(rows.hi))
-    mi = int(ineq.sum())
-    WE = rows.w[eq]
-    MzE = Mz[eq]
-    H = np.zeros((d + mi, d + mi))
-    H[:d, :d] = 2.0 * (MzE.T * WE) @ MzE
-    H[d:, d:] = np.diag(2.0 * rows.w[ineq])
+    if eq.all():  # least squares only (tracking levels): no slacks
+        ineq = None
+        mi = 0
+        WE, MzE, bE, r0E = rows.w, Mz, rows.lo, r0
+    else:
+        # rows with no finite bound can never be violated: no slack for them
+        ineq = ~eq & (np.isfinite(rows.lo) | np.isfinite(rows.hi))
+        mi = int(np.count_nonzero(ineq))
+        WE, MzE, bE, r0E = rows.w[eq], Mz[eq], rows.lo[eq], r0[eq]
+    H = level_hessian(MzE, WE, rows.w[ineq] if mi else _EMPTY, cache)
     g = np.zeros(d + mi)
-    g[:d] = 2.0 * MzE.T @ (WE * (r0[eq] - rows.lo[eq]))
+    g[:d] = 2.0 * MzE.T @ (WE * (r0E - bE))
     Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints(live_tol, relax)
+    if mi == 0:
+        return QP(H, g, Cr, lr, ur, lbz, ubz), d, orig_r, lbo, ubo
     C = np.zeros((mi + Cr.shape[0], d + mi))
     C[:mi, :d] = Mz[ineq]
     C[:mi, d:] = -np.eye(mi)
@@ -129,16 +173,30 @@ def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: in
 
 def guess_codes(hierarchy: Hierarchy, guess: ActiveSet | None) -> np.ndarray | None:
     """A per-task active-set guess as activation codes of the hierarchy's stacked rows (rows
-    a task's guess does not cover are inactive)."""
+    a task's guess does not cover are inactive; so are equality rows, whose guess is never
+    used: they are always held)."""
     if guess is None:
         return None
     parts = []
+    lookup = _CODES.__getitem__
     for level in hierarchy.levels:
+        _, lo, hi, _ = level.stacked
+        if np.array_equal(lo, hi):  # equality rows only
+            parts.append(np.zeros(lo.size, dtype=np.int8))
+            continue
         for e, rows in level.task_slices:
             m = rows.stop - rows.start
-            acts = guess.get(e.task.name, ())[:m]
-            codes = np.zeros(m, dtype=np.int8)
-            codes[: len(acts)] = [_CODES.get(a, 0) for a in acts]  # str or Activation
+            acts = guess.get(e.task.name)
+            if acts is None or len(acts) == 0:
+                parts.append(np.zeros(m, dtype=np.int8))
+                continue
+            acts = acts[:m]
+            try:
+                codes = np.fromiter(map(lookup, acts), dtype=np.int8, count=len(acts))
+            except (KeyError, TypeError):  # something else than an activation: inactive
+                codes = np.array([_CODES.get(a, 0) if isinstance(a, str) else 0 for a in acts], dtype=np.int8)
+            if codes.size < m:
+                codes = np.concatenate([codes, np.zeros(m - codes.size, dtype=np.int8)])
             parts.append(codes)
     return np.concatenate(parts) if parts else np.zeros(0, dtype=np.int8)
 
@@ -156,7 +214,7 @@ def active_guess(origins: Origins, lb_origins: Origins, ub_origins: Origins, gue
     return codes(origins), np.where(lo, LOWER, np.where(hi, UPPER, 0)).astype(np.int8)
 
 
-def _needs_regularisation(H: np.ndarray, d: int, singular: float) -> bool:
+def needs_regularisation(H: np.ndarray, d: int, singular: float) -> bool:
     """Whether the ``z`` block of ``H`` is singular to rounding (a Cholesky pivot squared
     below ``singular`` times the largest diagonal).  Ill-conditioned but regular blocks — a weight of 1e-6
     beside one of 1e6 in a level — are solved as they are: regularising them would bias the
@@ -188,6 +246,11 @@ def attempts(tol: Tolerances, widen: bool = True) -> tuple[tuple[float, float], 
     return rungs + ((tol.widening, PROXIMAL_WEIGHTS[-1]),) if widen else rungs
 
 
+#: The workspace slot of a level's feasibility QP is its level QP's plus this (the two have
+#: other sizes: sharing a slot would set the backend up anew at every call).
+FEASIBILITY_SLOT = 1000
+
+
 def solve_level(
     rows: LevelRows,
     fs: FeasibleSet,
@@ -201,49 +264,67 @@ def solve_level(
     time_limit: float | None = None,
     widen: bool = True,
     retry_on: tuple[Status, ...] = (Status.INFEASIBLE, Status.FAILED, Status.MAX_ITERATIONS),
+    cache: HessianCache | None = None,
+    feasibility_first: bool = True,
 ) -> LevelOutcome:
     """Solve the level QP and return the new point ``x = x* + Z z`` (not yet adopted).
 
     A level of inequality rows only is first tried as a feasibility problem (see
-    :func:`build_feasibility_qp`); the slack formulation is used when its rows cannot all hold.
+    :func:`build_feasibility_qp`; not when ``feasibility_first`` is false); the slack
+    formulation is used when its rows cannot all hold.
     When the backend reports the (feasible by construction) QP infeasible or fails, the
     level is solved again with a larger proximal weight and, last (unless ``widen`` is
     false), with the retained constraints widened by ``tol.widening`` (:func:`attempts`):
     the answer then keeps the higher levels optimal up to that widening, reported in
     :attr:`LevelOutcome.widening`.  ``retry_on``: the backend statuses that move to the next
     attempt (``max_iterations`` only when the cap is the backend's own, not the caller's).
-    An answer whose polish finds no certificate is returned with ``certified`` false."""
+    An answer whose polish finds no certificate is returned with ``certified`` false.
+    ``cache``: the level's Hessian from the last solve, reused when its numbers repeat."""
     iterations, backend_time = 0, 0.0
-    if np.all(rows.lo < rows.hi) and fs.dof > 0:
+    if feasibility_first and fs.dof > 0 and np.all(rows.lo < rows.hi):
         # inequality rows only: if they can all hold, the optimum (zero) is any point where
         # they do; the nearest one is found without slacks and is exact by construction.  The
         # active-set guess (rows active at the previous *optimum*) is not passed: the nearest
         # feasible point of a projection has other active rows, and starting DAQP from those
         # costs iterations (Pepper's MPC: 3.4x)
-        x, it, t = _feasible_point(rows, fs, backend, slot, max_iter, time_limit, tol)
+        x, it, t = _feasible_point(rows, fs, backend, slot + FEASIBILITY_SLOT, max_iter, time_limit, tol)
         iterations, backend_time = iterations + it, backend_time + t
         if x is not None:
             return LevelOutcome(x, Status.OPTIMAL, iterations, backend_time, True)
     tried = set()
+    res = None
     for attempt, (relax, prox) in enumerate(attempts(tol, widen)):
-        qp, d, origins, lbo, ubo = build_qp(rows, fs, tol.live_row, relax)
+        qp, d, origins, lbo, ubo = build_qp(rows, fs, tol.live_row, relax, cache if attempt == 0 else None)
         # singular blocks are regularised for backends that need a PD Hessian; after a
         # failure, any block on any backend (ill-conditioning stalls interior-point codes too)
-        regularise = d > 0 and (attempt > 0 or (backend.needs_pd and _needs_regularisation(qp.H, d, tol.singular)))
+        if d == 0:
+            regularise = False
+        elif attempt > 0:
+            regularise = True
+        elif not backend.needs_pd:
+            regularise = False
+        elif cache is not None and cache.H is qp.H:
+            if cache.singular is None:
+                cache.singular = needs_regularisation(qp.H, d, tol.singular)
+            regularise = cache.singular
+        else:
+            regularise = needs_regularisation(qp.H, d, tol.singular)
         key = (relax, prox if regularise else None)  # an unregularised QP ignores the proximal weight
         if key in tried:
             continue  # the same QP again
         tried.add(key)
-        eps = prox * max(1.0, float(np.max(np.diag(qp.H), initial=0.0)))
-        centre = np.zeros(d)
         active = active_guess(origins, lbo, ubo, guess)
         y0 = None if z0 is None else np.concatenate([z0, np.zeros(qp.n - d)])
         best, certified = None, False
+        if regularise:
+            eps = prox * max(1.0, float(np.max(np.diag(qp.H), initial=0.0)))
+            centre = np.zeros(d)
+            diag = np.arange(d)
         for _ in range(PROXIMAL_ITERATIONS if regularise else 1):
             solved_qp = qp
             if regularise:
                 H, g = qp.H.copy(), qp.g.copy()
-                H[np.arange(d), np.arange(d)] += eps
+                H[diag, diag] += eps
                 g[:d] -= eps * centre
                 solved_qp = QP(H, g, qp.C, qp.l, qp.u, qp.lb, qp.ub)
             res: QPResult = backend.solve(solved_qp, slot=slot, y0=y0, active=active, max_iter=max_iter,

@@ -13,20 +13,39 @@ A level that ``x*`` already satisfies (all violations zero) costs no QP.  When t
 space is exhausted, lower levels cannot change ``chi`` and are only evaluated.  The answer
 is ``optimal`` when every level QP was certified, ``uncertified`` otherwise
 (:mod:`.certificate`).
+
+Shortcuts, each exact or not taken (the general path above decides then):
+
+* **one QP**: two levels whose level 1 is inequality rows and simple rows (hard
+  constraints, as WPG v.04's walk) are solved as one QP, level 2's objective over level 1's
+  rows; when level 1 holds at its answer (to ``tol.rounding``), level 1 can hold, so the
+  answer is the lexicographic optimum (:func:`_one_qp`, and :func:`_fast_one_qp` for bounds
+  and least squares from cached pieces);
+* **a certified candidate**: with an active-set guess (a hot start), or for a cold start with
+  DAQP the active set of DAQP's hierarchical mode, the lexicographic answer of that active
+  set is computed directly and certified level by level (:mod:`.hot_start`); the solve goes
+  on from the first level it does not certify.
+
+A :class:`Workspace` (one per :class:`~humoto_cli.solvers.Solver`) keeps what repeats between
+solves: Hessians with their regularisation verdicts, least-squares levels, the pattern of
+level 1's bounds, the candidate's factorisations.
 """
 
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 
 import numpy as np
 
 from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
 from ..core.task import violation
-from .backends.base import Backend
+from .backends.base import Backend, fingerprint
 from .certificate import finish
 from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds
-from .level_qp import LevelOutcome, LevelRows, guess_codes, solve_level
+from .hot_start import Candidate, hierarchical_guess
+from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
+from .qp import LOWER, QP, UPPER
 from .tolerances import Tolerances
 
 
@@ -75,6 +94,249 @@ def adopt(fs: FeasibleSet, rows: LevelRows, x: np.ndarray, tol: Tolerances, last
               rows.origins[keep])
 
 
+class Workspace:
+    """What a :class:`~humoto_cli.solvers.Solver` keeps between solves besides the backend's
+    own workspaces: each level's Hessian (:class:`HessianCache`), the recent distinct
+    least-squares levels of one-QP hierarchies (:class:`_Squares`), the pattern of their
+    level 1's simple rows, and the recent factorisations of hot-start candidates
+    (:class:`.hot_start.Structure`).  Every reuse is decided by comparing numbers, never by
+    object identity (callers may write new numbers into the arrays they passed before)."""
+
+    def __init__(self, shortcuts: bool = True) -> None:
+        #: False: every level by the general path (no one-QP, no certified candidate; for
+        #: comparisons)
+        self.shortcuts = shortcuts
+        self.hessians: dict[int, HessianCache] = {}
+        self.bounds: _BoundsPattern | None = None
+        self.squares: OrderedDict[tuple, _Squares] = OrderedDict()
+        self.structures: dict = {}  # recent hot-start factorisations (hot_start.Structure)
+
+    def squares_of(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> _Squares:
+        """The least-squares data of rows ``M``, weights ``w`` (kept for the
+        :data:`SQUARES_KEPT` most recent distinct ones: a receding horizon cycles through
+        few)."""
+        key = (M.shape, fingerprint(M), fingerprint(w))
+        entry = self.squares.get(key)
+        if entry is not None and np.array_equal(entry.M, M) and np.array_equal(entry.w, w):
+            self.squares.move_to_end(key)
+            return entry
+        entry = _Squares(M, w, tol)
+        self.squares[key] = entry
+        if len(self.squares) > SQUARES_KEPT:
+            self.squares.popitem(last=False)
+        return entry
+
+    def bounds_pattern(self, M: np.ndarray) -> _BoundsPattern:
+        """The simple rows of ``M`` (from the last call when ``M`` holds the same numbers)."""
+        if self.bounds is None or not self.bounds.matches(M):
+            self.bounds = _BoundsPattern(M)
+        return self.bounds
+
+    def hessian(self, slot: int) -> HessianCache:
+        cache = self.hessians.get(slot)
+        if cache is None:
+            cache = self.hessians[slot] = HessianCache()
+        return cache
+
+
+class _BoundsPattern:
+    """Which rows of a level are simple (one non-zero) and where, for a matrix ``M``: the
+    bounds they make are then written from ``lo``/``hi`` without looking at ``M`` again."""
+
+    def __init__(self, M: np.ndarray) -> None:
+        self.M = M.copy()
+        nz = M != 0
+        count = np.count_nonzero(nz, axis=1)
+        self.simple = count == 1
+        self.rows = np.flatnonzero(self.simple)
+        self.cols = np.argmax(nz[self.rows], axis=1)
+        self.gains = M[self.rows, self.cols]
+        self.positive = self.gains > 0
+        self.unique = np.unique(self.cols).size == self.cols.size
+        self.general = np.flatnonzero(~self.simple & (count > 0))
+
+        n = M.shape[1]
+        #: every column bounded once with gain 1: the bounds are a permutation of the rows'
+        self.perm = None
+        if self.unique and self.rows.size == M.shape[0] == n and np.all(self.gains == 1.0):
+            self.perm = np.empty(n, dtype=int)
+            self.perm[self.cols] = self.rows
+        self.gains2 = self.gains ** 2  # |row|^2 of a row of one non-zero
+
+    def matches(self, M: np.ndarray) -> bool:
+        return M.shape == self.M.shape and np.array_equal(M, self.M)
+
+    def bounds(self, lo: np.ndarray, hi: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``lb <= x <= ub`` from rows of one non-zero on distinct columns (``unique``),
+        ``-inf``/``+inf`` on the other columns."""
+        if self.perm is not None:
+            return lo[self.perm], hi[self.perm]
+        r, c, g = self.rows, self.cols, self.gains
+        lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
+        lb[c] = np.where(self.positive, lo[r], hi[r]) / g
+        ub[c] = np.where(self.positive, hi[r], lo[r]) / g
+        return lb, ub
+
+    def bound_codes(self, codes: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> np.ndarray:
+        """Activation codes of the bounds from the guessed codes of the rows they come from
+        (as :func:`.level_qp.active_guess` maps them)."""
+        if self.perm is not None:
+            rc = codes[self.perm]
+            return np.where((rc == LOWER) & (lb > -np.inf), LOWER, np.where((rc == UPPER) & (ub < np.inf), UPPER, 0)).astype(np.int8)
+        out = np.zeros(lb.size, dtype=np.int8)
+        rc, c = codes[self.rows], self.cols
+        out[c] = np.where((rc == LOWER) & (lb[c] > -np.inf), LOWER, np.where((rc == UPPER) & (ub[c] < np.inf), UPPER, 0))
+        return out
+
+    def feasible_set(self, rows: LevelRows, x: np.ndarray) -> FeasibleSet:
+        """The level's rows as a feasible set at ``x``: simple rows as bounds, the others as
+        retained rows (not relaxed: ``x`` need not satisfy them)."""
+        n = x.size
+        lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
+        lbo, ubo = np.full(n, NO_ORIGIN), np.full(n, NO_ORIGIN)
+        lo, hi, origins = rows.lo, rows.hi, rows.origins
+        if self.unique:
+            r, c, g = self.rows, self.cols, self.gains
+            blo = np.where(self.positive, lo[r], hi[r]) / g
+            bhi = np.where(self.positive, hi[r], lo[r]) / g
+            lb[c], ub[c] = blo, bhi
+            lbo[c] = np.where(blo > -np.inf, origins[r], NO_ORIGIN)
+            ubo[c] = np.where(bhi < np.inf, origins[r], NO_ORIGIN)
+        else:
+            tighten_bounds(rows.M, lo, hi, origins, lb, ub, lbo, ubo)
+        gen = self.general
+        if gen.size:
+            keep = gen[np.isfinite(lo[gen]) | np.isfinite(hi[gen])]
+            return FeasibleSet(x, None, rows.M[keep], lo[keep].copy(), hi[keep].copy(), origins[keep], lb, ub, lbo, ubo)
+        return FeasibleSet(x, None, np.zeros((0, n)), _EMPTY, _EMPTY, _NO_ORIGINS, lb, ub, lbo, ubo)
+
+
+#: distinct least-squares levels kept by a :class:`Workspace`
+SQUARES_KEPT = 32
+
+
+class _Squares:
+    """A level of equality rows ``M x = b`` (weights ``w``) as the objective of a QP in
+    ``z = x - x0``: ``H = 2 M'WM``, ``g = 2 M'W (M x0 - b)``; whether ``H`` is singular to
+    rounding (:func:`.level_qp.needs_regularisation`) and whether the rows' effective
+    weights stay within :attr:`Tolerances.weight_ratio` (then the level needs no weight
+    warning, whatever the answer)."""
+
+    __slots__ = ("M", "w", "H", "MtW2", "singular", "weights_ok")
+
+    def __init__(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> None:
+        self.M, self.w = M.copy(), w.copy()
+        self.MtW2 = 2.0 * (M.T * w)
+        self.H = self.MtW2 @ M
+        self.singular = needs_regularisation(self.H, M.shape[1], tol.singular)
+        eff = w * np.einsum("ij,ij->i", M, M)
+        eff = eff[eff > 0]
+        self.weights_ok = not eff.size or eff.max() <= tol.weight_ratio * eff.min()
+
+
+_EMPTY = np.zeros(0)
+_NO_ORIGINS = np.zeros(0, dtype=int)
+_NO_ROWS: dict[int, np.ndarray] = {}
+_EMPTY_CODES = np.zeros(0, dtype=np.int8)
+#: the backend workspace slot of a one-QP hierarchy's QP (the levels' slots are 0, 1, ...)
+ONE_QP_SLOT = -1
+
+
+def one_qp_shape(hierarchy: Hierarchy, ws: Workspace | None = None) -> bool:
+    """Whether ``hierarchy`` is one QP when its level 1 can hold: two levels, level 1 of
+    inequality rows and simple rows (bounds, ``lo == hi`` allowed): hard constraints then."""
+    if len(hierarchy.levels) != 2:
+        return False
+    M, lo, hi, _ = hierarchy.levels[0].stacked
+    inequality = lo < hi
+    if inequality.all():
+        return True
+    ws = Workspace() if ws is None else ws
+    return bool(np.all(inequality | ws.bounds_pattern(M).simple))
+
+
+def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
+                 codes, max_iterations, time_limit, guess_given: bool):
+    """:func:`_one_qp` for its commonest case, without the general machinery: level 1 bounds
+    on distinct variables, level 2 least squares (equality rows), an exact backend (an
+    active-set method) and a regular Hessian: the QP is written from cached pieces (the
+    pattern of the bounds, ``H`` and its verdicts per distinct level 2), and its answer is
+    taken when it is a vertex that holds the bounds to ``tol.rounding`` (as
+    :func:`.level_qp.solve_level` takes it).  ``None`` whenever anything else is met (the
+    caller then takes the general route); otherwise ``(x, outcome, row_values, weights_ok)``,
+    ``x`` the point after level 1 when the caller's iteration or time limit stopped the QP
+    (``outcome`` says so), ``weights_ok`` when no level can need a weight warning."""
+    if not backend.exact:
+        return None
+    M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
+    pattern = ws.bounds_pattern(M1)
+    if not pattern.unique or pattern.general.size or pattern.rows.size != lo1.size:
+        return None
+    M2, lo2, hi2, w2 = hierarchy.levels[1].stacked
+    if not np.array_equal(lo2, hi2):
+        return None
+    n = start.size
+    lb, ub = pattern.bounds(lo1, hi1, n)
+    if np.any(lb > ub):
+        return None
+    squares = ws.squares_of(M2, w2, tol)
+    if squares.singular and backend.needs_pd:
+        return None
+    x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
+    g = squares.MtW2 @ (M2 @ x0 - lo2)
+    C = _NO_ROWS.get(n)
+    if C is None:
+        C = _NO_ROWS[n] = np.zeros((0, n))
+    qp = QP(squares.H, g, C, _EMPTY, _EMPTY, lb - x0, ub - x0)
+    m1 = lo1.size
+    active = None if codes is None else (_EMPTY_CODES, pattern.bound_codes(codes[:m1], lb, ub))
+    res = backend.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
+                        max_iter=max_iterations, time_limit=time_limit)
+    out = LevelOutcome(None, res.status, res.iterations, res.time_s, res.status == Status.OPTIMAL, res.message)
+    if res.status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None):
+        return x0, out, None, False  # the caller's limit, in level 2: the answer is the point after level 1
+    if res.status != Status.OPTIMAL or res.y is None:
+        return None
+    y = res.y
+    x = x0 + y
+    if max(float(np.max(lb - x)), float(np.max(x - ub))) > tol.rounding * (1.0 + float(np.max(np.abs(y)))):
+        return None  # a vertex outside the bounds by more than rounding: the general route polishes it
+    r1 = M1 @ x
+    v1 = violation(r1, lo1, hi1)
+    if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
+        return None
+    out.x = x
+    eff = w1[pattern.rows] * pattern.gains2
+    weights_ok = squares.weights_ok and (not eff.size or eff.max() <= tol.weight_ratio * eff.min())
+    return x, out, [r1, None], weights_ok
+
+
+def _one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
+            codes, max_iterations, time_limit, guess_given: bool):
+    """The two levels as one QP (:func:`one_qp_shape`): level 2's objective subject to level
+    1's rows.  Exact when level 1 can hold, which the answer shows: its rows hold at it (to
+    ``tol.rounding``), so level 1 is at its optimum (zero) and the answer optimises level 2
+    over the points that keep it there, i.e. it is the lexicographic optimum.  Returns
+    ``(x, outcome, rows)`` with ``x`` None when that is not shown (level 1 cannot hold, the
+    backend failed, no certificate): the general path decides then."""
+    l1 = level_rows(hierarchy.levels[0], 0)
+    l2 = level_rows(hierarchy.levels[1], l1.M.shape[0])
+    fs = ws.bounds_pattern(l1.M).feasible_set(l1, start)
+    if np.any(fs.lb > fs.ub):
+        return None, None, (l1, l2)
+    if fs.R.shape[0] == 0:  # bounds only: from the projection of the start onto the box, as the general path
+        fs.x = np.minimum(np.maximum(start, fs.lb), fs.ub)
+    out = solve_level(l2, fs, backend, tol, slot=ONE_QP_SLOT, z0=np.zeros(fs.n) if guess_given else None,
+                      guess=codes, max_iter=max_iterations, time_limit=time_limit, retry_on=(),
+                      cache=ws.hessian(ONE_QP_SLOT))
+    if out.status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None) \
+            and (fs.R.shape[0] == 0 or satisfied(l1, fs.x, tol.rounding)):
+        return fs.x, out, (l1, l2)  # the caller's limit, in level 2: the answer is the point after level 1
+    if out.status != Status.OPTIMAL or not out.certified or not satisfied(l1, out.x, tol.rounding):
+        return None, out, (l1, l2)
+    return out.x, out, (l1, l2)
+
+
 def solve_lexicographic(
     hierarchy: Hierarchy,
     backend: Backend,
@@ -84,33 +346,105 @@ def solve_lexicographic(
     max_iterations: int | None = None,
     time_limit: float | None = None,
     tol: Tolerances,
+    workspace: Workspace | None = None,
 ) -> Solution:
     """Solve ``hierarchy`` lexicographically.  ``guess`` is the starting point (among equal
     optima the answer stays close to it); on early termination the answer is the point after
     the last completed level (optimal for all levels above) with status ``max_iterations`` /
-    ``time_limit``."""
+    ``time_limit``.
+
+    Two shortcuts come first, each verified, the general path deciding when they cannot show
+    their answer exact: a two-level hierarchy whose level 1 is hard constraints is solved as
+    one QP (:func:`_one_qp`), and with an active-set guess the lexicographic answer of that
+    active set is computed directly and certified level by level (:mod:`.hot_start`); the
+    solve continues from the first level it does not certify.  ``workspace``: what a
+    :class:`~humoto_cli.solvers.Solver` keeps between solves."""
     t0 = time.perf_counter()
-    fs = FeasibleSet(np.zeros(hierarchy.n) if guess is None else np.array(guess, dtype=float))
-    iterations, backend_time, status, message = 0, 0.0, Status.OPTIMAL, ""
-    outcomes: dict[int, LevelOutcome] = {}
+    ws = Workspace() if workspace is None else workspace
+    start = np.zeros(hierarchy.n) if guess is None else np.array(guess, dtype=float)
     codes = guess_codes(hierarchy, active_set_guess)
-    offset = 0
-    for k, level in enumerate(hierarchy.levels):
-        rows = level_rows(level, offset)
-        offset += rows.M.shape[0]
+    levels = hierarchy.levels
+    common = dict(time_limit=time_limit, method="lexicographic", backend=backend.name)
+
+    def remaining() -> float | None:
+        return None if time_limit is None else time_limit - (time.perf_counter() - t0)
+
+    iterations, backend_time = 0, 0.0
+    fs, first, all_rows = None, 0, None  # first: the first level the general path solves
+    prefix = None  # M x of the levels a candidate certified, when the solve goes on from it
+    if ws.shortcuts and (time_limit is None or remaining() > 0):
+        limit = remaining() if backend.supports_time_limit else None
+        fast = _fast_one_qp(hierarchy, backend, tol, ws, start, codes, max_iterations, limit, guess is not None) \
+            if len(levels) == 2 else None
+        if fast is not None:
+            x, out, values, weights_ok = fast
+            status, message = Status.OPTIMAL, ""
+            if out.status != Status.OPTIMAL:
+                status, message = out.status, f"level 2: {out.message or out.status.value}"
+            return finish(hierarchy, x, status, tol, outcomes={2: out} if out.status == Status.OPTIMAL else {},
+                          message=message, time_s=time.perf_counter() - t0, backend_time_s=out.backend_time_s,
+                          iterations=out.iterations, row_values=values, weights_checked=weights_ok, **common)
+        if len(levels) == 2 and one_qp_shape(hierarchy, ws):
+            x, out, pair = _one_qp(hierarchy, backend, tol, ws, start, codes, max_iterations, limit, guess is not None)
+            if out is not None:
+                iterations += out.iterations
+                backend_time += out.backend_time_s
+            if x is not None:
+                status, message, outcomes = Status.OPTIMAL, "", {}
+                if out is not None and out.status != Status.OPTIMAL:
+                    status, message = out.status, f"level 2: {out.message or out.status.value}"
+                elif out is not None:
+                    outcomes[2] = out
+                return finish(hierarchy, x, status, tol, outcomes=outcomes, message=message,
+                              time_s=time.perf_counter() - t0, backend_time_s=backend_time, iterations=iterations,
+                              **common)
+            all_rows = list(pair)  # level 1 cannot hold (or the QP failed): the general path decides
+        else:
+            all_rows = _all_rows(hierarchy)
+            guessed = codes
+            if guessed is None and backend.name == "daqp" and len(levels) > 1:
+                # a cold start: DAQP's hierarchical mode guesses the active set
+                guessed = hierarchical_guess(all_rows, hierarchy.n, time_limit=remaining())
+            if guessed is not None:
+                candidate = Candidate(all_rows, start, guessed, tol, ws.structures)
+                first, values = candidate.certify()
+                if first == len(levels):
+                    return finish(hierarchy, candidate.x, Status.OPTIMAL, tol, outcomes={},
+                                  time_s=time.perf_counter() - t0, backend_time_s=0.0, iterations=0,
+                                  row_values=values, weights_checked=candidate.structure.weights_ok(tol.weight_ratio),
+                                  **common)
+                scale = 1.0 + float(np.max(np.abs(start), initial=0.0))
+                if first > 0 and float(np.max(np.abs(candidate.x - start), initial=0.0)) <= CONTINUE_SPAN * scale:
+                    # the certified levels make the feasible set; the solve goes on from there
+                    fs = FeasibleSet(candidate.x)
+                    for k in range(first):
+                        adopt(fs, all_rows[k], candidate.x, tol)
+                    prefix = [values[k] for k in range(first)]
+                else:
+                    first = 0
+    if fs is None:
+        fs = FeasibleSet(start)
+    if all_rows is None:
+        all_rows = _all_rows(hierarchy)
+    status, message = Status.OPTIMAL, ""
+    outcomes: dict[int, LevelOutcome] = {}
+    last = len(levels) - 1
+    for k in range(first, len(levels)):
+        rows = all_rows[k]
         x = fs.x
         if fs.dof > 0 and not satisfied(rows, fs.x, tol.rounding):
-            remaining = None if time_limit is None else time_limit - (time.perf_counter() - t0)
-            if remaining is not None and remaining <= 0:
+            left = remaining()
+            if left is not None and left <= 0:
                 status, message = Status.TIME_LIMIT, f"time limit reached before level {k + 1}"
                 break
             x = box_projection(rows, fs)
             if x is not None:
-                adopt(fs, rows, x, tol, last=k == len(hierarchy.levels) - 1)
+                adopt(fs, rows, x, tol, last=k == last)
                 continue
             out = solve_level(rows, fs, backend, tol, slot=k, z0=None if guess is None else np.zeros(fs.dof),
                               guess=codes, max_iter=max_iterations,
-                              time_limit=remaining if backend.supports_time_limit else None)
+                              time_limit=left if backend.supports_time_limit else None,
+                              cache=ws.hessian(k))
             iterations += out.iterations
             backend_time += out.backend_time_s
             if out.status != Status.OPTIMAL:
@@ -120,8 +454,41 @@ def solve_lexicographic(
                 break
             x = out.x
             outcomes[k + 1] = out
-        adopt(fs, rows, x, tol, last=k == len(hierarchy.levels) - 1)
-    return finish(hierarchy, fs.x, status, tol, outcomes=outcomes, time_limit=time_limit, message=message,
-                  method="lexicographic",
-                  backend=backend.name, time_s=time.perf_counter() - t0, backend_time_s=backend_time,
-                  iterations=iterations)
+        adopt(fs, rows, x, tol, last=k == last)
+    if prefix is not None and not _kept(all_rows, prefix, fs.x, tol):
+        # the levels certified at the candidate lost their optimum on the way (rounding from
+        # a far candidate): solve again from the start, every level by the general path
+        again = solve_lexicographic(hierarchy, backend, guess=guess, max_iterations=max_iterations,
+                                    time_limit=remaining(), tol=tol, workspace=Workspace(shortcuts=False))
+        again.time_s = time.perf_counter() - t0
+        again.iterations += iterations
+        again.backend_time_s += backend_time
+        return again
+    return finish(hierarchy, fs.x, status, tol, outcomes=outcomes, message=message, time_s=time.perf_counter() - t0,
+                  backend_time_s=backend_time, iterations=iterations, **common)
+
+
+#: A candidate that certified some levels only is where the solve goes on from when it lies
+#: within this many times ``1 + max |start|`` of the start (farther, rounding would cost the
+#: levels below: the solve starts again from the start).
+CONTINUE_SPAN = 1e3
+
+
+def _kept(all_rows: list[LevelRows], prefix: list[np.ndarray], x: np.ndarray, tol: Tolerances) -> bool:
+    """Whether the levels certified at the candidate (row values ``prefix``) are still
+    optimal at ``x``: their violations are those of the candidate, to ``tol.pin``."""
+    for rows, r0 in zip(all_rows, prefix):
+        r = rows.M @ x
+        v, v0 = violation(r, rows.lo, rows.hi), violation(r0, rows.lo, rows.hi)
+        if np.any(np.abs(v - v0) > tol.pin * (1.0 + np.abs(r0))):
+            return False
+    return True
+
+
+def _all_rows(hierarchy: Hierarchy) -> list[LevelRows]:
+    out, offset = [], 0
+    for level in hierarchy.levels:
+        rows = level_rows(level, offset)
+        offset += rows.M.shape[0]
+        out.append(rows)
+    return out

@@ -43,8 +43,10 @@ def solve_two_level_qp(
     max_iterations: int | None = None,
     time_limit: float | None = None,
     tol: Tolerances,
+    workspace=None,
 ) -> Solution:
-    """Solve the two-level ``hierarchy`` as one QP (see the module docstring)."""
+    """Solve the two-level ``hierarchy`` as one QP (see the module docstring); ``workspace``:
+    a :class:`~humoto_cli.solvers.lexicographic.Workspace` kept between solves."""
     if len(hierarchy.levels) != 2:
         raise ValueError(f"method 'qp' needs exactly two levels, the hierarchy has {len(hierarchy.levels)}")
     t0 = time.perf_counter()
@@ -87,7 +89,7 @@ def solve_two_level_qp(
         def solve(retry_on):  # level 1 is never widened
             return account(solve_level(objective, fs, backend, tol, slot=0, z0=z0, guess=codes,
                                        max_iter=max_iterations, time_limit=time_limit, widen=False,
-                                       retry_on=retry_on))
+                                       retry_on=retry_on, cache=None if workspace is None else workspace.hessian(0)))
 
         out = solve((Status.FAILED,))
         if out.status in (Status.INFEASIBLE, Status.MAX_ITERATIONS) and max_iterations is None \

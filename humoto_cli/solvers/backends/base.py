@@ -21,6 +21,19 @@ from ..tolerances import DEFAULT_TOLERANCES, Tolerances
 BIG = 1e20
 
 
+_PROBES: dict[int, np.ndarray] = {}
+
+
+def fingerprint(a: np.ndarray) -> float:
+    """A number that changes with the numbers of ``a`` (its product with a fixed random
+    vector): a cheap key for caches of matrices, each hit then checked by comparing the
+    numbers themselves."""
+    probe = _PROBES.get(a.size)
+    if probe is None:
+        probe = _PROBES[a.size] = np.random.default_rng(a.size).standard_normal(a.size)
+    return float(a.reshape(-1) @ probe)
+
+
 def finite(b: np.ndarray, big: float = BIG) -> np.ndarray:
     """``b`` with ``+-inf`` replaced by ``+-big``."""
     return np.minimum(np.maximum(b, -big), big)

@@ -4,6 +4,7 @@ bounds, warm start of the working set, one workspace per slot updated in place."
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from ctypes import c_int
 
 import daqp
@@ -12,7 +13,7 @@ import numpy as np
 from ...core.hierarchy import Status
 from ..qp import LOWER, QP, QPResult, UPPER
 from ..tolerances import DEFAULT_TOLERANCES
-from .base import Backend, finite
+from .base import Backend, fingerprint
 
 # DAQP constraint-sense bits and exit flags (daqp/include/constants.h; -7 measured with
 # settings time_limit)
@@ -24,11 +25,35 @@ _WORDS = {
     -6: "overdetermined initial working set", -7: "time limit reached",
 }
 _DAQP_INF = 1e30
+_VOID_LOW, _VOID_HIGH = np.array([-np.inf]), np.array([np.inf])
+_VOID_CODE = np.zeros(1, dtype=np.int8)
 
 
 def exitflag_words(flag: int) -> str:
     """DAQP's exit flag in words, with the flag: ``iteration limit reached (exitflag -4)``."""
     return f"{_WORDS.get(flag, 'unknown exit')} (exitflag {flag})"
+
+
+class _Workspace:
+    """A ``daqp.Model`` and what was last written into it (so that an update passes only
+    what changed: an unchanged ``A`` is not transformed again)."""
+
+    __slots__ = ("model", "shape", "eq", "H", "A", "settings")
+
+    def __init__(self, model, shape, eq, H, A, settings) -> None:
+        self.model, self.shape, self.eq, self.H, self.A, self.settings = model, shape, eq, H, A, settings
+
+
+def _same(new: np.ndarray, old: np.ndarray) -> bool:
+    """Whether ``new`` holds the numbers of ``old`` (the same object is not enough: callers
+    may write new numbers into the arrays they passed before)."""
+    return new.shape == old.shape and np.array_equal(new, old)
+
+
+#: Workspaces kept per slot, one per distinct Hessian (least recently used dropped first): a
+#: receding-horizon loop cycles through few Hessians (the walk: 20 in 74 steps, one per
+#: phase of the gait), and a workspace whose H repeats skips the factorisation.
+HESSIANS_PER_SLOT = 32
 
 
 class DaqpBackend(Backend):
@@ -39,49 +64,88 @@ class DaqpBackend(Backend):
 
     def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
         super().__init__(tolerances)
-        self._models: dict[int, tuple[daqp.Model, tuple[int, int], np.ndarray]] = {}
+        self._models: dict[int, OrderedDict[tuple, _Workspace]] = {}
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n, m = qp.n, qp.m
+        C, l, u = qp.C, qp.l, qp.u
         if m == 0:  # daqp 0.11 cannot update an empty A in place: keep one void row 0 y in R
-            qp = QP(qp.H, qp.g, np.zeros((1, n)), np.array([-np.inf]), np.array([np.inf]), qp.lb, qp.ub)
-            active = None if active is None else (np.zeros(1, dtype=np.int8), active[1])
+            C, l, u = np.zeros((1, n)), _VOID_LOW, _VOID_HIGH
+            active = None if active is None else (_VOID_CODE, active[1])
             m = 1
-        bu = finite(np.concatenate([qp.ub, qp.u]), _DAQP_INF)
-        bl = finite(np.concatenate([qp.lb, qp.l]), _DAQP_INF)
+        bu = np.concatenate([qp.ub, u])
+        bl = np.concatenate([qp.lb, l])
+        np.minimum(bu, _DAQP_INF, out=bu)  # (np.clip costs twice as much)
+        np.maximum(bl, -_DAQP_INF, out=bl)
         eq = bl == bu
-        sense = np.zeros(n + m, dtype=c_int)
-        sense[eq] = _ACTIVE | _IMMUTABLE
-        if active is not None:
-            codes = np.concatenate([active[1], active[0]])
-            sense[(codes == LOWER) & ~eq] = _ACTIVE | _LOWER
-            sense[(codes == UPPER) & ~eq] = _ACTIVE
-        C = np.ascontiguousarray(qp.C)
+        sense = None
+        if active is not None or eq.any():
+            sense = np.zeros(n + m, dtype=c_int)
+            sense[eq] = _ACTIVE | _IMMUTABLE
+            if active is not None:
+                codes = np.concatenate([active[1], active[0]])
+                sense[(codes == LOWER) & ~eq] = _ACTIVE | _LOWER
+                sense[(codes == UPPER) & ~eq] = _ACTIVE
+        if not C.flags.c_contiguous:
+            C = np.ascontiguousarray(C)
         # eps_prox = 0: no automatic proximal iterations.  They bias an ill-conditioned but
         # regular H (a 1e-6 weight beside a 1e6 one); hmt regularises singular levels itself.
-        settings = {"iter_limit": int(max_iter) if max_iter else 10000, "time_limit": float(time_limit or 0.0),
-                    "eps_prox": 0.0}
+        settings = (int(max_iter) if max_iter else 10000, float(time_limit or 0.0))
         t0 = time.perf_counter()
-        cached = self._models.get(slot)
-        if cached is not None and cached[1] == (n, m):
-            model = cached[0]
-            model.settings = settings
-            same_eq = np.array_equal(cached[2], eq)
-            flag = model.update(H=qp.H, f=qp.g, A=C, bupper=bu, blower=bl,
-                                sense=None if (same_eq and active is None) else sense)
+        models = self._models.get(slot)
+        if models is None:
+            models = self._models[slot] = OrderedDict()
+        H = qp.H if qp.H.flags.c_contiguous else np.ascontiguousarray(qp.H)
+        key = (n, m, fingerprint(H))
+        ws = models.get(key)
+        if ws is not None and not _same(H, ws.H):
+            ws = None  # a hash collision
+        if ws is None and len(models) >= HESSIANS_PER_SLOT:
+            old_key, ws = models.popitem(last=False)  # the least recently used one, refactorised
+            if ws.shape != (n, m):
+                ws = None
+            else:
+                ws.H = None
+        if ws is not None:
+            model = ws.model
+            if ws.settings != settings:
+                model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
+                ws.settings = settings
+            new_H = ws.H is None
+            A = None if _same(C, ws.A) else C
+            if sense is None and ws.eq.any():
+                sense = np.zeros(n + m, dtype=c_int)  # equalities gone: clear their bits
+            elif sense is not None and active is None and np.array_equal(ws.eq, eq):
+                sense = None  # the same equalities: keep the working set of the last solve
+            warm = sense is None
+            flag = model.update(H=H if new_H else None, f=qp.g, A=A, bupper=bu, blower=bl, sense=sense)
+            if new_H:
+                ws.H = H.copy()
+            if A is not None:
+                ws.A = A.copy()
+            ws.eq = eq
         else:
             model = daqp.Model()
-            model.settings = settings
+            model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
             kw = {"primal_start": np.asarray(y0, dtype=float)} if (y0 is not None and active is None) else {}
-            flag, _ = model.setup(qp.H, qp.g, C, bu, bl, sense, **kw)
+            flag, _ = model.setup(H, qp.g, C, bu, bl, np.zeros(n + m, dtype=c_int) if sense is None else sense, **kw)
+            ws = _Workspace(model, (n, m), eq, H.copy(), C.copy(), settings)
+            warm = False
+        models.pop(key, None)
         if flag < 0:
-            self._models.pop(slot, None)
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"daqp setup failed: {exitflag_words(flag)}")
-        self._models[slot] = (model, (n, m), eq)
+        models[key] = ws  # the most recently used
         x, _, exitflag, info = model.solve()
+        iterations = int(info["iterations"])
+        if exitflag <= 0 and warm:  # from the working set of the last solve: try once from none
+            cold = np.zeros(n + m, dtype=c_int)
+            cold[eq] = _ACTIVE | _IMMUTABLE
+            if model.update(sense=cold) >= 0:
+                x, _, exitflag, info = model.solve()
+                iterations += int(info["iterations"])
         dt = time.perf_counter() - t0
         if exitflag > 0:
-            return QPResult(np.array(x), Status.OPTIMAL, int(info["iterations"]), dt)
-        self._models.pop(slot, None)  # do not warm start from a failed working set
+            return QPResult(x, Status.OPTIMAL, iterations, dt)
+        models.pop(key, None)  # do not warm start from a failed working set
         status = _EXITFLAGS.get(exitflag, Status.FAILED)
-        return QPResult(None, status, int(info["iterations"]), dt, f"daqp: {exitflag_words(exitflag)}")
+        return QPResult(None, status, iterations, dt, f"daqp: {exitflag_words(exitflag)}")

@@ -1,0 +1,524 @@
+"""Hot starts that skip the QPs: the lexicographic answer of a guessed active set, verified.
+
+With an active set guessed for every level (the previous answer's, :attr:`Solution.active_set`),
+the equality-constrained lexicographic problem has a closed form (as in LexLS): level by level,
+the rows held as equalities (equality rows, and inequality rows guessed at a bound, with that
+bound as target) are solved in weighted least squares over the null space of those of the
+levels above — one factorisation per level (Cholesky of the normal equations or QR when the
+reduced rows have full rank, SVD otherwise; dense LAPACK) — and the rest of each level is left
+free.  The factorisations depend on the matrices and the active set only (:class:`Structure`):
+a solver keeps the recent ones, and a hot start whose rows and active set repeat only
+re-solves the right-hand sides.
+
+That *candidate* is then verified against the real problem, level by level, with the same
+definitions as the QP path (:mod:`.lexicographic`, :mod:`.feasible_set`): at the candidate
+``x``, level ``k`` must be optimal over the set that keeps the levels above optimal, i.e. the
+KKT conditions of ``min sum w v(x)^2`` (the true violations, every row of the level) subject
+to the pinned rows of the levels above (equality rows and rows violated by more than
+``tol.pin``: free multipliers) and their retained rows (a sign at the bound they touch, zero
+strictly inside).  The multipliers are the least-squares ones, found by back substitution
+through the levels' factorisations (the candidate's own working rows; any other constraint
+gets zero; when dependent working rows leave the multipliers a choice, the smallest change
+that gives every retained row its sign is found by a small QP).  Stationarity is checked to
+``tol.rounding`` scaled by the magnitude of the level's gradient terms (``|H| |y| + |g|`` of
+its QP) and ``sqrt(n)``, the signs to ``tol.rounding (1 + max |multiplier|)``: the polish's
+tests (:mod:`.polish`).  A level that passes is exactly optimal (convexity); the answer is
+certified when all do.
+Otherwise the levels that passed are kept and the normal solve continues from the first that
+did not (:func:`.lexicographic.solve_lexicographic`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.task import violation
+from .backends.base import fingerprint
+from .level_qp import LevelRows
+from .qp import LOWER, UPPER
+from .tolerances import Tolerances
+
+
+#: The reduced rows of a level are factorised by Cholesky (normal equations) or QR when the
+#: pivots stay above this (relative to the largest), by SVD otherwise.
+_QR_RANK = 1e-6
+
+
+#: recent structures kept for reuse (:class:`Candidate`'s ``cache``)
+STRUCTURES_KEPT = 4
+
+
+class _Factor:
+    """What level ``j`` of the candidate left for the multipliers of the levels below: its
+    working rows and the factorisation of their reduced matrix ``D M_E Z``."""
+
+    __slots__ = ("E", "side", "ME", "Z", "simple", "P", "D", "cols", "gains", "_left_null", "DB")
+
+    def __init__(self, E, side, ME, Z) -> None:
+        self.E, self.side, self.ME, self.Z = E, side, ME, Z  # E: row indices; side: LOWER/UPPER/0 (equality)
+        self.simple = False
+        self.P = self.D = self.cols = self.gains = None  # P: pinv((D M_E Z)'), for the multipliers
+        self._left_null = None  # multipliers of the working rows that change nothing (dependent rows)
+        self.DB = None  # D M_E Z when its left null space is computed on demand
+
+    @property
+    def left_null(self) -> np.ndarray | None:
+        """``D`` times a basis of the left null space of ``D M_E Z`` (``None``: empty)."""
+        if self._left_null is None and self.DB is not None:
+            Q = np.linalg.qr(self.DB, mode="complete")[0]
+            self._left_null = self.D[:, None] * Q[:, self.DB.shape[1]:]
+            self.DB = None
+        return self._left_null
+
+    def has_left_null(self) -> bool:
+        return self._left_null is not None or self.DB is not None
+
+
+def _reduce(M: np.ndarray, Z) -> np.ndarray:
+    """``M Z`` for ``Z`` the identity (None), a column selection (int array) or a matrix."""
+    if Z is None:
+        return M
+    if Z.ndim == 1:
+        return M[:, Z]
+    return M @ Z
+
+
+def _project(g: np.ndarray, Z) -> np.ndarray:
+    """``Z' g``."""
+    if Z is None:
+        return g
+    if Z.ndim == 1:
+        return g[Z]
+    return Z.T @ g
+
+
+class Structure:
+    """The factorisation of the working rows of every level for given level matrices,
+    weights and working sets (which rows are held, at which bound): it depends on no
+    right-hand side, so a hot start whose matrices and active set repeat (a receding
+    horizon with time-invariant rows, an answer that did not change) reuses it and only
+    re-solves the triangular and orthogonal products."""
+
+    def __init__(self, levels: list[LevelRows], works: list, tol: Tolerances) -> None:
+        self.tol = tol
+        self.M = [rows.M.copy() for rows in levels]
+        self.w = [rows.w.copy() for rows in levels]
+        self.works = works
+        n = levels[0].M.shape[1] if levels else 0
+        Z = None  # identity
+        dof = n
+        factors: list[_Factor | None] = []
+        for rows, work in zip(levels, works):
+            if dof == 0 or work is None:
+                factors.append(None)
+                continue
+            E, side = work
+            ME = rows.M[E]
+            f = _Factor(E, side, ME, Z)
+            B = _reduce(ME, Z)
+            step = self._simple(f, B, Z, n) if (Z is None or Z.ndim == 1) else None
+            if step is None:  # general rows: weighted least squares (Cholesky, QR or SVD)
+                step = self._general(f, B, rows.w[E], Z, n)
+            Z, dof = step
+            factors.append(f)
+        self.factors = factors
+        offsets, blocks = [], []
+        at = 0
+        for f in factors:
+            offsets.append(at)
+            if f is not None:
+                blocks.append(f.ME)
+                at += f.E.size
+        self.offsets, self.m_work = offsets + [at], at
+        self.ME = np.vstack(blocks) if blocks else np.zeros((0, n))
+        self.null: dict[int, np.ndarray] = {}  # see Candidate._null_block
+        self.sign_models: dict[tuple, _SmallestFeasible] = {}
+        self._weights_ok: bool | None = None
+
+    def weights_ok(self, ratio: float) -> bool:
+        """Whether every level's effective row weights ``w |M_i|^2`` (all rows) span at most
+        ``ratio``: then no level needs a weight warning, whatever the answer."""
+        if self._weights_ok is None:
+            ok = True
+            for M, w in zip(self.M, self.w):
+                eff = w * np.einsum("ij,ij->i", M, M)
+                eff = eff[eff > 0]
+                ok = ok and (not eff.size or eff.max() <= ratio * eff.min())
+            self._weights_ok = ok
+        return self._weights_ok
+
+    def matches(self, levels: list[LevelRows], works: list) -> bool:
+        if len(levels) != len(self.M):
+            return False
+        for rows, M, w, work, mine in zip(levels, self.M, self.w, works, self.works):
+            if (work is None) != (mine is None) or M.shape != rows.M.shape:
+                return False
+            if work is not None and not (np.array_equal(work[0], mine[0]) and np.array_equal(work[1], mine[1])):
+                return False
+            if not (np.array_equal(rows.M, M) and np.array_equal(rows.w, w)):
+                return False
+        return True
+
+    def _simple(self, f: _Factor, B: np.ndarray, Z, n: int):
+        """Working rows of one non-zero each on distinct free columns (bounds at a bound):
+        they fix those columns.  ``None`` when the rows are not of that kind."""
+        nz = B != 0
+        if not (np.count_nonzero(nz, axis=1) == 1).all():
+            return None
+        pos = np.argmax(nz, axis=1)
+        if np.unique(pos).size != pos.size:
+            return None
+        f.simple, f.cols, f.gains = True, (pos if Z is None else Z[pos]), B[np.arange(pos.size), pos]
+        free = np.ones(n if Z is None else Z.size, dtype=bool)
+        free[pos] = False
+        Znew = np.flatnonzero(free) if Z is None else Z[free]
+        return Znew, Znew.size
+
+    def _general(self, f: _Factor, B: np.ndarray, w: np.ndarray, Z, n: int):
+        """Weighted least squares over the free directions, the least-norm step: by the
+        normal equations (Cholesky) or QR when the reduced rows have full column or row rank
+        (well conditioned), by SVD with the rank threshold of :meth:`FeasibleSet.pin`
+        otherwise.  Keeps ``P = pinv((D B)')`` for the multipliers,
+        the new null space and the left null space (dependent rows)."""
+        D = np.sqrt(w)
+        DB = B * D[:, None]
+        m, d = DB.shape
+        scale = max(1.0, float(np.max(np.linalg.norm(f.ME, axis=1) * D)))
+        P = N = left = None
+        if m >= d:  # as many rows as free directions or more: full column rank?
+            # the normal equations by Cholesky (backward stable for them: what the
+            # certificate tests is their residual), when the pivots show full rank
+            G = DB.T @ DB
+            try:
+                L = np.linalg.cholesky(G)
+            except np.linalg.LinAlgError:
+                L = None
+            if L is not None:
+                diag = np.diagonal(L)
+                if diag.size and diag.min() > _QR_RANK * max(scale, float(diag.max())):
+                    Linv = np.linalg.inv(L)
+                    P = DB @ (Linv.T @ Linv)  # D B (B'D'D B)^-1 = pinv((D B)')
+                    N = np.zeros((d, 0))
+                    if m > d:
+                        f.DB = DB  # its left null space, when the multipliers need it (see left_null)
+        else:  # fewer rows: full row rank?
+            Q, R = np.linalg.qr(DB.T, mode="complete")
+            diag = np.abs(np.diagonal(R))
+            if diag.size and diag.min() > _QR_RANK * max(scale, float(diag.max())):
+                P = np.linalg.solve(R[:m], Q[:, :m].T)  # R^-1 Q1'
+                N = Q[:, m:]
+        if P is None:
+            U, sv, Vt = np.linalg.svd(DB, full_matrices=True)
+            rank = int(np.sum(sv > self.tol.rank * scale))
+            P = U[:, :rank] @ (Vt[:rank] / sv[:rank, None])
+            N = Vt[rank:].T
+            left = U[:, rank:] if rank < m else None
+        f.P, f.D = P, D
+        if left is not None and left.shape[1]:
+            f._left_null = D[:, None] * left
+        if Z is None:
+            Znew = N
+        elif Z.ndim == 1:
+            Znew = np.zeros((n, N.shape[1]))
+            Znew[Z] = N
+        else:
+            Znew = Z @ N
+        return Znew, Znew.shape[1]
+
+
+def working_rows(rows: LevelRows, codes: np.ndarray):
+    """``(E, side)``: the rows of a level held as equalities for an active-set guess
+    (equality rows, side 0, and inequality rows guessed at a finite bound), or ``None``."""
+    lo, hi = rows.lo, rows.hi
+    eq = lo == hi
+    if eq.all():
+        return np.arange(lo.size), np.zeros(lo.size, dtype=np.int8)
+    c = codes[rows.origins] if codes.size else np.zeros(lo.size, dtype=np.int8)
+    at_lo = (c == LOWER) & ~eq & np.isfinite(lo)
+    at_hi = (c == UPPER) & ~eq & np.isfinite(hi) & ~at_lo
+    work = eq | at_lo | at_hi
+    if not work.any():
+        return None
+    E = np.flatnonzero(work)
+    return E, np.where(at_lo[E], LOWER, np.where(at_hi[E], UPPER, 0)).astype(np.int8)
+
+
+class Candidate:
+    """The candidate answer of an active-set guess (see the module docstring).  ``cache``:
+    a dict of recent :class:`Structure` objects to reuse (and extend), least recent first."""
+
+    def __init__(self, levels: list[LevelRows], x0: np.ndarray, codes: np.ndarray, tol: Tolerances,
+                 cache: list | None = None) -> None:
+        self.levels, self.tol = levels, tol
+        works = [working_rows(rows, codes) for rows in levels]
+        structure = key = None
+        if cache is not None:
+            key = tuple((rows.M.shape, fingerprint(rows.M), fingerprint(rows.w),
+                         None if work is None else (work[0].tobytes(), work[1].tobytes()))
+                        for rows, work in zip(levels, works))
+            structure = cache.get(key)
+            if structure is not None and not structure.matches(levels, works):
+                structure = None  # a fingerprint collision
+        if structure is None:
+            structure = Structure(levels, works, tol)
+        if cache is not None:
+            cache.pop(key, None)
+            cache[key] = structure
+            while len(cache) > STRUCTURES_KEPT:
+                del cache[next(iter(cache))]
+        self.structure = structure
+        self.factors = structure.factors
+        self.offsets, self.m_work, self.ME = structure.offsets, structure.m_work, structure.ME
+        n = x0.size
+        x = np.array(x0, dtype=float)
+        for rows, f in zip(levels, self.factors):
+            if f is None:
+                continue
+            E = f.E
+            b = np.where(f.side == UPPER, rows.hi[E], rows.lo[E])
+            resid = b - f.ME @ x
+            if f.simple:
+                x[f.cols] += resid / f.gains
+            elif f.P.shape[0]:
+                z = f.P.T @ (f.D * resid)
+                Z = f.Z
+                if Z is None:
+                    x += z
+                elif Z.ndim == 1:
+                    x[Z] += z
+                else:
+                    x += Z @ z
+        self.x = x
+
+    # -- the certificate ------------------------------------------------------------------
+    def _back_substitute(self, G: np.ndarray, below: int, nu: np.ndarray) -> None:
+        """The least-squares multipliers (into ``nu``, indexed like the stacked working rows)
+        of the working rows of levels ``< below`` for the gradient(s) ``G`` (a vector, or one
+        per column): level by level upwards, each level's from the part of ``G`` in its free
+        directions.  ``G`` is updated in place to the residual ``G + sum M_E' nu``."""
+        for j in range(below - 1, -1, -1):
+            f = self.factors[j]
+            if f is None:
+                continue
+            if f.simple:
+                part = -(G[f.cols].T / f.gains).T
+            elif f.P.shape[0]:
+                part = -(f.D * (f.P @ _project(G, f.Z)).T).T
+            else:
+                continue
+            G += f.ME.T @ part
+            nu[self.offsets[j]:self.offsets[j] + f.E.size] = part
+
+    def _classify(self, values, viols) -> None:
+        """Masks over the stacked working rows: ``free`` for pinned rows (equalities, rows
+        violated beyond ``tol.pin``), ``at_lo``/``at_hi`` for retained rows at the bound
+        they were guessed at, ``inside`` for the other retained rows."""
+        tol = self.tol
+        free, at_lo, at_hi = (np.zeros(self.m_work, dtype=bool) for _ in range(3))
+        for j, f in enumerate(self.factors):
+            if f is None:
+                continue
+            rows, sl = self.levels[j], slice(self.offsets[j], self.offsets[j] + f.E.size)
+            r, v = values[j][f.E], viols[j][f.E]
+            lo, hi = rows.lo[f.E], rows.hi[f.E]
+            fr = (f.side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
+            free[sl] = fr
+            with np.errstate(invalid="ignore"):
+                at_lo[sl] = ~fr & (f.side == LOWER) & (r <= lo + tol.rounding * (1.0 + np.abs(lo)))
+                at_hi[sl] = ~fr & (f.side == UPPER) & (r >= hi - tol.rounding * (1.0 + np.abs(hi)))
+        self.free, self.at_lo, self.at_hi = free, at_lo, at_hi
+        self.inside = (~free & ~at_lo & ~at_hi).astype(float)
+        self.wrong_sign = at_lo.astype(float) - at_hi  # nu * this > 0: the wrong sign
+
+    def certify(self) -> tuple[int, list[np.ndarray]]:
+        """``(k, values)``: the number of leading levels that are certified optimal at the
+        candidate, and each level's row values ``M x``."""
+        x = self.x
+        values = [rows.M @ x for rows in self.levels]
+        viols = [violation(r, rows.lo, rows.hi) for r, rows in zip(values, self.levels)]
+        self._classify(values, viols)
+        abs_x = np.abs(x)
+        for k, rows in enumerate(self.levels):
+            v = viols[k]
+            if not v.any():
+                continue  # every row holds: the level's optimum (zero) is attained
+            grad = rows.M.T @ (2.0 * rows.w * v)
+            absM = np.abs(rows.M)
+            mags = absM.T @ (2.0 * rows.w * (absM @ abs_x + np.abs(values[k] - v)))
+            # the grad + M_E' nu = 0 test (the polish's): rounding scaled by the gradient's
+            # terms (|H| |y| + |g| of the level QP) and sqrt(n), not by the multipliers
+            stat_tol = self.tol.rounding * (1.0 + float(mags.max(initial=0.0))) * np.sqrt(max(x.size, 1))
+            p = self.offsets[k]
+            nu = np.zeros(p)
+            g = grad.copy()
+            self._back_substitute(g, k, nu)
+            if float(np.abs(g).max(initial=0.0)) > stat_tol:
+                return k, values
+            if not self._signs_hold(nu, p):
+                nu = self._signed_multipliers(nu, k)
+                if nu is None:
+                    return k, values
+                if float(np.abs(grad + self.ME[:p].T @ nu).max(initial=0.0)) > stat_tol or not self._signs_hold(nu, p):
+                    return k, values
+        return len(self.levels), values
+
+    def _signs_hold(self, nu: np.ndarray, p: int) -> bool:
+        """Multipliers ``nu`` of the first ``p`` working rows: any for pinned rows, of the
+        right sign at the bound a retained row touches (``<= 0`` at a lower bound, ``>= 0``
+        at an upper one, as in the polish), zero strictly inside; to ``tol.rounding (1 +
+        max |nu|)``."""
+        if p == 0:
+            return True
+        a = np.abs(nu)
+        dual_tol = self.tol.rounding * (1.0 + float(a.max()))
+        return float((nu * self.wrong_sign[:p]).max()) <= dual_tol and float((a * self.inside[:p]).max()) <= dual_tol
+
+    def _null_block(self, j: int) -> np.ndarray:
+        """Multipliers that change nothing, one per column (over the stacked working rows),
+        from level ``j``'s dependent working rows (its left null space), with the
+        multipliers of the levels above that cancel what they leave (computed once)."""
+        block = self.structure.null.get(j)
+        if block is None:
+            f = self.factors[j]
+            L = f.left_null
+            block = np.zeros((self.m_work, L.shape[1]))
+            block[self.offsets[j]:self.offsets[j] + f.E.size] = L
+            self._back_substitute(f.ME.T @ L, j, block)
+            self.structure.null[j] = block
+        return block
+
+    def _signed_multipliers(self, nu: np.ndarray, k: int) -> np.ndarray | None:
+        """Other multipliers with the same stationarity residual, when the working rows are
+        dependent (the least-squares ones are then one choice among many): ``nu`` plus a
+        combination of the null multipliers of the levels above ``k``, the smallest that
+        gives every retained row its sign (a small QP, DAQP).  ``None`` when there is none."""
+        blocks = [self._null_block(j) for j in range(k) if self.factors[j] is not None and self.factors[j].has_left_null()]
+        if not blocks:
+            return None
+        p = self.offsets[k]
+        Np = np.hstack(blocks)[:p] if len(blocks) > 1 else blocks[0][:p]
+        fixed = ~self.free[:p]
+        if not fixed.any():
+            return None
+        margin = 0.25 * self.tol.rounding * (1.0 + float(np.abs(nu).max()))
+        lo = np.where(self.at_lo[:p], -np.inf, -margin)[fixed] - nu[fixed]
+        hi = np.where(self.at_hi[:p], np.inf, margin)[fixed] - nu[fixed]
+        key = (p, len(blocks), fixed.tobytes())
+        models = self.structure.sign_models  # levels with the same rows above share the QP's matrices
+        model = models.get(key)
+        if model is None:
+            model = models[key] = _SmallestFeasible(Np[fixed])
+        t = model.solve(lo, hi, margin)
+        return None if t is None else nu + Np @ t
+
+
+class _SmallestFeasible:
+    """The smallest ``t`` with ``lo <= A t <= hi`` (DAQP; ``H = I``), for one ``A`` and
+    bounds that change: the factorisation is kept."""
+
+    def __init__(self, A: np.ndarray) -> None:
+        self.A = np.ascontiguousarray(A)
+        self.model = None
+        self.tol = None
+
+    def solve(self, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray | None:
+        from ctypes import c_int
+
+        import daqp
+
+        bu, bl = np.minimum(np.maximum(hi, -1e30), 1e30), np.minimum(np.maximum(lo, -1e30), 1e30)
+        if self.model is None:
+            q = self.A.shape[1]
+            self.model = daqp.Model()
+            self.model.settings = {"primal_tol": max(tol, 1e-14), "eps_prox": 0.0}
+            flag, _ = self.model.setup(np.eye(q), np.zeros(q), self.A, bu, bl, np.zeros(bu.size, dtype=c_int))
+        else:
+            if tol != self.tol:
+                self.model.settings = {"primal_tol": max(tol, 1e-14)}
+            flag = self.model.update(bupper=bu, blower=bl)
+        self.tol = tol
+        if flag < 0:
+            self.model = None
+            return None
+        t, _, exitflag, _ = self.model.solve()
+        if exitflag <= 0:
+            self.model = None
+            return None
+        return t
+
+
+def hierarchical_guess(levels: list[LevelRows], n: int, tol: float = 1e-7, time_limit: float | None = None) -> np.ndarray | None:
+    """An active-set guess for a cold start: the rows at or beyond a bound (within ``tol``
+    relative) at the answer of DAQP's own hierarchical mode on the same levels (each level
+    soft, rows scaled by the square roots of their weights; ``time_limit`` in seconds).  That answer is approximate (its
+    levels are weighted least squares with finite weights); only its active set is used, and
+    :class:`Candidate` decides.  ``None`` when DAQP fails or has no hierarchical mode."""
+    from ctypes import c_int
+
+    import daqp
+
+    if not levels or not hasattr(daqp.Model, "soft_weights"):
+        return None
+    scale = [np.sqrt(rows.w) for rows in levels]
+    bounds = _as_simple_bounds(levels[0], n)
+    general = levels[1:] if bounds is not None else levels
+    gscale = scale[1:] if bounds is not None else scale
+    A = np.vstack([rows.M * d[:, None] for rows, d in zip(general, gscale)]) if general else np.zeros((0, n))
+    lo = np.concatenate([rows.lo * d for rows, d in zip(general, gscale)]) if general else np.zeros(0)
+    hi = np.concatenate([rows.hi * d for rows, d in zip(general, gscale)]) if general else np.zeros(0)
+    sizes = [rows.M.shape[0] for rows in general]
+    if bounds is not None:  # level 1 bounds every variable once: DAQP's simple bounds (far cheaper)
+        lb, ub, _ = bounds
+        lo, hi = np.concatenate([lb, lo]), np.concatenate([ub, hi])
+        sizes = [n] + sizes
+    bu, bl = np.minimum(hi, 1e30), np.maximum(lo, -1e30)
+    breaks = np.cumsum(sizes).astype(np.intc)
+    sense = np.zeros(bu.size, dtype=c_int)
+    try:
+        model = daqp.Model()
+        model.settings = {"iter_limit": 50 * (bu.size + n), "time_limit": float(time_limit or 0.0)}
+        flag, _ = model.setup(np.eye(n), np.zeros(n), np.ascontiguousarray(A), bu, bl, sense, break_points=breaks)
+        if flag < 0:
+            return None
+        rho = np.full(bu.size, model.settings["rho_soft"])
+        model.soft_weights(rho_l=rho, rho_u=rho)
+        model.update(sense=sense)
+        x, _, exitflag, _ = model.solve()
+    except (RuntimeError, ValueError, TypeError):
+        return None
+    if exitflag <= 0 or not np.all(np.isfinite(x)):
+        return None
+    if bounds is not None:  # back to the rows of level 1 (in their order), then the others
+        _, _, perm = bounds
+        first = levels[0]
+        A = np.vstack([first.M * scale[0][:, None], A])
+        lo = np.concatenate([first.lo * scale[0], lo[n:]])
+        hi = np.concatenate([first.hi * scale[0], hi[n:]])
+    r = A @ x
+    codes = np.zeros(bu.size, dtype=np.int8)
+    with np.errstate(invalid="ignore"):
+        codes[np.isfinite(lo) & (r <= lo + tol * (1.0 + np.abs(lo)))] = LOWER
+        codes[(codes == 0) & np.isfinite(hi) & (r >= hi - tol * (1.0 + np.abs(hi)))] = UPPER
+    return codes
+
+
+def _as_simple_bounds(rows: LevelRows, n: int):
+    """``(lb, ub, perm)`` when the level bounds every variable by exactly one row of one
+    non-zero (row ``perm[j]`` bounds variable ``j``), else ``None``."""
+    M = rows.M
+    if M.shape[0] != n:
+        return None
+    nz = M != 0
+    if not (np.count_nonzero(nz, axis=1) == 1).all():
+        return None
+    cols = np.argmax(nz, axis=1)
+    if np.unique(cols).size != n:
+        return None
+    g = M[np.arange(n), cols]
+    perm = np.empty(n, dtype=int)
+    perm[cols] = np.arange(n)
+    gp = g[perm]
+    lo, hi = rows.lo[perm], rows.hi[perm]
+    lb = np.where(gp > 0, lo, hi) / gp
+    ub = np.where(gp > 0, hi, lo) / gp
+    return lb, ub, perm
