@@ -162,6 +162,7 @@ class _BoundsPattern:
             self.perm = np.empty(n, dtype=int)
             self.perm[self.cols] = self.rows
         self.gains2 = self.gains ** 2  # |row|^2 of a row of one non-zero
+        self.gain_max = float(np.max(np.abs(self.gains), initial=0.0))
 
     def matches(self, M: np.ndarray) -> bool:
         return M.shape == self.M.shape and np.array_equal(M, self.M)
@@ -299,12 +300,15 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         return None
     y = res.y
     x = x0 + y
-    if max(float(np.max(lb - x)), float(np.max(x - ub))) > tol.rounding * (1.0 + float(np.max(np.abs(y)))):
+    outside = max(float(np.max(lb - x)), float(np.max(x - ub)))
+    if outside > tol.rounding * (1.0 + float(np.max(np.abs(y)))):
         return None  # a vertex outside the bounds by more than rounding: the general route polishes it
-    r1 = M1 @ x
-    v1 = violation(r1, lo1, hi1)
-    if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
-        return None
+    r1 = None
+    if outside * pattern.gain_max > tol.rounding:  # (else every row g x holds to rounding (1 + |r|))
+        r1 = M1 @ x
+        v1 = violation(r1, lo1, hi1)
+        if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
+            return None
     out.x = x
     eff = w1[pattern.rows] * pattern.gains2
     weights_ok = squares.weights_ok and (not eff.size or eff.max() <= tol.weight_ratio * eff.min())

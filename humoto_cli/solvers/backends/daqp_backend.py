@@ -27,6 +27,7 @@ _WORDS = {
 _DAQP_INF = 1e30
 _VOID_LOW, _VOID_HIGH = np.array([-np.inf]), np.array([np.inf])
 _VOID_CODE = np.zeros(1, dtype=np.int8)
+_VOID_ROWS: dict[int, np.ndarray] = {}
 
 
 def exitflag_words(flag: int) -> str:
@@ -70,7 +71,10 @@ class DaqpBackend(Backend):
         n, m = qp.n, qp.m
         C, l, u = qp.C, qp.l, qp.u
         if m == 0:  # daqp 0.11 cannot update an empty A in place: keep one void row 0 y in R
-            C, l, u = np.zeros((1, n)), _VOID_LOW, _VOID_HIGH
+            C = _VOID_ROWS.get(n)
+            if C is None:
+                C = _VOID_ROWS[n] = np.zeros((1, n))  # (never written: compared by identity)
+            l, u = _VOID_LOW, _VOID_HIGH
             active = None if active is None else (_VOID_CODE, active[1])
             m = 1
         bu = np.concatenate([qp.ub, u])
@@ -112,7 +116,7 @@ class DaqpBackend(Backend):
                 model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
                 ws.settings = settings
             new_H = ws.H is None
-            A = None if _same(C, ws.A) else C
+            A = None if (C is ws.A or _same(C, ws.A)) else C
             if sense is None and ws.eq.any():
                 sense = np.zeros(n + m, dtype=c_int)  # equalities gone: clear their bits
             elif sense is not None and active is None and np.array_equal(ws.eq, eq):
@@ -122,14 +126,14 @@ class DaqpBackend(Backend):
             if new_H:
                 ws.H = H.copy()
             if A is not None:
-                ws.A = A.copy()
+                ws.A = A if A is _VOID_ROWS.get(n) else A.copy()
             ws.eq = eq
         else:
             model = daqp.Model()
             model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
             kw = {"primal_start": np.asarray(y0, dtype=float)} if (y0 is not None and active is None) else {}
             flag, _ = model.setup(H, qp.g, C, bu, bl, np.zeros(n + m, dtype=c_int) if sense is None else sense, **kw)
-            ws = _Workspace(model, (n, m), eq, H.copy(), C.copy(), settings)
+            ws = _Workspace(model, (n, m), eq, H.copy(), C if C is _VOID_ROWS.get(n) else C.copy(), settings)
             warm = False
         models.pop(key, None)
         if flag < 0:
