@@ -236,3 +236,14 @@ def test_the_lazy_fields_of_a_solution_are_those_computed_eagerly():
     s.active_set = {"box": []}  # still assignable
     assert s.active_set == {"box": []}
     assert s.to_json()["status"] == "optimal"
+
+
+def test_active_codes_are_the_active_set_and_work_as_a_guess():
+    h = whole_body(60, (20, 66), 1)
+    s = Solver().solve(h)
+    table = {Activation.LOWER: -1, Activation.INACTIVE: 0, Activation.UPPER: 1, Activation.EQUALITY: 2}
+    assert {k: [table[a] for a in v] for k, v in s.active_set.items()} == {k: v.tolist() for k, v in s.active_codes.items()}
+    by_list = Solver().solve(h, guess=s.chi, active_set_guess=s.active_set)
+    by_codes = Solver().solve(h, guess=s.chi, active_set_guess=s.active_codes)
+    assert by_codes.status == by_list.status == Status.OPTIMAL and by_codes.iterations == by_list.iterations == 0
+    np.testing.assert_array_equal(by_codes.chi, by_list.chi)

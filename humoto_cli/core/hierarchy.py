@@ -123,6 +123,23 @@ class LevelResult:
 _ACTIVATIONS = (Activation.INACTIVE, Activation.LOWER, Activation.UPPER, Activation.EQUALITY)
 
 
+#: Activation codes of :attr:`Solution.active_codes` (and accepted in an active-set guess):
+#: the solvers' QP convention
+CODE_LOWER, CODE_INACTIVE, CODE_UPPER, CODE_EQUALITY = -1, 0, 1, 2
+
+
+def level_codes(level: Level, r: np.ndarray, tol: float) -> np.ndarray:
+    """The activation codes (``CODE_*``) of the rows of ``level`` at row values ``r``."""
+    _, lo, hi, _ = level.stacked
+    eq = lo == hi
+    if eq.all():
+        return np.full(lo.size, CODE_EQUALITY, dtype=np.int8)
+    with np.errstate(invalid="ignore"):
+        at_lo = np.isfinite(lo) & (r <= lo + tol * (1 + np.abs(lo)))
+        at_hi = np.isfinite(hi) & (r >= hi - tol * (1 + np.abs(hi)))
+    return np.where(eq, CODE_EQUALITY, np.where(at_lo, CODE_LOWER, np.where(at_hi, CODE_UPPER, CODE_INACTIVE))).astype(np.int8)
+
+
 def level_activations(level: Level, r: np.ndarray, tol: float, out: ActiveSet) -> None:
     """The activation of the rows of ``level`` at row values ``r = M chi`` into ``out`` (see
     :meth:`Hierarchy.active_set`)."""
@@ -158,7 +175,7 @@ class Solution:
 
     __slots__ = ("chi", "status", "method", "backend", "time_s", "backend_time_s", "iterations", "message",
                  "uncertified_reason", "widening", "warnings", "_levels", "_active_set", "_variables",
-                 "_objectives", "_hierarchy", "_active_tol", "_values")
+                 "_objectives", "_hierarchy", "_active_tol", "_values", "_codes")
 
     def __init__(self, chi: np.ndarray, status: Status, levels: list[LevelResult] | None = None,
                  active_set: ActiveSet | None = None, variables: dict[str, np.ndarray] | None = None,
@@ -177,7 +194,7 @@ class Solution:
         self.widening = widening
         self.warnings = [] if warnings is None else warnings
         self._levels, self._active_set, self._variables = levels, active_set, variables
-        self._objectives = None
+        self._objectives = self._codes = None
         self._hierarchy, self._active_tol, self._values = None, 0.0, None
 
     def __repr__(self) -> str:
@@ -238,6 +255,25 @@ class Solution:
     @active_set.setter
     def active_set(self, value: ActiveSet) -> None:
         self._active_set = value
+
+    @property
+    def active_codes(self) -> dict[str, np.ndarray]:
+        """:attr:`active_set` as integer codes, task name -> one ``int8`` per row
+        (``CODE_LOWER`` -1, ``CODE_INACTIVE`` 0, ``CODE_UPPER`` 1, ``CODE_EQUALITY`` 2):
+        cheaper to keep, shift and pass back as ``active_set_guess`` (which takes either)."""
+        if self._codes is None:
+            out: dict[str, np.ndarray] = {}
+            if self._hierarchy is not None:
+                for k, lv in enumerate(self._hierarchy.levels):
+                    codes = level_codes(lv, self._row_values(k), self._active_tol)
+                    for e, rows in lv.task_slices:
+                        out[e.task.name] = codes[rows]
+            elif self._active_set is not None:
+                table = {Activation.LOWER: CODE_LOWER, Activation.UPPER: CODE_UPPER, Activation.EQUALITY: CODE_EQUALITY}
+                out = {name: np.array([table.get(a, CODE_INACTIVE) for a in acts], dtype=np.int8)
+                       for name, acts in self._active_set.items()}
+            self._codes = out
+        return self._codes
 
     @property
     def variables(self) -> dict[str, np.ndarray]:

@@ -174,7 +174,8 @@ def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: in
 def guess_codes(hierarchy: Hierarchy, guess: ActiveSet | None) -> np.ndarray | None:
     """A per-task active-set guess as activation codes of the hierarchy's stacked rows (rows
     a task's guess does not cover are inactive; so are equality rows, whose guess is never
-    used: they are always held)."""
+    used: they are always held).  A task's guess is a sequence of :class:`Activation` (or
+    their strings), or an integer array of codes (:attr:`Solution.active_codes`)."""
     if guess is None:
         return None
     parts = []
@@ -191,6 +192,13 @@ def guess_codes(hierarchy: Hierarchy, guess: ActiveSet | None) -> np.ndarray | N
                 parts.append(np.zeros(m, dtype=np.int8))
                 continue
             acts = acts[:m]
+            if isinstance(acts, np.ndarray) and acts.dtype.kind in "iu":  # Solution.active_codes
+                codes = acts.astype(np.int8)
+                codes[(codes < LOWER) | (codes > EQUALITY)] = 0
+                if codes.size < m:
+                    codes = np.concatenate([codes, np.zeros(m - codes.size, dtype=np.int8)])
+                parts.append(codes)
+                continue
             try:
                 codes = np.fromiter(map(lookup, acts), dtype=np.int8, count=len(acts))
             except (KeyError, TypeError):  # something else than an activation: inactive
