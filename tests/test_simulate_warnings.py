@@ -13,9 +13,12 @@ def test_a_clean_walk_has_no_warnings():
 
 
 def test_weights_beyond_double_precision_are_said_and_an_uncertified_step_stops_the_run():
-    """At N = 64 the condensed rows of the CoM velocity span ~1e19 in weight (cosh of ωT·N):
-    the solves warn, and the first step without a KKT certificate ends the run."""
-    r = hmt("simulate", "wpg04/walk_forward", "--set", "controller.horizon.N=64", "--json")
+    """At N = 64 the condensed rows of the CoM velocity span ~1e19 in weight (cosh of ωT·N)
+    in the CoP parametrisation (kept here; ``auto`` solves this horizon in the DCM's, where it
+    is certified: test_dcm_parametrisation): the solves warn, and the first step without a
+    KKT certificate ends the run."""
+    r = hmt("simulate", "wpg04/walk_forward", "--set", "controller.horizon.N=64", "--set",
+            "controller.model.parametrisation=cop", "--json")
     summary = json.loads(r.stdout)
     assert summary["warnings"]["steps"] >= 1 and "beyond the 1e+12 that double precision resolves" in summary["warnings"]["first"][0]
     assert "warning:" in r.stderr

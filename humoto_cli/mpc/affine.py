@@ -24,6 +24,9 @@ INTERVAL = "interval"
 STEP = "step"
 #: rows that do not move
 FIXED = "fixed"
+#: as :data:`INTERVAL`, but the period that enters at the end repeats the last one (a
+#: state-like variable, the walking MPC's DCM: :mod:`humoto_cli.families.walking.dcm`)
+INTERVAL_HOLD = "interval_hold"
 
 
 @dataclass(frozen=True)
@@ -39,7 +42,7 @@ class Layout:
     components: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if self.kind not in (INTERVAL, STEP, FIXED):
+        if self.kind not in (INTERVAL, STEP, FIXED, INTERVAL_HOLD):
             raise ValueError(f"unknown layout kind {self.kind!r}")
         if self.components and len(self.components) != self.width:
             raise ValueError(f"{len(self.components)} component names for {self.width} rows per period")
@@ -71,12 +74,13 @@ def shift_rows(old: np.ndarray, layout: Layout, size: int, fill=0.0) -> np.ndarr
     * :data:`STEP`: when there are fewer rows than before the first period was consumed and is
       dropped; the rest is kept in place, cut to ``size`` or padded with ``fill`` at the end;
     * :data:`FIXED`: kept in place (padded with ``fill``) unless there are fewer rows now,
-      when nothing is known of them (all ``fill``).
+      when nothing is known of them (all ``fill``);
+    * :data:`INTERVAL_HOLD`: as :data:`INTERVAL`, the tail a copy of the last period.
     """
     old = np.asarray(old)
     out = np.empty(size, dtype=old.dtype)
     out.fill(fill)  # (np.full would turn a str-enum fill of an object array into a string)
-    if layout.kind == INTERVAL:
+    if layout.kind in (INTERVAL, INTERVAL_HOLD):
         kept = old[layout.width:]
     elif layout.kind == STEP:
         kept = old[layout.width:] if size < old.size else old
@@ -84,6 +88,8 @@ def shift_rows(old: np.ndarray, layout: Layout, size: int, fill=0.0) -> np.ndarr
         kept = old if old.size <= size else old[:0]
     k = min(size, kept.size)
     out[:k] = kept[:k]
+    if layout.kind == INTERVAL_HOLD and k < size and old.size >= layout.width:
+        out[k:] = np.resize(old[-layout.width:], size - k)
     return out
 
 

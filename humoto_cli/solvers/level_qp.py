@@ -156,6 +156,18 @@ def active_guess(origins: Origins, lb_origins: Origins, ub_origins: Origins, gue
     return codes(origins), np.where(lo, LOWER, np.where(hi, UPPER, 0)).astype(np.int8)
 
 
+def _hard_rows(rows: LevelRows) -> bool:
+    """Whether a level is inequality rows, besides equality rows that each fix one variable
+    (the walking MPC's fixed footsteps beside its CoP rows in the DCM parametrisation): such
+    equalities hold unless two fix one variable differently (then the feasibility QP fails and
+    the slack formulation decides), so the level is tried as a feasibility problem first."""
+    ineq = rows.lo < rows.hi
+    if ineq.all():
+        return True
+    eq = rows.lo == rows.hi
+    return bool(ineq.any() and np.all(ineq | eq) and np.all(np.count_nonzero(rows.M[eq], axis=1) == 1))
+
+
 def _needs_regularisation(H: np.ndarray, d: int, singular: float) -> bool:
     """Whether the ``z`` block of ``H`` is singular to rounding (a Cholesky pivot squared
     below ``singular`` times the largest diagonal).  Ill-conditioned but regular blocks — a weight of 1e-6
@@ -204,7 +216,8 @@ def solve_level(
 ) -> LevelOutcome:
     """Solve the level QP and return the new point ``x = x* + Z z`` (not yet adopted).
 
-    A level of inequality rows only is first tried as a feasibility problem (see
+    A level of inequality rows only (and rows fixing one variable each) is first tried as a
+    feasibility problem (see
     :func:`build_feasibility_qp`); the slack formulation is used when its rows cannot all hold.
     When the backend reports the (feasible by construction) QP infeasible or fails, the
     level is solved again with a larger proximal weight and, last (unless ``widen`` is
@@ -214,7 +227,7 @@ def solve_level(
     attempt (``max_iterations`` only when the cap is the backend's own, not the caller's).
     An answer whose polish finds no certificate is returned with ``certified`` false."""
     iterations, backend_time = 0, 0.0
-    if np.all(rows.lo < rows.hi) and fs.dof > 0:
+    if fs.dof > 0 and _hard_rows(rows):
         # inequality rows only: if they can all hold, the optimum (zero) is any point where
         # they do; the nearest one is found without slacks and is exact by construction.  The
         # active-set guess (rows active at the previous *optimum*) is not passed: the nearest

@@ -154,7 +154,7 @@ def _config(c: MpcSpec, doc: Document, robot: RobotSpec) -> WalkingConfig:
                             f.foot_length, f.foot_width),
         timing=timing, N=h.N, T_ms=T, Ts_ms=Ts, Ttds_ms=Ttds, yaw_increment=g.yaw_increment,
         step_height=g.step_height, gravity=c.model.gravity, mass=robot.mass, wrench=c.model.wrench,
-        prediction=c.model.prediction, object_offset=c.model.object_offset)
+        prediction=c.model.prediction, object_offset=c.model.object_offset, parametrisation=c.model.parametrisation)
 
 
 def _probe(s: WalkingScenario) -> None:

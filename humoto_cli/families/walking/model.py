@@ -92,6 +92,7 @@ class WalkingConfig:
     prediction: str = "constant"  # | "linear"
     object_offset: str = "constant"  # | "predicted_com"
     environment: Environment = field(default_factory=Environment)
+    parametrisation: str = "cop"  # WPG v.04: the solver's variables, cop | dcm | auto (:mod:`.dcm`)
 
 
 @dataclass(frozen=True)
@@ -183,6 +184,8 @@ class WalkingModel:
         return None if preview is None else self._condense(preview)
 
     def record(self, step: WalkingStep, solution: Solution) -> StepRecord:
+        if hasattr(step, "spec_record"):  # solved in the DCM (.dcm): recorded in the spec's variables
+            return step.spec_record(self, solution)
         return StepRecord(self.k, self.t, self.state, self.cop.copy(), self._support_now(step.preview), None, solution, step)
 
     def advance(self, record: StepRecord, command: dict | None = None, forcing: tuple[Forcing, ...] = ()) -> None:
@@ -370,4 +373,7 @@ class WrenchWalkingModel(WalkingModel):
 def make_model(config: WalkingConfig, control: str, initial: WalkingState,
                references: Callable[[float], WalkReferences]) -> WalkingModel:
     """The model of ``model.control``: ``cop_position`` (WPG v.04) or ``com_jerk`` (WPG v.03)."""
+    if control != "com_jerk" and config.parametrisation != "cop":
+        from .dcm import dcm_model  # (imports this module)
+        return dcm_model(config, initial, references)
     return (WrenchWalkingModel if control == "com_jerk" else WalkingModel)(config, initial, references)

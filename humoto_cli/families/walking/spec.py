@@ -99,6 +99,15 @@ class PointMassModelSpec(Strict):
     object_offset: Literal["constant", "predicted_com"] = Field(
         "constant", description="com_jerk, a carried object: its offset from the CoM held constant (3.46), or the object "
         "moving at the reference velocity and the offset following the predicted CoM (3.47-3.49)")
+    parametrisation: Literal["auto", "cop", "dcm"] = Field(
+        "auto", description="cop_position: the solver's variables, the same optimum either way: cop (the CoP, 2.18), dcm (the "
+        "divergent component of motion, well conditioned at long horizons), auto (dcm when e^(2 omega N T) > 1e8)")
+
+    @model_validator(mode="after")
+    def _parametrised(self) -> PointMassModelSpec:
+        if self.parametrisation == "dcm" and self.control != "cop_position":
+            raise ValueError("parametrisation dcm needs control cop_position")
+        return self
 
 
 Stance = Literal["ds", "lss", "rss"]

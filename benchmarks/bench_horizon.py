@@ -1,0 +1,131 @@
+"""Long horizons (issue 13, item 4): the walking MPC's step at N = 16 .. 64, all in this run.
+
+For each N, ``wpg04/walk_forward`` with ``controller.horizon.N=N`` as shipped
+(``model.parametrisation: auto``: the CoP as the solver's variables at short horizons, the DCM
+beyond ``e^{2 ω N T} > 1e8``, :mod:`humoto_cli.families.walking.dcm`), and with
+``--compare`` also forced into each parametrisation:
+
+* the step (form + hierarchy + hot start + solve + record + advance): per control step the
+  minimum over ``--repeat`` runs (after a warm-up run; the configurations in turn, round by
+  round, so that a busy machine slows all alike), then the median over the steps, and its
+  ratio to N = 16 of the same parametrisation;
+* how the solves ended: steps certified (``optimal``) / all, steps with warnings (weights
+  beyond double precision, retries "solved afresh"), backend iterations per step;
+* the conditioning of the objective level at every step of the run: the span of its
+  effective row weights ``w |row|²`` (what the solvers warn about beyond 1e12) and ``κ(H)``
+  (:func:`humoto_cli.sim.conditioning.condition_numbers`), the largest over the steps, in
+  the solver's variables and, for the same states, in the CoP's (the DCM runs' records carry
+  the step in the spec's variables).
+
+Run (BLAS pinned, as the loop does):
+``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/bench_horizon.py [--repeat 7] [--compare]``
+(``--compare`` adds each parametrisation forced; the CoP's beyond N = 40 timed in one run
+after its warm-up: several minutes at N = 64, where its steps take seconds).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from humoto_cli.core.hierarchy import Status
+from humoto_cli.families import load_scenario
+from humoto_cli.paths import specs_dir
+from humoto_cli.sim.conditioning import condition_numbers
+from humoto_cli.sim.loop import Collect, run
+
+HORIZONS = (16, 24, 32, 48, 64)
+
+
+def weight_span(hierarchy) -> float:
+    M, _, _, w = hierarchy.levels[-1].stacked
+    eff = w * np.einsum("ij,ij->i", M, M)
+    eff = eff[eff > 0]
+    return float(eff.max() / eff.min())
+
+
+def load(N: int, parametrisation: str):
+    overrides = [f"controller.horizon.N={N}", f"controller.model.parametrisation={parametrisation}"]
+    return load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml", overrides)
+
+
+def once(s) -> tuple[list[float], list]:
+    keep = Collect()
+    run(s, [keep])
+    return [r.step_s for r in keep.records], keep.records
+
+
+def summary(N: int, parametrisation: str, s, runs: list[list[float]], records: list) -> dict:
+    """The row of one configuration: ``runs`` its per-step times of every timed run."""
+    solved_in = "dcm" if type(s.model()).__name__ == "DcmWalkingModel" else "cop"
+    steps = np.min(np.array(runs), axis=0)
+    own = [(weight_span(r.hierarchy), condition_numbers(r.hierarchy)[0]) for r in records]
+    if solved_in == "dcm":  # the same states in the CoP's variables
+        cop = [s.program.hierarchy(r.program_step)[0] for r in records]
+        cop = [(weight_span(h), condition_numbers(h)[0]) for h in cop]
+    else:
+        cop = own
+    return {"N": N, "asked": parametrisation, "solved_in": solved_in, "steps": len(records),
+            "median": float(np.median(steps)), "max": float(np.max(steps)), "runs": len(runs),
+            "certified": sum(r.solution.status is Status.OPTIMAL for r in records),
+            "warned": sum(bool(r.solution.warnings) for r in records),
+            "afresh": sum(any("solved afresh" in w for w in r.solution.warnings) for r in records),
+            "iterations": float(np.mean([r.solution.iterations for r in records])),
+            "span": max(o[0] for o in own), "kappa": max(o[1] for o in own),
+            "cop_span": max(c[0] for c in cop), "cop_kappa": max(c[1] for c in cop)}
+
+
+def measure(configs: list[tuple[int, str]], repeat: int) -> list[dict]:
+    """Every configuration run once as a warm-up, then ``repeat`` rounds of each in turn (so
+    that a busy machine slows all alike); per step the minimum over the rounds."""
+    scenarios = {c: load(*c) for c in configs}
+    runs: dict = {c: [] for c in configs}
+    records: dict = {}
+    for c in configs:
+        _, records[c] = once(scenarios[c])
+    for _ in range(repeat):
+        for c in configs:
+            times, records[c] = once(scenarios[c])
+            runs[c].append(times)
+    return [summary(*c, scenarios[c], runs[c], records[c]) for c in configs]
+
+
+def table(rows: list[dict]) -> None:
+    print("| N | parametrisation | steps | step median (ms) | / N = 16 | step max (ms) | certified | warned | solved afresh "
+          "| iterations | weight span | κ(H) | CoP's weight span | CoP's κ(H) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    base = {}
+    for r in rows:
+        base.setdefault(r["asked"], r["median"])
+        label = r["asked"] if r["asked"] == r["solved_in"] else f"{r['asked']} -> {r['solved_in']}"
+        print(f"| {r['N']} | {label} | {r['steps']} | {r['median'] * 1e3:.3f} | {r['median'] / base[r['asked']]:.2f} "
+              f"| {r['max'] * 1e3:.2f} | {r['certified']}/{r['steps']} | {r['warned']} | {r['afresh']} | {r['iterations']:.1f} "
+              f"| {r['span']:.1e} | {r['kappa']:.1e} | {r['cop_span']:.1e} | {r['cop_kappa']:.1e} |", flush=True)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--compare", action="store_true", help="also each parametrisation forced (the CoP's once)")
+    ap.add_argument("--horizons", type=lambda v: tuple(int(x) for x in v.split(",")), default=HORIZONS)
+    args = ap.parse_args()
+    print(f"## wpg04/walk_forward at long horizons (per step the minimum over {args.repeat} runs, then the median)\n")
+    configs = [(N, "auto") for N in args.horizons]
+    if args.compare:
+        configs += [(N, "dcm") for N in args.horizons] + [(N, "cop") for N in args.horizons if N <= 40]
+    rows = measure(configs, args.repeat)
+    if args.compare:  # the CoP beyond N = 40: seconds per step, timed once after its warm-up
+        rows += measure([(N, "cop") for N in args.horizons if N > 40], 1)
+    table(rows)
+    auto = [r for r in rows if r["asked"] == "auto"]
+    first, last = auto[0], auto[-1]
+    growth = (last["median"] / first["median"]) / (last["N"] / first["N"])
+    certified, steps = sum(r["certified"] for r in auto), sum(r["steps"] for r in auto)
+    print(f"\nauto: N = {last['N']} costs {last['median'] / first['median']:.2f}x the step of N = {first['N']} "
+          f"({growth:.2f} of linear growth); {certified}/{steps} steps certified, "
+          f"{sum(r['afresh'] for r in auto)} solved afresh")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,333 @@
+"""WPG v.04 solved in a well-conditioned parametrisation for long horizons: the divergent
+component of motion (DCM) instead of the CoP as the solver's variables.
+
+Why.  With the CoP as control the point mass has the unstable mode ``e^{ω t}``
+(``ω = sqrt(g / c^z)`` ≈ 3.47/s for HRP-2): the condensed rows of the CoM (2.18) hold
+``e^{ω (t_k - t_j)}``, and ``H = Σ g² Mᵀ M`` of the objective level spans about
+``e^{2 ω N T}`` (N = 64, T = 0.1 s: ~1e19), beyond double precision: the level's answer carries
+no certificate.  Only a change of the variables removes that (scaling the objective's rows
+would change the weights, i.e. the problem); this one is affine and bijective, so the optimum
+is the same point, mapped back to the CoP after the solve (the spec's variables, the log and
+every expression of the record stay those of :mod:`.walking_mpc`).
+
+The model (manual Part II 1.17-1.27, per axis).  Within interval ``k`` (length ``T_k``) the CoP
+moves linearly from ``z_k`` to ``z_{k+1}`` (1.18-1.19: constant CoP velocity), and
+``c̈ = ω² (c - z)``.  With ``ξ = c + ċ/ω`` (the DCM, ``ξ' = ω (ξ - z)``) and ``η = c - ċ/ω``
+(``η' = -ω (η - z)``), integrating a linear CoP over the interval gives (``e_k = e^{ω T_k}``,
+``a_k = (e_k - 1) / (ω T_k)``; ``η`` with ``ω -> -ω``: ``f_k = e^{-ω T_k}``,
+``a'_k = (1 - f_k) / (ω T_k)``)::
+
+    ξ_{k+1} = e_k ξ_k - (e_k - a_k) z_k - (a_k - 1) z_{k+1}
+    η_{k+1} = f_k η_k - (f_k - a'_k) z_k - (a'_k - 1) z_{k+1}
+
+(the manual derives no DCM; this follows from ``c̈ = ω² (c - z)``, i.e. (1.11) with
+(1.13), and the linear CoP of (1.18)-(1.19); it is checked against the matrices of
+:func:`.point_mass.cop_position_axis`, which follow the Maxima listing 1.2 where the printed
+(1.25)-(1.26) have typos, to rounding in the tests).  The relation
+``z_k = (e ξ_k - ξ_{k+1}) / (e - 1)`` holds for a CoP held *constant* over each interval; it
+is not this model's: here ``ξ_{k+1}`` depends on two CoPs, and with ``ξ`` as the variables the
+CoP follows from ``z_{k+1} = (e ξ_k - ξ_{k+1} - (e - a) z_k) / (a - 1)``, a recursion with
+factor ``-(e - a) / (a - 1) ≈ -(1 + ω T / 3)``: the CoP rows would again grow exponentially,
+``e^{ω N T / 3}``.  The variables here are instead ::
+
+    d_k = (e_k ξ_k - (e_k - a_k) z_k) / a_k         (k = 0 .. N; d_0 known from ĉ_0)
+
+which by the first relation is also ``(ξ_{k+1} + (a_k - 1) z_{k+1}) / a_k``, a weighted mean of
+the DCM and the CoP at the interval's end (at rest, ``c = z``, ``d = c``: a position).  For
+``d_N`` the interval after the horizon is taken to be as long as its last one.  Eliminating
+``ξ`` gives the CoP of every interval end from two neighbouring variables (bidiagonal)::
+
+    z_{k+1} = (e_{k+1} a_k d_k - a_{k+1} d_{k+1}) / (e_{k+1} a_k - a_{k+1})   (k = 0 .. N-1)
+    ξ_{k+1} = a_k d_k - (a_k - 1) z_{k+1}
+
+and ``η`` follows the CoP stably (``f_k < 1``).  So ``c = (ξ + η) / 2``, ``ċ = ω (ξ - η) / 2``,
+``c̈ = ω² (c - z)`` and ``ż_k = (z_{k+1} - z_k) / T_k`` have bounded coefficients in ``d``
+(the CoP's are ``e / (e - 1)`` ≈ 3.4 and ``1 / (e - 1)`` ≈ 2.4 at ``T`` = 0.1 s), and the
+objective's Hessian stays well conditioned at any ``N`` (``ċ`` ≈ ``ω d / 2`` when the CoP is
+still: every direction of ``d`` costs).  The price: the CoP of each interval in its support
+frame, ``Z_k = R_kᵀ (z_k - p̂_k)`` (2.7), is no longer a variable but a general row of
+``d_{k-1}, d_k`` and the footsteps before it, so the CoP bounds are general inequality rows
+(footsteps stay simple bounds).  Decision vector of the solver: ``[D; P]``, ``D`` the ``d_k``
+(world, [x, y] per interval end, shifted by one interval by a hot start like the CoP), ``P``
+the footsteps as in (2.18).
+
+``model.parametrisation`` chooses: ``cop`` (the manual's (2.18)), ``dcm`` (this module), or
+``auto`` (the default): ``dcm`` when the horizon is so long that the CoP parametrisation's
+weights would span more than :data:`AUTO_SPAN` (``e^{2 ω N T}``, see :func:`parametrisation`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from functools import lru_cache
+from typing import Callable
+
+import numpy as np
+
+from ...core.hierarchy import Solution
+from ...mpc.affine import INTERVAL_HOLD, XY, XY_INTERVALS, XY_STEPS, Affine, Expressions, Layout
+from ...mpc.kronecker import block_diag, block_kron
+from ...mpc.frames import rotations
+from .model import StepRecord, WalkingModel
+from .point_mass import G, omega, two_axes
+from .preview_horizon import PreviewHorizon
+from .walking_mpc import COM_STATE, WalkingStep, footsteps_world, form_step, walk_bounds_and_references
+
+_I2 = np.eye(2)
+#: the variables d_k, [x, y] per interval end; a hot start holds the last one for the interval
+#: that enters (zero would put the CoP of the last interval far outside its support)
+DCM_LAYOUT = Layout(INTERVAL_HOLD, 2, ("x", "y"))
+
+#: ``auto`` picks ``dcm`` when ``e^{2 ω N T}`` (how far the CoP parametrisation's weights
+#: spread, the horizon's unstable growth squared) exceeds this: 1e8, four orders of magnitude
+#: below the 1e12 beyond which the solvers warn, so that every shipped scenario (N = 16, T =
+#: 0.1 s: e^{11} = 7e4) keeps the manual's formulation and its regression references, and
+#: N >= 27 at T = 0.1 s on HRP-2 solves in the DCM
+AUTO_SPAN = 1e8
+
+
+def parametrisation(choice: str, N: int, T: float, w: float) -> str:
+    """``cop`` or ``dcm`` for the spec's ``model.parametrisation`` (``auto``: by the horizon's
+    unstable growth ``e^{ω N T}``, see :data:`AUTO_SPAN`)."""
+    if choice != "auto":
+        return choice
+    return "dcm" if 2.0 * w * N * T > math.log(AUTO_SPAN) else "cop"
+
+
+@dataclass(frozen=True)
+class DcmAxis:
+    """One axis of the DCM parametrisation over one pattern of interval lengths: every
+    quantity is ``U_d d + U_0 ĉ_0`` with ``d = (d_1 .. d_N)`` and ``ĉ_0 = (c, ċ, c̈)`` now."""
+
+    state_d: np.ndarray  # (3N, N): [c, ċ, c̈] at each interval's end
+    state_0: np.ndarray  # (3N, 3)
+    cop_d: np.ndarray  # (N, N): z_1 .. z_N, bidiagonal
+    cop_0: np.ndarray  # (N, 3)
+    dz_d: np.ndarray  # (N, N): ż_0 .. ż_{N-1}
+    dz_0: np.ndarray  # (N, 3)
+    d0: np.ndarray  # (3,): d_0 = d0 @ ĉ_0
+    e: np.ndarray  # (N + 1,) e^{ω T_k}, the last one for the interval after the horizon
+    a: np.ndarray  # (N + 1,) (e_k - 1) / (ω T_k)
+
+
+@lru_cache(maxsize=64)
+def dcm_axis(T_ms: tuple[int, ...], w: float) -> DcmAxis:
+    """The matrices of :class:`DcmAxis` (cached per pattern, as :func:`.walking_mpc._condensed`)."""
+    N = len(T_ms)
+    T = np.array(T_ms + T_ms[-1:], dtype=float) / 1000.0  # T_N: the interval after the horizon
+    x = w * T
+    e, f = np.exp(x), np.exp(-x)
+    a, ap = np.expm1(x) / x, -np.expm1(-x) / x
+    # every quantity as a row over [d_1 .. d_N, c_0, ċ_0, c̈_0]
+    n = N + 3
+    xi = np.zeros(n)
+    xi[N:] = [1.0, 1.0 / w, 0.0]
+    eta = np.zeros(n)
+    eta[N:] = [1.0, -1.0 / w, 0.0]
+    z = np.zeros(n)
+    z[N:] = [1.0, 0.0, -1.0 / w**2]
+    d = (e[0] * xi - (e[0] - a[0]) * z) / a[0]
+    d0 = d[N:].copy()
+    state, cop, dz = np.zeros((N, 3, n)), np.zeros((N, n)), np.zeros((N, n))
+    for k in range(N):
+        d_next = np.zeros(n)
+        d_next[k] = 1.0
+        z_next = (e[k + 1] * a[k] * d - a[k + 1] * d_next) / (e[k + 1] * a[k] - a[k + 1])
+        xi_next = a[k] * d - (a[k] - 1.0) * z_next
+        eta = f[k] * eta - (f[k] - ap[k]) * z - (ap[k] - 1.0) * z_next
+        c = (xi_next + eta) / 2
+        state[k] = [c, w * (xi_next - eta) / 2, w**2 * (c - z_next)]
+        dz[k] = (z_next - z) / T[k]
+        cop[k] = z_next
+        z, d = z_next, d_next
+    state = state.reshape(3 * N, n)
+    out = DcmAxis(state[:, :N], state[:, N:], cop[:, :N], cop[:, N:], dz[:, :N], dz[:, N:], d0, e, a)
+    for v in vars(out).values():
+        v.setflags(write=False)
+    return out
+
+
+def _two(U: np.ndarray, p: int, q: int) -> np.ndarray:
+    return block_kron(_I2, U, (p, q))
+
+
+@dataclass(frozen=True)
+class _World:
+    """Both axes of :class:`DcmAxis`, padded to the ``2M`` footstep columns of one step (the
+    world-frame quantities do not depend on the footsteps)."""
+
+    state: np.ndarray  # (6N, n)
+    state_0: np.ndarray  # (6N, 6)
+    cop: np.ndarray  # (2N, n)
+    cop_0: np.ndarray  # (2N, 6)
+    dz: np.ndarray
+    dz_0: np.ndarray
+    sel: tuple[np.ndarray, np.ndarray, np.ndarray]  # rows of state: positions, velocities, accelerations
+    rows: tuple[np.ndarray, np.ndarray, np.ndarray]  # state[sel[i]]
+
+
+@lru_cache(maxsize=32)  # ~1 MB each at N = 64: a bounded cache (patterns x footstep counts)
+def _world(T_ms: tuple[int, ...], w: float, M: int) -> _World:
+    ax = dcm_axis(T_ms, w)
+    N = len(T_ms)
+    pad = lambda U: np.hstack([U, np.zeros((U.shape[0], 2 * M))])  # noqa: E731
+    state = pad(_two(ax.state_d, 3, 1))
+    k = 6 * np.arange(N)[:, None]
+    sel = tuple(np.ravel(k + [i, 3 + i]) for i in range(3))
+    out = _World(state, _two(ax.state_0, 3, 3), pad(_two(ax.cop_d, 1, 1)), _two(ax.cop_0, 1, 3),
+                 pad(_two(ax.dz_d, 1, 1)), _two(ax.dz_0, 1, 3), sel, tuple(state[s] for s in sel))
+    for v in (out.state, out.state_0, out.cop, out.cop_0, out.dz, out.dz_0, *out.rows):
+        v.setflags(write=False)
+    return out
+
+
+@dataclass
+class DcmStep(WalkingStep):
+    """A control step in the DCM parametrisation: ``variables`` ``{"dcm": 2N, "footsteps":
+    2M}`` and every expression of :mod:`.walking_mpc` (same names, same rows) in them.
+    :meth:`public` is the step of the manual's ``[Z; P]`` and :meth:`public_solution` a
+    solution mapped there."""
+
+    cop_map: Affine | None = None  # Z (support frames) as a function of [D; P]
+    chi0: np.ndarray | None = None  # ĉ_0
+    _public: Callable[[], WalkingStep] | None = None
+
+    def to_cop(self, y: np.ndarray) -> np.ndarray:
+        """``[Z; P]`` (the spec's variables: the CoP in its support frames, the footsteps) of
+        ``[D; P]``."""
+        return np.concatenate([self.cop_map.value(y), y[2 * self.N:]])
+
+    def from_cop(self, chi: np.ndarray) -> np.ndarray:
+        """``[D; P]`` of ``[Z; P]``: the inverse of :meth:`to_cop`.  It integrates the
+        unstable mode (``d_{k+1}`` from ``d_k`` with the factor ``e^{ω T}``), so rounding grows
+        like ``e^{ω t}`` along the horizon: for tests and tools, not for the solve."""
+        N = self.N
+        z = self.public().expressions["cop"].value(chi).reshape(N, 2)
+        ax = dcm_axis(tuple(iv.T_ms for iv in self.preview.intervals), self.omega)
+        e, a = ax.e, ax.a
+        c0 = self.chi0.reshape(2, 3)
+        d = c0 @ ax.d0
+        out = np.empty((N, 2))
+        for k in range(N):
+            d = (e[k + 1] * a[k] * d - (e[k + 1] * a[k] - a[k + 1]) * z[k]) / a[k + 1]
+            out[k] = d
+        return np.concatenate([out.ravel(), chi[2 * N:]])
+
+    def public(self) -> WalkingStep:
+        """This step in the spec's variables ``[Z; P]`` (the expressions of
+        :func:`.walking_mpc.form_step`, formed when first asked for)."""
+        return self._public()
+
+    def public_solution(self, solution: Solution) -> Solution:
+        """``solution`` (of this step's hierarchy) in the spec's variables: the same
+        objectives, violations and active set (the rows are the same), ``chi = [Z; P]``."""
+        chi = self.to_cop(solution.chi)
+        N2 = 2 * self.N
+        return replace(solution, chi=chi, variables={"cop": chi[:N2], "footsteps": chi[N2:]})
+
+    def spec_record(self, model: WalkingModel, solution: Solution) -> StepRecord:
+        """``model``'s record of this step solved (:meth:`WalkingModel.record` asks the step):
+        its step and solution in the spec's variables, the plan (world) from the solver's
+        variables, and ``solved``: the solver's ``(DcmStep, Solution)``."""
+        record = model.record(self.public(), self.public_solution(solution))
+        record._plan = self.plan(solution.chi)
+        record.solved = (self, solution)
+        return record
+
+    def plan(self, y: np.ndarray) -> dict[str, np.ndarray]:
+        """The plan of :meth:`StepRecord.plan` (world CoP, footsteps, CoM) from ``[D; P]``."""
+        e = self.expressions
+        return {"cop": e["cop"].value(y).reshape(-1, 2), "footsteps": e["footsteps"].value(y).reshape(-1, 2),
+                "com": e["com_position"].value(y).reshape(-1, 2)}
+
+
+def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
+                  support_position: np.ndarray, g: float = G) -> DcmStep:
+    """The step of :func:`.walking_mpc.form_step` in the DCM parametrisation."""
+    N, M = len(preview.intervals), preview.M
+    w = omega(com_height, g)
+    T_ms = tuple(iv.T_ms for iv in preview.intervals)
+    W = _world(T_ms, w, M)
+    Ir = np.zeros((N, M))
+    for j, k in enumerate(preview.variable_steps):
+        Ir[k:, j] = 1.0
+    Rp_d = block_diag(rotations(preview.step_frames())) if M else np.zeros((0, 0))
+    R = rotations([preview.interval_state(k).yaw for k in range(N)])  # (N, 2, 2)
+    p0 = np.asarray(support_position, dtype=float)
+    c0 = np.asarray(cstate, dtype=float)
+    n = 2 * (N + M)
+    last = slice(6 * (N - 1), 6 * N)
+    s0 = W.state_0 @ c0
+    z0 = W.cop_0 @ c0
+
+    def local(rows: np.ndarray) -> np.ndarray:  # R_kᵀ applied to each [x, y] pair of rows
+        return np.einsum("kji,kjn->kin", R, rows.reshape(N, 2, -1)).reshape(rows.shape)
+
+    def cop_local():  # Z = R_hᵀ (z - V P - 1 ⊗ p_0), V = (I_R ⊗ I) diag(R_{p_j}) (2.5), (2.9)
+        Mx = W.cop.copy()
+        if M:
+            Mx[:, 2 * N:] = -two_axes_blocks(Ir) @ Rp_d
+        return Affine(local(Mx), local((z0 - np.tile(p0, N))[:, None])[:, 0], XY_INTERVALS)
+
+    def capture_point_velocity(e):  # ċ + c̈/ω at the horizon's end
+        D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
+        return Affine(D @ e["com_state"].M[last], D @ e["com_state"].m[last], XY)
+
+    expressions = Expressions({
+        "com_state": lambda e: Affine(W.state, s0, COM_STATE),
+        "com_position": lambda e: Affine(W.rows[0], s0[W.sel[0]], XY_INTERVALS),
+        "com_velocity": lambda e: Affine(W.rows[1], s0[W.sel[1]], XY_INTERVALS),
+        "com_acceleration": lambda e: Affine(W.rows[2], s0[W.sel[2]], XY_INTERVALS),
+        "cop_local": lambda e: cop_local(),
+        "cop": lambda e: Affine(W.cop, z0, XY_INTERVALS),
+        "cop_velocity": lambda e: Affine(W.dz, W.dz_0 @ c0, XY_INTERVALS),
+        "footsteps_local": lambda e: Affine(np.eye(2 * M, n, 2 * N), np.zeros(2 * M), XY_STEPS),
+        "footsteps": lambda e: footsteps_world(Rp_d, p0, 2 * N, n),
+        "capture_point_velocity_end": capture_point_velocity,
+    })
+    references, regions = walk_bounds_and_references(preview)
+    made: list[WalkingStep] = []
+
+    def public() -> WalkingStep:  # the record's step: its expressions formed only when asked for
+        if not made:
+            formed: list[Expressions] = []
+
+            def cop_expressions() -> Expressions:
+                if not formed:
+                    formed.append(form_step(preview, c0, com_height, p0, g).expressions)
+                return formed[0]
+
+            lazy = Expressions({name: (lambda e, name=name: cop_expressions()[name]) for name in expressions})
+            made.append(WalkingStep(N, M, lazy, references, regions, w, {"cop": 2 * N, "footsteps": 2 * M},
+                                    {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview))
+        return made[0]
+
+    return DcmStep(N, M, expressions, references, regions, w, {"dcm": 2 * N, "footsteps": 2 * M},
+                   {"dcm": DCM_LAYOUT, "footsteps": XY_STEPS}, preview,
+                   cop_map=expressions["cop_local"], chi0=c0, _public=public)
+
+
+def two_axes_blocks(U: np.ndarray) -> np.ndarray:
+    """``U ⊗ I_2`` of a one-axis matrix of scalar blocks (``I ⊠ U`` with 1x1 blocks)."""
+    return _two(U, 1, 1)
+
+
+class DcmWalkingModel(WalkingModel):
+    """WPG v.04 solved in the DCM parametrisation: the same plant and loop; each step is
+    condensed by :func:`form_dcm_step`, and its record holds the solution and step in the
+    spec's variables ``[Z; P]`` (:meth:`DcmStep.spec_record`; the hot start keeps the
+    solver's own, shifted); the record's ``solved`` is the solver's ``(DcmStep, Solution)``
+    (the loop's ``hierarchy`` is that step's)."""
+
+    def _condense(self, preview: PreviewHorizon) -> DcmStep:
+        st = self.state
+        return form_dcm_step(preview, st.cstate, st.com_height, st.support_position(), self.config.gravity)
+
+
+def dcm_model(config, initial, references) -> WalkingModel:
+    """The WPG v.04 model of ``config.parametrisation`` (``auto`` resolved by
+    :func:`parametrisation` from the horizon and the initial CoM height)."""
+    w = omega(initial.com_height, config.gravity)
+    choice = parametrisation(config.parametrisation, config.N, config.T_ms / 1000, w)
+    return (DcmWalkingModel if choice == "dcm" else WalkingModel)(config, initial, references)
