@@ -59,7 +59,7 @@ weights would span more than :data:`AUTO_SPAN` (``e^{2 ω N T}``, see :func:`par
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable
 
@@ -224,7 +224,13 @@ class DcmStep(WalkingStep):
         objectives, violations and active set (the rows are the same), ``chi = [Z; P]``."""
         chi = self.to_cop(solution.chi)
         N2 = 2 * self.N
-        return replace(solution, chi=chi, variables={"cop": chi[:N2], "footsteps": chi[N2:]})
+        # the violations and the active set are read (evaluated) on the solved hierarchy
+        return Solution(chi, solution.status, solution.levels, solution.active_set,
+                        {"cop": chi[:N2], "footsteps": chi[N2:]}, method=solution.method,
+                        backend=solution.backend, time_s=solution.time_s,
+                        backend_time_s=solution.backend_time_s, iterations=solution.iterations,
+                        message=solution.message, uncertified_reason=solution.uncertified_reason,
+                        widening=solution.widening, warnings=solution.warnings)
 
     def spec_record(self, model: WalkingModel, solution: Solution) -> StepRecord:
         """``model``'s record of this step solved (:meth:`WalkingModel.record` asks the step):
