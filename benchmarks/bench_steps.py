@@ -13,6 +13,12 @@
    solver) and hot (the same solver, started from its own answer and active set) vs DAQP's
    hierarchical mode (cold: a new workspace; hot: the workspace again).
 5. BLAS threads: the walk's step and the general hierarchies with 2 BLAS threads vs 1.
+6. Long horizons: the walk at N = 16 ... 64 (:mod:`bench_horizon`), step medians, their ratio
+   to N = 16 and the steps certified.
+7. Start-up: ``hmt --help`` and the quick start's simulate as whole processes against
+   ``python -c pass`` (:mod:`bench_startup`).
+
+Last, a table of issue 13's targets with what this run measured of each.
 
 Times per control step are, per step, the minimum over ``--repeat`` runs, then the median over
 the steps (the C++ harness reports the same statistic); single solves are minima over repeats.
@@ -34,6 +40,8 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+import bench_horizon
+import bench_startup
 from capture import RawDaqp, capture
 from closed_loop import per_step_minima
 from cvxpy_walk import CvxpyWalk
@@ -50,6 +58,48 @@ SCENARIOS = {  # label: (scenario, overrides)
     "pepper/s_curve": ("pepper/s_curve", []),
 }
 CPP = Path("/work/shared/anchors/humoto-cpp/run.sh")
+
+
+class Targets:
+    """Issue 13's targets and what this run measured of them (printed last)."""
+
+    GOALS = {  # what: (unit, at most)
+        "wpg04/walk_forward step": ("µs", 150),
+        "wpg04/walk_forward step / C++ Humoto's": ("x", 4),
+        "wpg04/terminal_constraint_3_levels step": ("µs", 300),
+        "pepper/s_curve step": ("µs", 250),
+        "74-step walk loop with its log": ("ms", 25),
+        "a step's log (the loop's difference)": ("µs", 50),
+        "88-variable 5-level hierarchy, cold": ("ms", 3),
+        "88-variable 5-level hierarchy, hot": ("ms", 0.5),
+        "88-variable 5-level hierarchy, cold / hot": ("x, at least", 5),
+        "N = 64 walking step": ("ms", 1),
+        "N = 64 steps not certified": ("steps", 0),
+        "N = 64 step / N = 16 step": ("x", 4),
+        "hmt --help, wall": ("s", 0.3),
+        "hmt simulate wpg04/walk_forward -o x.mcap, wall": ("s", 0.6),
+    }
+
+    def __init__(self) -> None:
+        self.values: dict[str, float] = {}
+
+    def measured(self, what: str, value: float) -> None:
+        if what in self.GOALS:
+            self.values[what] = value
+
+    def print(self) -> None:
+        print("\n## Issue 13's targets in this run\n")
+        print("| what | measured | target | met |\n|---|---|---|---|")
+        for what, (unit, goal) in self.GOALS.items():
+            if what not in self.values:
+                print(f"| {what} | not measured | {goal:g} {unit} | |")
+                continue
+            v = self.values[what]
+            met = v >= goal if unit.endswith("at least") else v <= goal
+            print(f"| {what} | {v:.3g} | {goal:g} {unit} | {'yes' if met else 'no'} |")
+
+
+TARGETS = Targets()
 US = 1e6
 
 
@@ -88,6 +138,7 @@ def control_steps(repeat: int) -> dict:
         worst = max(worst, max(dx for _, dx in passes))
         t_step = float(np.median(steps))
         out[name] = (scenario, records, t_step)
+        TARGETS.measured(name + " step", t_step * US)
         print(f"| {name} | {len(records)} | {t_step * US:.0f} | {np.median(backend) * US:.0f} | {t_raw * US:.1f} "
               f"| {raw.distinct_hessians()} | {t_step / t_raw:.0f}x |")
     print(f"\nraw DAQP's answers vs those hmt's backend returned on the same QPs: largest difference {worst:.1e}")
@@ -119,6 +170,7 @@ def walk_baselines(walk, repeat: int) -> None:
     else:
         print(f"| C++ Humoto (QuadProg++) | {cpp['step (all)']:.1f} | {cpp['solve (QuadProg++)']:.1f} "
               f"| {cpp['step (all)'] / US / t_hmt:.3f} (hmt {t_hmt * US / cpp['step (all)']:.0f}x slower) |")
+        TARGETS.measured("wpg04/walk_forward step / C++ Humoto's", t_hmt * US / cpp['step (all)'])
         print(f"|   C++ phases | update (preview + condensing) {cpp['update (preview+condense)']:.1f}, "
               f"form {cpp['form (tasks -> QP)']:.1f}, advance {cpp['advance']:.1f} | | |")
     print(f"| cvxpy DPP + Clarabel (parameters + solve) | {t_cvx * US:.0f} | | {t_cvx / t_hmt:.1f} |")
@@ -141,6 +193,8 @@ def walk_loop(scenario, repeat: int) -> None:
     print(f"| with the MCAP log | {logged * 1e3:.1f} | {logged / steps * US:.0f} µs |")
     print(f"| without a log | {bare * 1e3:.1f} | {bare / steps * US:.0f} µs |")
     print(f"| the log's share | {(logged - bare) * 1e3:.1f} | {(logged - bare) / steps * US:.0f} µs |")
+    TARGETS.measured("74-step walk loop with its log", logged * 1e3)
+    TARGETS.measured("a step's log (the loop's difference)", (logged - bare) / steps * US)
 
 
 def general(repeat: int) -> None:
@@ -158,6 +212,10 @@ def general(repeat: int) -> None:
         d_cold = minimum(d.cold, repeat)
         d_hot = minimum(d.hot, repeat)
         rows = "+".join(str(s) for s in (n,) + sizes)
+        if (n, len(sizes) + 1) == (88, 5):
+            TARGETS.measured("88-variable 5-level hierarchy, cold", cold * 1e3)
+            TARGETS.measured("88-variable 5-level hierarchy, hot", hot * 1e3)
+            TARGETS.measured("88-variable 5-level hierarchy, cold / hot", cold / hot)
         print(f"| {n} | {len(sizes) + 1} | {rows} | {cold * US:.0f} | {hot * US:.0f} | {hot / cold:.2f} | {d_cold * US:.0f} "
               f"| {d_hot * US:.0f} | {cold / d_cold:.1f} | {hot / d_hot:.1f} | {lexdiff(h, first.chi, d.cold())} |")
     print("\nlexdiff: the first level whose objective differs by more than 1e-6 (relative) between hmt's "
@@ -194,6 +252,35 @@ def blas(walk, repeat: int) -> None:
     print(f"| 2 / 1 | {s2 / s1:.2f} | {h2 / h1:.2f} | {m2 / m1:.2f} |")
 
 
+def long_horizons(repeat: int) -> None:
+    print("\n## 6. Long horizons: wpg04/walk_forward at N = 16 ... 64 (`bench_horizon.py`)\n")
+    rows = bench_horizon.measure([(N, "auto") for N in bench_horizon.HORIZONS], repeat)
+    bench_horizon.table(rows)
+    first, last = rows[0], rows[-1]
+    TARGETS.measured("N = 64 walking step", last["median"] * 1e3)
+    TARGETS.measured("N = 64 steps not certified", last["steps"] - last["certified"])
+    TARGETS.measured("N = 64 step / N = 16 step", last["median"] / first["median"])
+
+
+def start_up(repeat: int) -> None:
+    print("\n## 7. Start-up: whole processes, in turn (`bench_startup.py`; seconds of wall time)\n")
+    env = bench_startup.environment()
+    walls: dict[str, list[float]] = {label: [] for label, _, _ in bench_startup.COMMANDS}
+    with tempfile.TemporaryDirectory() as cwd:
+        for round_ in range(repeat + 1):  # round 0: the warm-up
+            for label, args, _ in bench_startup.COMMANDS:
+                wall, _ = bench_startup.run_once(args, cwd, env)
+                if round_:
+                    walls[label].append(wall)
+    base = float(np.median(walls[bench_startup.COMMANDS[0][0]]))
+    print("| command | wall min | wall median | median - python -c pass |\n|---|---|---|---|")
+    for label, w in walls.items():
+        print(f"| {label} | {min(w):.3f} | {np.median(w):.3f} | {np.median(w) - base:.3f} |")
+    TARGETS.measured("hmt --help, wall", float(np.median(walls["hmt --help"])))
+    TARGETS.measured("hmt simulate wpg04/walk_forward -o x.mcap, wall",
+                     float(np.median(walls["hmt simulate wpg04/walk_forward -o x.mcap"])))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -205,7 +292,10 @@ def main() -> None:
         walk_baselines(walk, args.repeat)
         walk_loop(walk[0], args.repeat)
         general(args.repeat)
+        long_horizons(max(args.repeat // 2, 2))
     blas(walk, args.repeat)
+    start_up(args.repeat)
+    TARGETS.print()
     print(f"\n({args.repeat} repeats; the whole benchmark took {time.perf_counter() - t0:.0f} s)")
 
 
