@@ -41,8 +41,6 @@ from .wrench_forecast import WrenchTracker, wrenches
 from .wrench_walking_mpc import WrenchForecast, advance as jerk_advance, cop_of_state, form_step as wrench_step
 
 _SS = (StanceType.LSS, StanceType.RSS)
-#: the parts of a record's plan: the expressions they are
-_PLAN = {"cop": "cop", "footsteps": "footsteps", "com": "com_position"}
 
 
 @lru_cache(maxsize=64)
@@ -123,7 +121,7 @@ class StepRecord:
     step_s: float = 0.0
     wrench: np.ndarray | None = None  # WPG v.03: the wrench acting at t (f, n) on the CoM, world
     disturbance: dict | None = None  # what disturbed the robot at t (humoto_cli.families.disturbances)
-    _plan: dict = field(default_factory=dict, repr=False)  # the parts of plan() made so far
+    _plan: dict | None = field(default=None, repr=False)  # plan(), once made
 
     @property
     def preview(self) -> PreviewHorizon | None:
@@ -144,15 +142,12 @@ class StepRecord:
         return feet
 
     def plan(self) -> dict[str, np.ndarray]:
-        """The solution in the world frame: CoP and CoM at each interval's end, footsteps
-        (each evaluated once, for the advance, the monitor and the log)."""
-        return {key: self.planned(key) for key in _PLAN}
-
-    def planned(self, key: str) -> np.ndarray:
-        """One part of :meth:`plan` (``cop``, ``footsteps`` or ``com``), rows [x, y]."""
-        made = self._plan.get(key)
+        """The solution in the world frame (:meth:`.walking_mpc.WalkingStep.plan`): CoP and
+        CoM at each interval's end, footsteps, rows [x, y] (evaluated once, for the advance,
+        the monitor and the log)."""
+        made = self._plan
         if made is None:
-            made = self._plan[key] = self.program_step.expressions[_PLAN[key]].value(self.solution.chi).reshape(-1, 2)
+            made = self._plan = self.program_step.plan(self.solution.chi)
         return made
 
 
@@ -243,8 +238,9 @@ class WalkingModel:
     def command(self, record: StepRecord) -> dict:
         """What the robot applies from a step's plan: the CoP at the end of the first interval
         and the first variable footstep (world; ``None`` when the horizon has none)."""
-        cop, footsteps = record.planned("cop"), record.planned("footsteps")
-        return {"cop": cop[0], "footstep": footsteps[0] if len(footsteps) else None}
+        plan = record.plan()
+        footsteps = plan["footsteps"]
+        return {"cop": plan["cop"][0], "footstep": footsteps[0] if len(footsteps) else None}
 
     def measured(self) -> dict[str, np.ndarray]:
         c = self.state.cstate

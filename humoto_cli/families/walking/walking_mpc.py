@@ -61,10 +61,29 @@ class WalkingStep:
     variables: dict[str, int]  # name -> size, in the order of chi
     layouts: dict  # name -> Layout of each variable block (how it shifts by one control period)
     preview: PreviewHorizon | None = None  # the horizon the step was condensed over
+    #: WPG v.04: ``(P, Q, x)`` of the world plan ``P chi + Q x`` (:attr:`_Shape.plan`, ``x = [p_0; ĉ_0]``)
+    world: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @property
     def n(self) -> int:
         return sum(self.variables.values())
+
+    def plan(self, chi: np.ndarray) -> dict[str, np.ndarray]:
+        """The solution ``chi`` in the world frame, rows [x, y]: the CoP (``cop``) and the CoM
+        (``com``, the expression ``com_position``) at each interval's end, the variable
+        footsteps (``footsteps``).  WPG v.04 evaluates the three in one product
+        (:attr:`world`), any other model its expressions one by one."""
+        if self.world is None:
+            e = self.expressions
+            return {key: e[name].value(chi).reshape(-1, 2) for key, name in _PLAN.items()}
+        P, Q, x = self.world
+        v = (P @ chi + Q @ x).reshape(-1, 2)
+        N, M = self.N, self.M
+        return {"cop": v[:N], "footsteps": v[N:N + M], "com": v[N + M:]}
+
+
+#: the parts of a step's plan (:meth:`WalkingStep.plan`): the expressions they are
+_PLAN = {"cop": "cop", "footsteps": "footsteps", "com": "com_position"}
 
 
 @dataclass(frozen=True)
@@ -115,6 +134,10 @@ class _Shape:
     #: the offsets that depend on the state: expression -> ``K`` with ``m = K [p_0; ĉ_0]``
     #: (``K = [U_u 1_N, U_x]`` of (2.18), its rows, ``[O_u 1_N, O_x]`` of (2.19), ...)
     offsets: dict[str, np.ndarray]
+    #: the world plan stacked (:meth:`WalkingStep.plan`): ``(P, Q)``, the rows of ``cop``,
+    #: ``footsteps`` and ``com_position`` in ``P chi + Q [p_0; ĉ_0]`` (their offsets
+    #: ``1_N ⊗ p_0``, ``1_M ⊗ p_0`` and ``K`` of the positions as ``Q``'s rows)
+    plan: tuple[np.ndarray, np.ndarray]
 
 
 @lru_cache(maxsize=256)
@@ -142,9 +165,13 @@ def _shape(shape: tuple, w: float) -> _Shape:
     K = np.hstack([C.Uu1, C.Ux2])
     offsets = {"com_state": K, "com_position": K[pos], "com_velocity": K[vel], "com_acceleration": K[acc],
                "cop_velocity": np.hstack([C.Ou1, C.Ox2]), "capture_point_velocity_end": D @ K[6 * (N - 1):6 * N]}
-    for a in (*matrices.values(), *zeros.values(), *offsets.values()):
+    repeat = np.zeros((2 * (N + M), 8))  # 1_{N+M} ⊗ p_0 = repeat [p_0; ĉ_0]
+    repeat[:, :2] = np.tile(_I2, (N + M, 1))
+    plan = (np.vstack([matrices["cop"], matrices["footsteps"], matrices["com_position"]]),
+            np.vstack([repeat, offsets["com_position"]]))
+    for a in (*matrices.values(), *zeros.values(), *offsets.values(), *plan):
         a.setflags(write=False)
-    return _Shape(N, M, matrices, zeros, offsets)
+    return _Shape(N, M, matrices, zeros, offsets, plan)
 
 
 def _of_state(name: str, layout: Layout):
@@ -201,7 +228,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     x0[:2], x0[2:] = support_position, cstate
     references, regions = walk_bounds_and_references(preview)
     return WalkingStep(S.N, S.M, Expressions(_FACTORIES, (S, x0, x0[:2])), references, regions, w,
-                       {"cop": 2 * S.N, "footsteps": 2 * S.M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview)
+                       {"cop": 2 * S.N, "footsteps": 2 * S.M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview, (*S.plan, x0))
 
 
 def _geometry(N: int, variable_steps, yaws, frames) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
