@@ -94,11 +94,15 @@ CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview}
 def state_message(r: StepRecord) -> dict:
     x, vx, ax, y, vy, ay = _l(r.state.cstate)
     sup = r.support
+    feet = {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in r.state.feet.items()}
+    if r.swing is not None:  # the swinging foot where the swing trajectory has it (StepRecord.feet)
+        side, sw = r.swing
+        feet[side] = {"position": _l(sw.position), "yaw": feet[side]["yaw"]}
     msg = {
         "t": r.t, "step": r.step,
         "com": {"position": [x, y, r.state.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
         "cop": _l(r.cop),
-        "feet": {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in r.feet().items()},
+        "feet": feet,
         "support": {"phase": sup.phase.value, "frame": {"position": _l(sup.position), "yaw": float(sup.yaw)},
                     "cop_lower": _l(sup.lower), "cop_upper": _l(sup.upper)},
     }
@@ -117,11 +121,20 @@ def state_message(r: StepRecord) -> dict:
 
 def preview_message(r: StepRecord) -> dict:
     plan = r.plan()
-    p = r.preview
-    phases = [s.type.value for s in p.states]  # (the preview's few stances, not one per interval)
-    return {"t": r.t, "step": r.step, "intervals": list(map(_T, p.intervals)),
-            "phases": [phases[k] for k in map(_STATE, p.intervals)],
+    intervals, phases = _horizon_lists(r.preview)
+    return {"t": r.t, "step": r.step, "intervals": intervals, "phases": phases,
             "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
+
+
+def _horizon_lists(p) -> tuple[list[float], list[str]]:
+    """The ``intervals`` and ``phases`` of a preview message: the horizon's, made once per
+    horizon (in its ``derived``; the lists are shared by the messages of its steps, not to be
+    changed)."""
+    made = p.derived.get("message")
+    if made is None:
+        phases = [s.type.value for s in p.states]  # (the preview's few stances, not one per interval)
+        made = p.derived["message"] = (list(map(_T, p.intervals)), [phases[k] for k in map(_STATE, p.intervals)])
+    return made
 
 
 _T, _STATE = attrgetter("T"), attrgetter("state")

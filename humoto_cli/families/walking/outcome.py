@@ -30,25 +30,42 @@ from .point_mass import omega
 
 def outside(point, support) -> float:
     """The distance (m) of ``point`` (world [x, y]) to the support rectangle, 0 inside."""
-    (qx, qy), lo, hi = _local(point, support), support.lower, support.upper
-    dx = max(float(lo[0]) - qx, qx - float(hi[0]), 0.0)
-    dy = max(float(lo[1]) - qy, qy - float(hi[1]), 0.0)
-    return math.sqrt(dx * dx + dy * dy)
+    return _outside(float(point[0]), float(point[1]), _rectangle(support))
 
 
 def margin(point, support) -> float:
     """The signed distance (m) of ``point`` to the boundary of the support rectangle: positive
     inside, minus :func:`outside` outside."""
-    (qx, qy), lo, hi = _local(point, support), support.lower, support.upper
-    inside = min(qx - float(lo[0]), qy - float(lo[1]), float(hi[0]) - qx, float(hi[1]) - qy)
-    return inside if inside >= 0 else -outside(point, support)
+    return _margin(float(point[0]), float(point[1]), _rectangle(support))
 
 
-def _local(point, support) -> tuple[float, float]:
-    """``R(yaw)ᵀ (point - position)``: the point in the support's frame, on floats."""
+def _rectangle(support) -> tuple[float, ...]:
+    """The support's numbers as floats: its position, ``cos``, ``sin`` of its yaw, the lower
+    and upper CoP bounds (in its frame)."""
     c, s = _cos_sin(support.yaw)
-    dx, dy = float(point[0]) - float(support.position[0]), float(point[1]) - float(support.position[1])
-    return c * dx + s * dy, c * dy - s * dx
+    (px, py), (lx, ly), (ux, uy) = support.position.tolist(), support.lower.tolist(), support.upper.tolist()
+    return px, py, c, s, lx, ly, ux, uy
+
+
+def _outside(x: float, y: float, rect: tuple[float, ...]) -> float:
+    """:func:`outside` of the point ``(x, y)`` and a support's :func:`_rectangle`: with
+    ``q = R(yaw)ᵀ (point - position)`` the point in the support's frame, the length of what
+    ``q`` exceeds the bounds by."""
+    px, py, c, s, lx, ly, ux, uy = rect
+    dx, dy = x - px, y - py
+    qx, qy = c * dx + s * dy, c * dy - s * dx
+    dx = max(lx - qx, qx - ux, 0.0)
+    dy = max(ly - qy, qy - uy, 0.0)
+    return math.sqrt(dx * dx + dy * dy)
+
+
+def _margin(x: float, y: float, rect: tuple[float, ...]) -> float:
+    """:func:`margin` of the point ``(x, y)`` and a support's :func:`_rectangle`."""
+    px, py, c, s, lx, ly, ux, uy = rect
+    dx, dy = x - px, y - py
+    qx, qy = c * dx + s * dy, c * dy - s * dx
+    inside = min(qx - lx, qy - ly, ux - qx, uy - qy)
+    return inside if inside >= 0 else -_outside(x, y, rect)
 
 
 @lru_cache(maxsize=256)
@@ -67,28 +84,28 @@ class WalkingCriteria:
         self.since: float | None = None  # when the capture point left the reachable region
         self._height, self._omega = None, None  # ω of the last CoM height seen
 
-    def _capture_point(self, r: StepRecord) -> tuple[float, float]:
-        x, vx, _, y, vy, _ = r.state.cstate.tolist()
-        h = r.state.com_height
+    def _capture_point(self, c: list[float], h: float) -> tuple[float, float]:
+        """``ξ = [x, y] + [ẋ, ẏ] / ω`` of the CoM state ``c`` (floats) at the height ``h``."""
+        x, vx, _, y, vy, _ = c
         if h != self._height:
             self._height, self._omega = h, omega(h, self.gravity)
-        return x + vx / self._omega, y + vy / self._omega  # [x, y] + [ẋ, ẏ] / ω
+        return x + vx / self._omega, y + vy / self._omega
 
     def check(self, r: StepRecord) -> tuple[str, str] | None:
-        return self._check(r, None)
+        return self._check(r, r.state.cstate.tolist(), _rectangle(r.support), None)
 
-    def _check(self, r: StepRecord, xi: float | None) -> tuple[str, str] | None:
-        """:meth:`check`, with the capture point's distance outside the support if known."""
-        c = r.state.cstate.tolist()
+    def _check(self, r: StepRecord, c: list[float], rect: tuple, xi: float | None) -> tuple[str, str] | None:
+        """:meth:`check` on the record's CoM state ``c`` and support ``rect`` (floats, of
+        :func:`_rectangle`), with the capture point's distance outside the support if known."""
         if not all(map(math.isfinite, c)):
             return "diverged", "the CoM state is not finite"
-        d = outside((c[0], c[3]), r.support)
+        d = _outside(c[0], c[3], rect)
         if d > self.divergence_distance:
             return "diverged", f"the CoM is {d:.3g} m from the support (divergence_distance {self.divergence_distance:g} m)"
         if d > self.fall_distance:
             return "fell", f"the CoM is {d:.3g} m from the support (fall_distance {self.fall_distance:g} m)"
         if xi is None:
-            xi = outside(self._capture_point(r), r.support)
+            xi = _outside(*self._capture_point(c, r.state.com_height), rect)
         if xi <= self.reach:
             self.since = None
             return None
@@ -99,19 +116,22 @@ class WalkingCriteria:
         return None
 
     def measures(self, r: StepRecord) -> dict:
-        return self._measures(r, outside(self._capture_point(r), r.support))
+        c, rect = r.state.cstate.tolist(), _rectangle(r.support)
+        return self._measures(r, c, rect, _outside(*self._capture_point(c, r.state.com_height), rect))
 
-    def _measures(self, r: StepRecord, xi: float) -> dict:
+    def _measures(self, r: StepRecord, c: list[float], rect: tuple, xi: float) -> dict:
         tracking = None
         if r.program_step is not None:
-            c, v = r.state.cstate, r.program_step.references["walk_velocity"]
-            tracking = (float(c[1]) - float(v[0]), float(c[4]) - float(v[1]))
-        return {"cop_margin": margin(r.cop, r.support), "capture_point_error": xi, "tracking_error": tracking}
+            v = r.program_step.references["walk_velocity"]
+            tracking = (c[1] - float(v[0]), c[4] - float(v[1]))
+        cop = r.cop
+        return {"cop_margin": _margin(float(cop[0]), float(cop[1]), rect), "capture_point_error": xi, "tracking_error": tracking}
 
     def assess(self, r: StepRecord) -> tuple[tuple[str, str] | None, dict]:
-        """``(check(r), measures(r))``, the capture point found once."""
-        xi = outside(self._capture_point(r), r.support)
-        return self._check(r, xi), self._measures(r, xi)
+        """``(check(r), measures(r))``, the state, the support and the capture point read once."""
+        c, rect = r.state.cstate.tolist(), _rectangle(r.support)
+        xi = _outside(*self._capture_point(c, r.state.com_height), rect)
+        return self._check(r, c, rect, xi), self._measures(r, c, rect, xi)
 
 
 def criteria(scenario) -> WalkingCriteria:
