@@ -158,7 +158,7 @@ def _shape(shape: tuple, w: float) -> _Shape:
         "cop": np.hstack([Rh_d, _two_axes(Ir, 1, 1) @ Rp_d]),
         "cop_velocity": np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d]),
         "footsteps_local": np.eye(2 * M, n, 2 * N),
-        "footsteps": footsteps_world(Rp_d, np.zeros(2), 2 * N, n).M,
+        "footsteps": footsteps_world(frames, np.zeros(2), 2 * N, n).M,
         "capture_point_velocity_end": D @ state[6 * (N - 1):6 * N],
     }
     zeros = {"cop_local": np.zeros(2 * N), "footsteps_local": np.zeros(2 * M)}
@@ -239,17 +239,32 @@ def _geometry(N: int, variable_steps, yaws, frames) -> tuple[np.ndarray, np.ndar
     Ir = np.zeros((N, M))
     for j, k in enumerate(variable_steps):
         Ir[k:, j] = 1.0
-    Rh_d = block_diag(rotations(yaws))
-    Rp_d = block_diag(rotations(frames)) if M else np.zeros((0, 0))
-    return Ir, Rh_d, Rp_d
+    return Ir, _rotation_blocks(tuple(yaws)), _rotation_blocks(tuple(frames))
 
 
-def footsteps_world(Rp_d: np.ndarray, p0: np.ndarray, start: int, n: int) -> Affine:
+@lru_cache(maxsize=256)
+def _rotation_blocks(yaws: tuple[float, ...]) -> np.ndarray:
+    """``diag_k R(θ_k)`` (read-only; cached: the horizons of a walk share their yaws far more
+    often than their shapes)."""
+    out = block_diag(rotations(yaws)) if yaws else np.zeros((0, 0))
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=256)
+def _footstep_block(frames: tuple[float, ...]) -> np.ndarray:
+    """``(L ⊗ I) diag(R_{p_j})`` of (2.3) for the footsteps' frames (read-only, cached)."""
+    out = _two_axes(np.tril(np.ones((len(frames), len(frames)))), 1, 1) @ _rotation_blocks(frames)
+    out.setflags(write=False)
+    return out
+
+
+def footsteps_world(frames, p0: np.ndarray, start: int, n: int) -> Affine:
     """The variable footsteps in the world (2.3), the footstep variables at column ``start``
-    of an ``n``-vector: ``(L ⊗ I) diag(R_{p_j}) P + 1_M ⊗ p_0``."""
-    M = Rp_d.shape[0] // 2
+    of an ``n``-vector, the yaws of their ``frames``: ``(L ⊗ I) diag(R_{p_j}) P + 1_M ⊗ p_0``."""
+    M = len(frames)
     Mx = np.zeros((2 * M, n))
-    Mx[:, start:start + 2 * M] = _two_axes(np.tril(np.ones((M, M))), 1, 1) @ Rp_d
+    Mx[:, start:start + 2 * M] = _footstep_block(tuple(frames))
     return Affine(Mx, np.tile(p0, M), XY_STEPS)
 
 

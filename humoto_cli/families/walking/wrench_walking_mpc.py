@@ -170,7 +170,7 @@ def _shape(shape: tuple, fz: tuple[float, ...], mass: float, com_height: float, 
         "com_jerk": np.eye(nJ, n), "wrench": F, "wrench_decided": decided,
         "wrench_force": F[force], "wrench_torque": F[torque],
         "cop": cop, "cop_local": Rh_d.T @ (cop - V),  # (3.31)
-        "footsteps_local": np.eye(nP, n, nJ), "footsteps": footsteps_world(Rp_d, np.zeros(2), nJ, n).M,
+        "footsteps_local": np.eye(nP, n, nJ), "footsteps": footsteps_world(frames, np.zeros(2), nJ, n).M,
     }
     zeros = {"com_jerk": np.zeros(nJ), "wrench_decided": np.zeros(nW), "footsteps_local": np.zeros(nP)}
     RhT = np.ascontiguousarray(Rh_d.T)
