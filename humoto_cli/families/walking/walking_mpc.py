@@ -61,10 +61,29 @@ class WalkingStep:
     variables: dict[str, int]  # name -> size, in the order of chi
     layouts: dict  # name -> Layout of each variable block (how it shifts by one control period)
     preview: PreviewHorizon | None = None  # the horizon the step was condensed over
+    #: WPG v.04: ``(P, Q, x)`` of the world plan ``P chi + Q x`` (:attr:`_Shape.plan`, ``x = [p_0; ĉ_0]``)
+    world: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @property
     def n(self) -> int:
         return sum(self.variables.values())
+
+    def plan(self, chi: np.ndarray) -> dict[str, np.ndarray]:
+        """The solution ``chi`` in the world frame, rows [x, y]: the CoP (``cop``) and the CoM
+        (``com``, the expression ``com_position``) at each interval's end, the variable
+        footsteps (``footsteps``).  WPG v.04 evaluates the three in one product
+        (:attr:`world`), any other model its expressions one by one."""
+        if self.world is None:
+            e = self.expressions
+            return {key: e[name].value(chi).reshape(-1, 2) for key, name in _PLAN.items()}
+        P, Q, x = self.world
+        v = (P @ chi + Q @ x).reshape(-1, 2)
+        N, M = self.N, self.M
+        return {"cop": v[:N], "footsteps": v[N:N + M], "com": v[N + M:]}
+
+
+#: the parts of a step's plan (:meth:`WalkingStep.plan`): the expressions they are
+_PLAN = {"cop": "cop", "footsteps": "footsteps", "com": "com_position"}
 
 
 @dataclass(frozen=True)
@@ -115,6 +134,10 @@ class _Shape:
     #: the offsets that depend on the state: expression -> ``K`` with ``m = K [p_0; ĉ_0]``
     #: (``K = [U_u 1_N, U_x]`` of (2.18), its rows, ``[O_u 1_N, O_x]`` of (2.19), ...)
     offsets: dict[str, np.ndarray]
+    #: the world plan stacked (:meth:`WalkingStep.plan`): ``(P, Q)``, the rows of ``cop``,
+    #: ``footsteps`` and ``com_position`` in ``P chi + Q [p_0; ĉ_0]`` (their offsets
+    #: ``1_N ⊗ p_0``, ``1_M ⊗ p_0`` and ``K`` of the positions as ``Q``'s rows)
+    plan: tuple[np.ndarray, np.ndarray]
 
 
 @lru_cache(maxsize=256)
@@ -135,16 +158,20 @@ def _shape(shape: tuple, w: float) -> _Shape:
         "cop": np.hstack([Rh_d, _two_axes(Ir, 1, 1) @ Rp_d]),
         "cop_velocity": np.hstack([C.Ou2 @ Rh_d, _two_axes(C.Ou @ Ir, 1, 1) @ Rp_d]),
         "footsteps_local": np.eye(2 * M, n, 2 * N),
-        "footsteps": footsteps_world(Rp_d, np.zeros(2), 2 * N, n).M,
+        "footsteps": footsteps_world(frames, np.zeros(2), 2 * N, n).M,
         "capture_point_velocity_end": D @ state[6 * (N - 1):6 * N],
     }
     zeros = {"cop_local": np.zeros(2 * N), "footsteps_local": np.zeros(2 * M)}
     K = np.hstack([C.Uu1, C.Ux2])
     offsets = {"com_state": K, "com_position": K[pos], "com_velocity": K[vel], "com_acceleration": K[acc],
                "cop_velocity": np.hstack([C.Ou1, C.Ox2]), "capture_point_velocity_end": D @ K[6 * (N - 1):6 * N]}
-    for a in (*matrices.values(), *zeros.values(), *offsets.values()):
+    repeat = np.zeros((2 * (N + M), 8))  # 1_{N+M} ⊗ p_0 = repeat [p_0; ĉ_0]
+    repeat[:, :2] = np.tile(_I2, (N + M, 1))
+    plan = (np.vstack([matrices["cop"], matrices["footsteps"], matrices["com_position"]]),
+            np.vstack([repeat, offsets["com_position"]]))
+    for a in (*matrices.values(), *zeros.values(), *offsets.values(), *plan):
         a.setflags(write=False)
-    return _Shape(N, M, matrices, zeros, offsets)
+    return _Shape(N, M, matrices, zeros, offsets, plan)
 
 
 def _of_state(name: str, layout: Layout):
@@ -201,7 +228,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     x0[:2], x0[2:] = support_position, cstate
     references, regions = walk_bounds_and_references(preview)
     return WalkingStep(S.N, S.M, Expressions(_FACTORIES, (S, x0, x0[:2])), references, regions, w,
-                       {"cop": 2 * S.N, "footsteps": 2 * S.M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview)
+                       {"cop": 2 * S.N, "footsteps": 2 * S.M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview, (*S.plan, x0))
 
 
 def _geometry(N: int, variable_steps, yaws, frames) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -212,17 +239,32 @@ def _geometry(N: int, variable_steps, yaws, frames) -> tuple[np.ndarray, np.ndar
     Ir = np.zeros((N, M))
     for j, k in enumerate(variable_steps):
         Ir[k:, j] = 1.0
-    Rh_d = block_diag(rotations(yaws))
-    Rp_d = block_diag(rotations(frames)) if M else np.zeros((0, 0))
-    return Ir, Rh_d, Rp_d
+    return Ir, _rotation_blocks(tuple(yaws)), _rotation_blocks(tuple(frames))
 
 
-def footsteps_world(Rp_d: np.ndarray, p0: np.ndarray, start: int, n: int) -> Affine:
+@lru_cache(maxsize=256)
+def _rotation_blocks(yaws: tuple[float, ...]) -> np.ndarray:
+    """``diag_k R(θ_k)`` (read-only; cached: the horizons of a walk share their yaws far more
+    often than their shapes)."""
+    out = block_diag(rotations(yaws)) if yaws else np.zeros((0, 0))
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=256)
+def _footstep_block(frames: tuple[float, ...]) -> np.ndarray:
+    """``(L ⊗ I) diag(R_{p_j})`` of (2.3) for the footsteps' frames (read-only, cached)."""
+    out = _two_axes(np.tril(np.ones((len(frames), len(frames)))), 1, 1) @ _rotation_blocks(frames)
+    out.setflags(write=False)
+    return out
+
+
+def footsteps_world(frames, p0: np.ndarray, start: int, n: int) -> Affine:
     """The variable footsteps in the world (2.3), the footstep variables at column ``start``
-    of an ``n``-vector: ``(L ⊗ I) diag(R_{p_j}) P + 1_M ⊗ p_0``."""
-    M = Rp_d.shape[0] // 2
+    of an ``n``-vector, the yaws of their ``frames``: ``(L ⊗ I) diag(R_{p_j}) P + 1_M ⊗ p_0``."""
+    M = len(frames)
     Mx = np.zeros((2 * M, n))
-    Mx[:, start:start + 2 * M] = _two_axes(np.tril(np.ones((M, M))), 1, 1) @ Rp_d
+    Mx[:, start:start + 2 * M] = _footstep_block(tuple(frames))
     return Affine(Mx, np.tile(p0, M), XY_STEPS)
 
 
