@@ -10,6 +10,7 @@ import pytest
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.errors import SpecError
 from humoto_cli.families import load_scenario
+from humoto_cli.families.walking import dcm
 from humoto_cli.families.walking.dcm import DcmWalkingModel, dcm_axis, form_dcm_step, parametrisation
 from humoto_cli.families.walking.feet import FootParameters
 from humoto_cli.families.walking.point_mass import cop_position_axis, cop_position_model, omega
@@ -150,6 +151,36 @@ def test_a_long_horizon_is_certified_at_every_step_without_retries():
             lo, hi = r.preview.interval_state(k).cop_bounds
             zk = r.solution.chi[2 * k: 2 * k + 2]
             assert np.all(zk >= lo - 1e-9) and np.all(zk <= hi + 1e-9)
+
+
+def test_the_steps_of_one_horizon_shape_share_their_matrices():
+    """At every step of a horizon's shape (interval lengths, footsteps, yaws) and ω, each
+    expression's matrix is the same read-only object, so the program keeps the compiled
+    hierarchy and its levels' rows (what a solver caches its Hessians by); the matrices equal
+    ones built afresh (every cache emptied), and only the offsets follow the state.  (The
+    walk of the original, whose horizons repeat from one footstep to the next; at N = 64 its
+    seven footsteps are all in every horizon, so no shape repeats within one run.)"""
+    _, _, records, _ = run("walk_forward", DCM)
+    by_shape: dict = {}
+    for r in records:
+        by_shape.setdefault(r.solved[0].preview.shape, []).append(r)
+    repeated = [rs for rs in by_shape.values() if len(rs) > 1]
+    assert sum(len(rs) for rs in repeated) >= len(records) // 2
+    for rs in repeated:
+        first = rs[0].solved[0]
+        for cache in (dcm_axis, dcm._world, dcm._shape):
+            cache.cache_clear()
+        fresh = dcm._shape(first.preview.shape, first.omega)
+        for r in rs[1:]:
+            step = r.solved[0]
+            for name in first.expressions:
+                a, b = first.expressions[name], step.expressions[name]
+                assert b.M is a.M and not b.M.flags.writeable, name
+                assert b.M is not fresh.matrices[name] and np.array_equal(b.M, fresh.matrices[name]), name
+            for la, lb in zip(rs[0].hierarchy.levels, r.hierarchy.levels):
+                assert lb.stacked[0] is la.stacked[0]
+        assert any(not np.array_equal(r.solved[0].expressions["com_state"].m, first.expressions["com_state"].m)
+                   for r in rs[1:])
 
 
 def test_a_long_horizons_plan_is_the_rollout_of_its_cop():

@@ -67,12 +67,12 @@ import numpy as np
 
 from ...core.hierarchy import Solution
 from ...mpc.affine import INTERVAL_HOLD, XY, XY_INTERVALS, XY_STEPS, Affine, Expressions, Layout
-from ...mpc.kronecker import block_diag, block_kron
-from ...mpc.frames import rotations
+from ...mpc.kronecker import block_kron
 from .model import StepRecord, WalkingModel
 from .point_mass import G, omega, two_axes
 from .preview_horizon import PreviewHorizon
-from .walking_mpc import COM_STATE, WalkingStep, footsteps_world, form_step, walk_bounds_and_references
+from .walking_mpc import (COM_STATE, WalkingStep, _Shape, _footsteps, _geometry, _local, _of_state, _selections,
+                          footsteps_world, form_step, walk_bounds_and_references)
 
 _I2 = np.eye(2)
 #: the variables d_k, [x, y] per interval end; a hot start holds the last one for the interval
@@ -163,23 +163,74 @@ class _World:
     cop_0: np.ndarray  # (2N, 6)
     dz: np.ndarray
     dz_0: np.ndarray
-    sel: tuple[np.ndarray, np.ndarray, np.ndarray]  # rows of state: positions, velocities, accelerations
-    rows: tuple[np.ndarray, np.ndarray, np.ndarray]  # state[sel[i]]
+    rows: tuple[np.ndarray, np.ndarray, np.ndarray]  # the rows of state: positions, velocities, accelerations
 
 
 @lru_cache(maxsize=32)  # ~1 MB each at N = 64: a bounded cache (patterns x footstep counts)
 def _world(T_ms: tuple[int, ...], w: float, M: int) -> _World:
     ax = dcm_axis(T_ms, w)
-    N = len(T_ms)
     pad = lambda U: np.hstack([U, np.zeros((U.shape[0], 2 * M))])  # noqa: E731
     state = pad(_two(ax.state_d, 3, 1))
-    k = 6 * np.arange(N)[:, None]
-    sel = tuple(np.ravel(k + [i, 3 + i]) for i in range(3))
     out = _World(state, _two(ax.state_0, 3, 3), pad(_two(ax.cop_d, 1, 1)), _two(ax.cop_0, 1, 3),
-                 pad(_two(ax.dz_d, 1, 1)), _two(ax.dz_0, 1, 3), sel, tuple(state[s] for s in sel))
+                 pad(_two(ax.dz_d, 1, 1)), _two(ax.dz_0, 1, 3), tuple(state[s] for s in _selections(len(T_ms))))
     for v in (out.state, out.state_0, out.cop, out.cop_0, out.dz, out.dz_0, *out.rows):
         v.setflags(write=False)
     return out
+
+
+@lru_cache(maxsize=256)  # beyond _world's matrices (shared), ~0.2 MB each at N = 64
+def _shape(shape: tuple, w: float) -> _Shape:
+    """The matrices of every expression of :func:`form_dcm_step` over a horizon ``shape``
+    (:attr:`PreviewHorizon.shape`) and ``ω``, read-only and cached as
+    :func:`.walking_mpc._shape`: the same objects at every step of that shape, so that the
+    program keeps its compiled hierarchy (and a solver what it made of the levels' rows),
+    and a step computes only its offsets ``K [p_0; ĉ_0]``.  In ``[D; P]``:
+
+    * world frame (:class:`_World`): ``Ĉ``, its positions, velocities, accelerations, the
+      CoP ``z`` and ``ż``; their offsets ``U_0 ĉ_0`` (no ``p_0``, no footsteps: ``d`` is in
+      the world);
+    * the CoP in its support frames (2.7), ``Z = R_hᵀ (z - V P - 1_N ⊗ p_0)`` with
+      ``V = (I_R ⊗ I) diag(R_{p_j})`` (2.5), (2.9);
+    * the footsteps (2.3), local (the variables) and in the world;
+    * ``ċ + c̈/ω`` at the horizon's end."""
+    T_ms, variable_steps, yaws, frames = shape
+    N, M = len(T_ms), len(variable_steps)
+    W = _world(T_ms, w, M)
+    Ir, Rh_d, Rp_d = _geometry(N, variable_steps, yaws, frames)
+    n = 2 * (N + M)
+    cop_local = W.cop.copy()
+    if M:
+        cop_local[:, 2 * N:] = -two_axes_blocks(Ir) @ Rp_d
+    last = slice(6 * (N - 1), 6 * N)
+    D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
+    matrices = {
+        "com_state": W.state, "com_position": W.rows[0], "com_velocity": W.rows[1], "com_acceleration": W.rows[2],
+        "cop_local": Rh_d.T @ cop_local, "cop": W.cop, "cop_velocity": W.dz,
+        "footsteps_local": np.eye(2 * M, n, 2 * N),
+        "footsteps": footsteps_world(Rp_d, np.zeros(2), 2 * N, n).M,
+        "capture_point_velocity_end": D @ W.state[last],
+    }
+    zeros = {"footsteps_local": np.zeros(2 * M)}
+    world = lambda U: np.hstack([np.zeros((U.shape[0], 2)), U])  # noqa: E731  (K of [p_0; ĉ_0]: no p_0)
+    K = world(W.state_0)
+    pos, vel, acc = _selections(N)
+    offsets = {"com_state": K, "com_position": K[pos], "com_velocity": K[vel], "com_acceleration": K[acc],
+               "cop_local": Rh_d.T @ np.hstack([-np.tile(_I2, (N, 1)), W.cop_0]), "cop": world(W.cop_0),
+               "cop_velocity": world(W.dz_0), "capture_point_velocity_end": D @ K[last]}
+    for a in (*matrices.values(), *zeros.values(), *offsets.values()):
+        a.setflags(write=False)
+    return _Shape(N, M, matrices, zeros, offsets)
+
+
+_FACTORIES = {
+    "com_state": _of_state("com_state", COM_STATE),
+    "com_position": _of_state("com_position", XY_INTERVALS), "com_velocity": _of_state("com_velocity", XY_INTERVALS),
+    "com_acceleration": _of_state("com_acceleration", XY_INTERVALS),
+    "cop_local": _of_state("cop_local", XY_INTERVALS), "cop": _of_state("cop", XY_INTERVALS),
+    "cop_velocity": _of_state("cop_velocity", XY_INTERVALS),
+    "footsteps_local": _local("footsteps_local", XY_STEPS), "footsteps": _footsteps,
+    "capture_point_velocity_end": _of_state("capture_point_velocity_end", XY),
+}
 
 
 @dataclass
@@ -250,48 +301,17 @@ class DcmStep(WalkingStep):
 
 def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
                   support_position: np.ndarray, g: float = G) -> DcmStep:
-    """The step of :func:`.walking_mpc.form_step` in the DCM parametrisation."""
-    N, M = len(preview.intervals), preview.M
+    """The step of :func:`.walking_mpc.form_step` in the DCM parametrisation: the matrices of
+    the horizon's shape (:func:`_shape`), the offsets of ``[p_0; ĉ_0]`` made when asked for."""
     w = omega(com_height, g)
-    T_ms = tuple(iv.T_ms for iv in preview.intervals)
-    W = _world(T_ms, w, M)
-    Ir = np.zeros((N, M))
-    for j, k in enumerate(preview.variable_steps):
-        Ir[k:, j] = 1.0
-    Rp_d = block_diag(rotations(preview.step_frames())) if M else np.zeros((0, 0))
-    R = rotations([preview.interval_state(k).yaw for k in range(N)])  # (N, 2, 2)
-    p0 = np.asarray(support_position, dtype=float)
-    c0 = np.asarray(cstate, dtype=float)
-    n = 2 * (N + M)
-    last = slice(6 * (N - 1), 6 * N)
-    s0 = W.state_0 @ c0
-    z0 = W.cop_0 @ c0
-
-    def local(rows: np.ndarray) -> np.ndarray:  # R_kᵀ applied to each [x, y] pair of rows
-        return np.einsum("kji,kjn->kin", R, rows.reshape(N, 2, -1)).reshape(rows.shape)
-
-    def cop_local():  # Z = R_hᵀ (z - V P - 1 ⊗ p_0), V = (I_R ⊗ I) diag(R_{p_j}) (2.5), (2.9)
-        Mx = W.cop.copy()
-        if M:
-            Mx[:, 2 * N:] = -two_axes_blocks(Ir) @ Rp_d
-        return Affine(local(Mx), local((z0 - np.tile(p0, N))[:, None])[:, 0], XY_INTERVALS)
-
-    def capture_point_velocity(e):  # ċ + c̈/ω at the horizon's end
-        D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
-        return Affine(D @ e["com_state"].M[last], D @ e["com_state"].m[last], XY)
-
-    expressions = Expressions({
-        "com_state": lambda e: Affine(W.state, s0, COM_STATE),
-        "com_position": lambda e: Affine(W.rows[0], s0[W.sel[0]], XY_INTERVALS),
-        "com_velocity": lambda e: Affine(W.rows[1], s0[W.sel[1]], XY_INTERVALS),
-        "com_acceleration": lambda e: Affine(W.rows[2], s0[W.sel[2]], XY_INTERVALS),
-        "cop_local": lambda e: cop_local(),
-        "cop": lambda e: Affine(W.cop, z0, XY_INTERVALS),
-        "cop_velocity": lambda e: Affine(W.dz, W.dz_0 @ c0, XY_INTERVALS),
-        "footsteps_local": lambda e: Affine(np.eye(2 * M, n, 2 * N), np.zeros(2 * M), XY_STEPS),
-        "footsteps": lambda e: footsteps_world(Rp_d, p0, 2 * N, n),
-        "capture_point_velocity_end": capture_point_velocity,
-    })
+    S = preview.derived.get(("dcm", w))
+    if S is None:
+        S = preview.derived[("dcm", w)] = _shape(preview.shape, w)
+    N, M = S.N, S.M
+    x0 = np.empty(8)  # [p_0; ĉ_0]
+    x0[:2], x0[2:] = support_position, cstate
+    p0, c0 = x0[:2], x0[2:]
+    expressions = Expressions(_FACTORIES, (S, x0, p0))
     references, regions = walk_bounds_and_references(preview)
     made: list[WalkingStep] = []
 
