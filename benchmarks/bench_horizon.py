@@ -8,7 +8,9 @@ beyond ``e^{2 ω N T} > 1e8``, :mod:`humoto_cli.families.walking.dcm`), and with
 * the step (form + hierarchy + hot start + solve + record + advance): per control step the
   minimum over ``--repeat`` runs (after a warm-up run; the configurations in turn, round by
   round, so that a busy machine slows all alike), then the median over the steps, and its
-  ratio to N = 16 of the same parametrisation;
+  ratio to N = 16 of the same parametrisation; the same for the backend's calls within it
+  (DAQP: its setup, i.e. the factorisation of a Hessian not seen in the last
+  ``HESSIANS_PER_SLOT`` solves, and its solve);
 * how the solves ended: steps certified (``optimal``) / all, steps with warnings (weights
   beyond double precision, retries "solved afresh"), backend iterations per step;
 * the conditioning of the objective level at every step of the run: the span of its
@@ -17,8 +19,13 @@ beyond ``e^{2 ω N T} > 1e8``, :mod:`humoto_cli.families.walking.dcm`), and with
   the solver's variables and, for the same states, in the CoP's (the DCM runs' records carry
   the step in the spec's variables).
 
+With ``--profile``, each horizon of ``auto`` is then profiled (cProfile over ``--repeat``
+runs after a warm-up): the phases of ``benchmarks/profile_step.py`` and, inside the level QP,
+its parts (the Hessian, the reduction to the null space of level 1's pinned rows, the
+regularity check), per step, scaled to the unprofiled step as there.
+
 Run (BLAS pinned, as the loop does):
-``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/bench_horizon.py [--repeat 7] [--compare]``
+``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/bench_horizon.py [--repeat 7] [--compare] [--profile]``
 (``--compare`` adds each parametrisation forced; the CoP's beyond N = 40 timed in one run
 after its warm-up: several minutes at N = 64, where its steps take seconds).
 """
@@ -26,8 +33,12 @@ after its warm-up: several minutes at N = 64, where its steps take seconds).
 from __future__ import annotations
 
 import argparse
+import cProfile
+import pstats
 
 import numpy as np
+
+from profile_step import _matches, breakdown
 
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.families import load_scenario
@@ -36,6 +47,13 @@ from humoto_cli.sim.conditioning import condition_numbers
 from humoto_cli.sim.loop import Collect, run
 
 HORIZONS = (16, 24, 32, 48, 64)
+#: the parts of a level QP (after :data:`profile_step.PHASES`' "level QPs" row)
+LEVEL_QP_PARTS = [
+    ("build_qp (H, g, the rows in z)", 2, [("solvers/level_qp.py", "build_qp")]),
+    ("level_hessian (2 Mzᵀ W Mz)", 3, [("solvers/level_qp.py", "level_hessian")]),
+    ("Mz = M Z (null space of level 1's pinned rows)", 3, [("solvers/feasible_set.py", "reduce")]),
+    ("needs_regularisation (a Cholesky of H)", 2, [("solvers/level_qp.py", "needs_regularisation")]),
+]
 
 
 def weight_span(hierarchy) -> float:
@@ -50,16 +68,17 @@ def load(N: int, parametrisation: str):
     return load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml", overrides)
 
 
-def once(s) -> tuple[list[float], list]:
+def once(s) -> tuple[list[tuple[float, float]], list]:
+    """One run: per step (step time, backend time), and the records."""
     keep = Collect()
     run(s, [keep])
-    return [r.step_s for r in keep.records], keep.records
+    return [(r.step_s, r.solution.backend_time_s) for r in keep.records], keep.records
 
 
-def summary(N: int, parametrisation: str, s, runs: list[list[float]], records: list) -> dict:
-    """The row of one configuration: ``runs`` its per-step times of every timed run."""
+def summary(N: int, parametrisation: str, s, runs: list[list[tuple[float, float]]], records: list) -> dict:
+    """The row of one configuration: ``runs`` its per-step (step, backend) times of every timed run."""
     solved_in = "dcm" if type(s.model()).__name__ == "DcmWalkingModel" else "cop"
-    steps = np.min(np.array(runs), axis=0)
+    steps, backend = np.min(np.array(runs), axis=0).T
     own = [(weight_span(r.hierarchy), condition_numbers(r.hierarchy)[0]) for r in records]
     if solved_in == "dcm":  # the same states in the CoP's variables
         cop = [s.program.hierarchy(r.program_step)[0] for r in records]
@@ -68,6 +87,7 @@ def summary(N: int, parametrisation: str, s, runs: list[list[float]], records: l
         cop = own
     return {"N": N, "asked": parametrisation, "solved_in": solved_in, "steps": len(records),
             "median": float(np.median(steps)), "max": float(np.max(steps)), "runs": len(runs),
+            "backend": float(np.median(backend)),
             "certified": sum(r.solution.status is Status.OPTIMAL for r in records),
             "warned": sum(bool(r.solution.warnings) for r in records),
             "afresh": sum(any("solved afresh" in w for w in r.solution.warnings) for r in records),
@@ -92,22 +112,47 @@ def measure(configs: list[tuple[int, str]], repeat: int) -> list[dict]:
 
 
 def table(rows: list[dict]) -> None:
-    print("| N | parametrisation | steps | step median (ms) | / N = 16 | step max (ms) | certified | warned | solved afresh "
-          "| iterations | weight span | κ(H) | CoP's weight span | CoP's κ(H) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| N | parametrisation | steps | step median (ms) | / N = 16 | step max (ms) | backend median (ms) | certified "
+          "| warned | solved afresh | iterations | weight span | κ(H) | CoP's weight span | CoP's κ(H) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     base = {}
     for r in rows:
         base.setdefault(r["asked"], r["median"])
         label = r["asked"] if r["asked"] == r["solved_in"] else f"{r['asked']} -> {r['solved_in']}"
         print(f"| {r['N']} | {label} | {r['steps']} | {r['median'] * 1e3:.3f} | {r['median'] / base[r['asked']]:.2f} "
-              f"| {r['max'] * 1e3:.2f} | {r['certified']}/{r['steps']} | {r['warned']} | {r['afresh']} | {r['iterations']:.1f} "
+              f"| {r['max'] * 1e3:.2f} | {r['backend'] * 1e3:.3f} | {r['certified']}/{r['steps']} | {r['warned']} | {r['afresh']} | {r['iterations']:.1f} "
               f"| {r['span']:.1e} | {r['kappa']:.1e} | {r['cop_span']:.1e} | {r['cop_kappa']:.1e} |", flush=True)
+
+
+def profile(N: int, repeat: int, step_s: float) -> None:
+    """The phases of ``auto`` at horizon ``N`` per step under cProfile, scaled by the
+    unprofiled step ``step_s`` over the profiled one (see ``benchmarks/profile_step.py``)."""
+    s = load(N, "auto")
+    once(s)
+    profiler, steps = cProfile.Profile(), 0
+    for _ in range(repeat):
+        profiler.enable()
+        steps += len(once(s)[1])
+        profiler.disable()
+    stats = pstats.Stats(profiler)
+    phases = breakdown(stats, steps)
+    parts = [(label, depth, sum(v[3] for k, v in stats.stats.items() if any(_matches(k, r) for r in rules)) / steps)
+             for label, depth, rules in LEVEL_QP_PARTS]
+    at = next(i for i, (label, _, _) in enumerate(phases) if label.startswith("level QPs")) + 1
+    phases[at:at] = parts
+    scale = step_s / sum(t for label, depth, t in phases if depth == 0 and "sink" not in label)
+    print(f"\n### N = {N}: per step, µs (profiled, and scaled by {scale:.2f} to the unprofiled step of {step_s * 1e6:.0f} µs)\n")
+    print("| phase | profiled | scaled |\n|---|---|---|")
+    for label, depth, t in phases:
+        if t > 0:
+            print(f"| {'&nbsp;' * 4 * depth}{label} | {t * 1e6:.0f} | {t * scale * 1e6:.0f} |", flush=True)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--compare", action="store_true", help="also each parametrisation forced (the CoP's once)")
+    ap.add_argument("--profile", action="store_true", help="then each horizon of auto profiled, phase by phase")
     ap.add_argument("--horizons", type=lambda v: tuple(int(x) for x in v.split(",")), default=HORIZONS)
     args = ap.parse_args()
     print(f"## wpg04/walk_forward at long horizons (per step the minimum over {args.repeat} runs, then the median)\n")
@@ -125,6 +170,9 @@ def main() -> None:
     print(f"\nauto: N = {last['N']} costs {last['median'] / first['median']:.2f}x the step of N = {first['N']} "
           f"({growth:.2f} of linear growth); {certified}/{steps} steps certified, "
           f"{sum(r['afresh'] for r in auto)} solved afresh")
+    if args.profile:
+        for r in auto:
+            profile(r["N"], args.repeat, r["median"])
 
 
 if __name__ == "__main__":
