@@ -68,6 +68,7 @@ import numpy as np
 from ...core.hierarchy import Solution
 from ...mpc.affine import INTERVAL_HOLD, XY, XY_INTERVALS, XY_STEPS, Affine, Expressions, Layout
 from ...mpc.kronecker import block_kron
+from ...mpc.frames import rotations
 from .model import StepRecord, WalkingModel
 from .point_mass import G, omega, two_axes
 from .preview_horizon import PreviewHorizon
@@ -196,7 +197,12 @@ def _shape(shape: tuple, w: float) -> _Shape:
     T_ms, variable_steps, yaws, frames = shape
     N, M = len(T_ms), len(variable_steps)
     W = _world(T_ms, w, M)
-    Ir, Rh_d, Rp_d = _geometry(N, variable_steps, yaws, frames)
+    Ir, _, Rp_d = _geometry(N, variable_steps, yaws, frames)
+    R = rotations(yaws)  # (N, 2, 2): R_h block by block
+
+    def local(rows: np.ndarray) -> np.ndarray:  # R_hᵀ rows: R_kᵀ applied to each [x, y] pair of rows
+        return np.einsum("kji,kjn->kin", R, rows.reshape(N, 2, -1)).reshape(rows.shape)
+
     n = 2 * (N + M)
     cop_local = W.cop.copy()
     if M:
@@ -205,7 +211,7 @@ def _shape(shape: tuple, w: float) -> _Shape:
     D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
     matrices = {
         "com_state": W.state, "com_position": W.rows[0], "com_velocity": W.rows[1], "com_acceleration": W.rows[2],
-        "cop_local": Rh_d.T @ cop_local, "cop": W.cop, "cop_velocity": W.dz,
+        "cop_local": local(cop_local), "cop": W.cop, "cop_velocity": W.dz,
         "footsteps_local": np.eye(2 * M, n, 2 * N),
         "footsteps": footsteps_world(Rp_d, np.zeros(2), 2 * N, n).M,
         "capture_point_velocity_end": D @ W.state[last],
@@ -215,7 +221,7 @@ def _shape(shape: tuple, w: float) -> _Shape:
     K = world(W.state_0)
     pos, vel, acc = _selections(N)
     offsets = {"com_state": K, "com_position": K[pos], "com_velocity": K[vel], "com_acceleration": K[acc],
-               "cop_local": Rh_d.T @ np.hstack([-np.tile(_I2, (N, 1)), W.cop_0]), "cop": world(W.cop_0),
+               "cop_local": local(np.hstack([-np.tile(_I2, (N, 1)), W.cop_0])), "cop": world(W.cop_0),
                "cop_velocity": world(W.dz_0), "capture_point_velocity_end": D @ K[last]}
     for a in (*matrices.values(), *zeros.values(), *offsets.values()):
         a.setflags(write=False)
