@@ -213,7 +213,7 @@ def _shape(shape: tuple, w: float) -> _Shape:
         "com_state": W.state, "com_position": W.rows[0], "com_velocity": W.rows[1], "com_acceleration": W.rows[2],
         "cop_local": local(cop_local), "cop": W.cop, "cop_velocity": W.dz,
         "footsteps_local": np.eye(2 * M, n, 2 * N),
-        "footsteps": footsteps_world(Rp_d, np.zeros(2), 2 * N, n).M,
+        "footsteps": footsteps_world(frames, np.zeros(2), 2 * N, n).M,
         "capture_point_velocity_end": D @ W.state[last],
     }
     zeros = {"footsteps_local": np.zeros(2 * M)}
@@ -223,9 +223,13 @@ def _shape(shape: tuple, w: float) -> _Shape:
     offsets = {"com_state": K, "com_position": K[pos], "com_velocity": K[vel], "com_acceleration": K[acc],
                "cop_local": local(np.hstack([-np.tile(_I2, (N, 1)), W.cop_0])), "cop": world(W.cop_0),
                "cop_velocity": world(W.dz_0), "capture_point_velocity_end": D @ K[last]}
-    for a in (*matrices.values(), *zeros.values(), *offsets.values()):
+    repeat = np.zeros((2 * M, 8))  # the footsteps' 1_M ⊗ p_0 as rows of [p_0; ĉ_0]
+    repeat[:, :2] = np.tile(_I2, (M, 1))
+    plan = (np.vstack([matrices["cop"], matrices["footsteps"], matrices["com_position"]]),
+            np.vstack([offsets["cop"], repeat, offsets["com_position"]]))
+    for a in (*matrices.values(), *zeros.values(), *offsets.values(), *plan):
         a.setflags(write=False)
-    return _Shape(N, M, matrices, zeros, offsets)
+    return _Shape(N, M, matrices, zeros, offsets, plan)
 
 
 _FACTORIES = {
@@ -298,12 +302,6 @@ class DcmStep(WalkingStep):
         record.solved = (self, solution)
         return record
 
-    def plan(self, y: np.ndarray) -> dict[str, np.ndarray]:
-        """The plan of :meth:`StepRecord.plan` (world CoP, footsteps, CoM) from ``[D; P]``."""
-        e = self.expressions
-        return {"cop": e["cop"].value(y).reshape(-1, 2), "footsteps": e["footsteps"].value(y).reshape(-1, 2),
-                "com": e["com_position"].value(y).reshape(-1, 2)}
-
 
 def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
                   support_position: np.ndarray, g: float = G) -> DcmStep:
@@ -336,7 +334,7 @@ def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float
         return made[0]
 
     return DcmStep(N, M, expressions, references, regions, w, {"dcm": 2 * N, "footsteps": 2 * M},
-                   {"dcm": DCM_LAYOUT, "footsteps": XY_STEPS}, preview,
+                   {"dcm": DCM_LAYOUT, "footsteps": XY_STEPS}, preview, (*S.plan, x0),
                    cop_map=expressions["cop_local"], chi0=c0, _public=public)
 
 
