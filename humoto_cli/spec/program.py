@@ -10,8 +10,9 @@ Targets and bounds are a number (every row), one value per component of a period
 
 A step (any family's, see :class:`humoto_cli.families.base.Step`) offers ``expressions``
 (name -> :class:`Affine`), ``regions`` (name -> per-row lower and upper bounds),
-``references`` (name -> per-row values) and ``variables`` (name -> size, in the order of the
-decision vector).  Compiling checks the names against the model's :class:`Catalog`.
+``references`` (name -> per-row values), ``variables`` (name -> size, in the order of the
+decision vector) and, if it likes, ``fresh`` (a set of the expressions whose matrices it makes
+anew at every step: see :mod:`.structure`).  Compiling checks the names against the model's :class:`Catalog`.
 """
 
 from __future__ import annotations

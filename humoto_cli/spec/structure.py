@@ -21,15 +21,20 @@ it made of them) and their tasks' spans; their tasks are views, made when asked 
 The key of a structure is the identity of the leaves' matrices and layouts; the structure
 holds them, so that no other array can take their ``id`` while it is kept (at most
 :data:`KEPT` structures, the least recently used dropped).  A leaf whose matrix is writeable
-could change in place: such a step is not kept by identity.
+could change in place: such a step is not kept by identity, nor is a step whose ``fresh``
+(if it has one) names a leaf: the model makes that leaf's matrix anew at every step (Pepper's
+body offset, which turns with the heading), so that a structure of it is never seen again.
 
 What a structure compiles besides its rows ``gain * M`` (the tasks' maps, their spans and
 weights, the checks of columns and names) depends only on the shapes and layouts of the
 leaves and on the variables: a step whose leaves are new matrices of shapes seen before (a
 model whose matrices change at every step, a walk that turns) takes the structure of those
-shapes *restacked*: its rows made from the new matrices by the tasks' maps (the operations
-of :class:`Affine` on the matrices, so the same numbers as a compile) and checked finite,
-the rest shared.
+shapes *restacked* (the last step's when its leaves have the same shapes and layouts): the
+rows of the tasks that use a leaf whose matrix is not that structure's are made from the new
+matrices by the tasks' maps (the operations of :class:`Affine` on the matrices, so the same
+numbers as a compile), checked finite and written over a copy of their level's rows; the
+other levels keep their rows (the same read-only objects: a solver keeps what it made of
+them), and the rest is shared.  A step pays for the rows that changed.
 """
 
 from __future__ import annotations
@@ -132,6 +137,16 @@ def offset(op: tuple, leaves: list[np.ndarray]) -> np.ndarray:
     return offset(op[1], leaves) + offset(op[2], leaves)
 
 
+def _used(op: tuple) -> frozenset[int]:
+    """The leaves (their indices) a compiled expression is made of."""
+    kind = op[0]
+    if kind == _LEAF:
+        return frozenset((op[1],))
+    if kind == _ADD:
+        return _used(op[1]) | _used(op[2])
+    return _used(op[2] if kind == _SCALE else op[1])
+
+
 # -- one compiled structure --------------------------------------------------------------------
 _WITHIN, _BOUNDS, _TARGET = "within", "bounds", "target"
 
@@ -226,6 +241,8 @@ class Structure:
         # every task, level by level, with its leaf when its expression is one
         self.stacked = [(t, t.op[1] if t.op[0] == _LEAF else None) for lv in self.levels for t in lv.tasks]
         self.gain = {name: t.gain for name, t in program.tasks.items()}
+        #: per level, the leaves each task's rows are made of
+        self.uses = [[_used(t.op) for t in lv.tasks] for lv in self.levels]
         gains = [self.gain[t.name] for t, _ in self.stacked]
         self.gains = None if all(g == 1.0 for g in gains) else _frozen(np.tile(np.concatenate(  # (of [lower; upper])
             [np.full(t.rows, g) for (t, _), g in zip(self.stacked, gains)]), 2))
@@ -233,23 +250,33 @@ class Structure:
         self.ranges = [(slice(e - lv.M.shape[0], e), lv) for e, lv in zip(ends, self.levels)]
 
     def restacked(self, leaves: list[Affine]) -> Structure:
-        """This structure on leaves of the same shapes and layouts whose matrices differ: each
-        task's rows ``gain * M`` made by its map from the leaves (the operations of
+        """This structure on leaves of the same shapes and layouts of which some matrices
+        differ: the rows ``gain * M`` of the tasks that use a leaf whose matrix is not this
+        structure's (by identity) are made by their maps from the leaves (the operations of
         :class:`Affine` on the matrices, as its offset from the offsets) and checked finite,
-        stacked per level; the rest is shared."""
+        written over a copy of their level's rows; a level none of whose tasks uses such a
+        leaf keeps its rows (the same read-only object), and the rest is shared."""
+        changed = {j for j, (a, (M, _)) in enumerate(zip(leaves, self.leaves)) if a.M is not M}
         Ms = [a.M for a in leaves]
         out = object.__new__(Structure)
         out.__dict__.update(self.__dict__)
         out.leaves = [(a.M, a.layout) for a in leaves]
         out.levels = []
-        for lv in self.levels:
-            blocks = []
-            for t in lv.tasks:
-                A = self.gain[t.name] * offset(t.op, Ms)
+        for lv, uses in zip(self.levels, self.uses):
+            redone = [(t, span) for t, (_, _, span), leaves_of in zip(lv.tasks, lv.spans, uses) if not changed.isdisjoint(leaves_of)]
+            if not redone:
+                out.levels.append(lv)
+                continue
+            M = lv.M.copy()
+            for t, span in redone:
+                g, A = self.gain[t.name], offset(t.op, Ms)
                 if not np.isfinite(A).all():
                     raise ValueError(f"task {t.name!r}: A has non-finite entries")
-                blocks.append(A)
-            out.levels.append(lv.restacked(_frozen(np.vstack(blocks))))
+                if g == 1.0:
+                    M[span] = A
+                else:
+                    np.multiply(g, A, out=M[span])
+            out.levels.append(lv.restacked(_frozen(M)))
         out.ranges = [(r, new) for (r, _), new in zip(self.ranges, out.levels)]
         return out
 
@@ -309,6 +336,7 @@ class Structures:
         self.kept: OrderedDict[tuple, Structure] = OrderedDict()
         self.shapes: OrderedDict[tuple, Structure] = OrderedDict()  # by the leaves' shapes, layouts and the variables
         self.leaf_names: tuple[str, ...] | None = None
+        self.last: Structure | None = None  # the last step's
 
     def __reduce__(self):
         """Pickled (a compiled scenario sent to a worker) or copied empty: the keys are object
@@ -317,6 +345,10 @@ class Structures:
 
     def hierarchy(self, program, step) -> tuple[Hierarchy, dict[str, Layout]]:
         leaves = self.leaves(program, step)
+        fresh = getattr(step, "fresh", None)
+        if fresh and not fresh.isdisjoint(self.leaf_names):  # never seen again: not kept
+            s = self.last = self._made(program, step, leaves)
+            return s.rows(step, leaves), s.layouts
         key = tuple([id(x) for a in leaves for x in (a.M, a.layout)])
         s = self.kept.get(key)
         if s is None or s.variables != step.variables:
@@ -327,10 +359,17 @@ class Structures:
                     self.kept.popitem(last=False)
         else:
             self.kept.move_to_end(key)
+        self.last = s
         return s.rows(step, leaves), s.layouts
 
     def _made(self, program, step, leaves: list[Affine]) -> Structure:
-        """The structure of leaves not seen: a structure of their shapes restacked, or compiled."""
+        """The structure of leaves not seen: the last step's restacked when the leaves have its
+        shapes and layouts (the same objects), else a structure of their shapes restacked, or
+        compiled."""
+        last = self.last
+        if (last is not None and list(last.variables.items()) == list(step.variables.items())
+                and all(a.layout is L and a.M.shape == M.shape for a, (M, L) in zip(leaves, last.leaves))):
+            return last.restacked(leaves)
         shape = (tuple([(a.M.shape, a.layout) for a in leaves]), tuple(step.variables.items()))
         template = self.shapes.get(shape)
         if template is not None:

@@ -246,7 +246,10 @@ class PepperStep:
     The expressions' matrices ``M`` that do not change from step to step (all but v2's and
     the body offset's, which turn with the heading) are the same read-only arrays at every
     step, as are the regions, ``variables`` and ``layouts``; per step only the offsets ``m``
-    (a product of the state), the body offset's rotation and the references are new."""
+    (a product of the state), the body offset's rotation and the references are new.
+    ``fresh`` names the expressions whose matrices are new arrays at every step (v2: all of
+    them), never seen again: :mod:`humoto_cli.spec.structure` keeps no structure of them by
+    identity."""
 
     N: int
     version: str
@@ -257,6 +260,7 @@ class PepperStep:
     horizon: Horizon | None = None  # what the step was condensed over
     condensed: Condensed | None = field(default=None, repr=False)
     offsets: np.ndarray | None = field(default=None, repr=False)  # m of every expression (:class:`Condensed` rows)
+    fresh: frozenset[str] = frozenset()
 
     @property
     def layouts(self) -> dict[str, Layout]:
@@ -353,6 +357,10 @@ def _combined(version: str, model: TwoPointMass, T: float, N: int, thetas: np.nd
     return e
 
 
+#: :attr:`PepperStep.fresh`: the body offset turns with the heading; v2's tables are made per step
+_ROTATED, _ALL = frozenset({"body_offset"}), frozenset(EXPRESSIONS)
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     a.setflags(write=False)
     return a
@@ -408,7 +416,7 @@ class Condensed:
             body_offset = (B[:, :self.n], B[:, self.n:] @ x)
         return PepperStep(self.N, self.version, self.variables, _StepExpressions(self, m, body_offset),
                           {"base_velocity_ref": horizon.velocity_ref.ravel(), "base_position_ref": horizon.position_ref.ravel()},
-                          regions, horizon, self, m)
+                          regions, horizon, self, m, _ROTATED if self.rotated else _ALL)
 
 
 class _StepExpressions(Mapping):
