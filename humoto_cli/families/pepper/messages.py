@@ -64,7 +64,7 @@ def state_message(r: PepperRecord) -> dict:
         "base": {"position": bp, "velocity": bv, "acceleration": ba, "yaw": float(r.state.yaw), "angular_velocity": float(r.angular_velocity)},
         "body": {"position": dp + [r.body_height], "velocity": dv, "acceleration": da},
         "cop": _l(r.cop),
-        "wheels": {"velocity": _l(r.wheels), "saturated": [bool(s) for s in r.wheels_saturated.tolist()]},
+        "wheels": {"velocity": _l(r.wheels), "saturated": r.wheels_saturated.tolist()},
     }, r)
 
 

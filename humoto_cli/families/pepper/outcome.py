@@ -33,32 +33,45 @@ class PepperCriteria:
         self.omega_body = float(np.sqrt(cfg.model.gravity / cfg.model.body_height))
 
     def check(self, r: PepperRecord) -> tuple[str, str] | None:
-        base, body = r.state.base.tolist(), r.state.body.tolist()
+        return self._check(r.state.base.tolist(), r.state.body.tolist(), self._margin(r))
+
+    def _check(self, base: list, body: list, margin: float) -> tuple[str, str] | None:
+        """The failure of the state ``base, body`` (``(2, 3)`` lists) with CoP ``margin``, if any."""
         if not all(map(math.isfinite, (*base[0], *base[1], *body[0], *body[1]))):
             return "diverged", "the state is not finite"
         d = math.hypot(body[0][0] - base[0][0], body[1][0] - base[1][0])
         if d > self.divergence_distance:
             return "diverged", f"the body is {d:.3g} m from the base (divergence_distance {self.divergence_distance:g} m)"
-        out = -self._margin(r)
+        out = -margin
         if out > self.tolerance:
             return "fell", f"the CoP is {out:.3g} m out of the base square (cop_tolerance {self.tolerance:g} m)"
         return None
 
-    def _margin(self, r: PepperRecord) -> float:
-        (bx, _, _), (by, _, _) = r.state.base.tolist()
+    def _margin(self, r: PepperRecord, base: list | None = None) -> float:
+        (bx, _, _), (by, _, _) = r.state.base.tolist() if base is None else base
         px, py = r.cop.tolist()
         return self.half_side - _max_abs(px - bx, py - by)
 
     def measures(self, r: PepperRecord) -> dict:
-        st = r.state
-        (bx, bvx, _), (by, bvy, _) = st.base.tolist()
-        (dx, dvx, _), (dy, dvy, _) = st.body.tolist()
+        return self._measures(r, r.state.base.tolist(), r.state.body.tolist(), self._margin(r))
+
+    def _measures(self, r: PepperRecord, base: list, body: list, margin: float) -> dict:
+        (bx, bvx, _), (by, bvy, _) = base
+        (dx, dvx, _), (dy, dvy, _) = body
         w = self.omega_body
         xi_x, xi_y = dx + dvx / w, dy + dvy / w  # the capture point of the body
-        tracking = None if r.horizon is None else st.base[:, 1] - r.horizon.velocity_ref[0]
-        return {"cop_margin": self._margin(r),
-                "capture_point_error": max(0.0, _max_abs(xi_x - bx, xi_y - by) - self.half_side),
+        tracking = None
+        if r.horizon is not None:
+            vx, vy = r.horizon.velocity_ref[0].tolist()
+            tracking = (bvx - vx, bvy - vy)
+        return {"cop_margin": margin, "capture_point_error": max(0.0, _max_abs(xi_x - bx, xi_y - by) - self.half_side),
                 "tracking_error": tracking}
+
+    def assess(self, r: PepperRecord) -> tuple[tuple[str, str] | None, dict]:
+        """``(check(r), measures(r))``, the state read and the CoP margin found once."""
+        base, body = r.state.base.tolist(), r.state.body.tolist()
+        margin = self._margin(r, base)
+        return self._check(base, body, margin), self._measures(r, base, body, margin)
 
 
 def _max_abs(a: float, b: float) -> float:
