@@ -32,7 +32,7 @@ model whose matrices change at every step, a walk that turns) takes the structur
 shapes *restacked* (the last step's when its leaves have the same shapes and layouts): the
 rows of the tasks that use a leaf whose matrix is not that structure's are made from the new
 matrices by the tasks' maps (the operations of :class:`Affine` on the matrices, so the same
-numbers as a compile), checked finite and written over a copy of their level's rows; the
+numbers as a compile), checked finite and stacked with the other rows of their level; the
 other levels keep their rows (the same read-only objects: a solver keeps what it made of
 them), and the rest is shared.  A step pays for the rows that changed.
 """
@@ -253,9 +253,9 @@ class Structure:
         """This structure on leaves of the same shapes and layouts of which some matrices
         differ: the rows ``gain * M`` of the tasks that use a leaf whose matrix is not this
         structure's (by identity) are made by their maps from the leaves (the operations of
-        :class:`Affine` on the matrices, as its offset from the offsets) and checked finite,
-        written over a copy of their level's rows; a level none of whose tasks uses such a
-        leaf keeps its rows (the same read-only object), and the rest is shared."""
+        :class:`Affine` on the matrices, as its offset from the offsets), checked finite and
+        stacked with the other tasks' rows of their level; a level none of whose tasks uses
+        such a leaf keeps its rows (the same read-only object), and the rest is shared."""
         changed = {j for j, (a, (M, _)) in enumerate(zip(leaves, self.leaves)) if a.M is not M}
         Ms = [a.M for a in leaves]
         out = object.__new__(Structure)
@@ -263,20 +263,19 @@ class Structure:
         out.leaves = [(a.M, a.layout) for a in leaves]
         out.levels = []
         for lv, uses in zip(self.levels, self.uses):
-            redone = [(t, span) for t, (_, _, span), leaves_of in zip(lv.tasks, lv.spans, uses) if not changed.isdisjoint(leaves_of)]
-            if not redone:
+            if all(changed.isdisjoint(used) for used in uses):
                 out.levels.append(lv)
                 continue
-            M = lv.M.copy()
-            for t, span in redone:
-                g, A = self.gain[t.name], offset(t.op, Ms)
+            blocks = []
+            for t, (_, _, span), used in zip(lv.tasks, lv.spans, uses):
+                if changed.isdisjoint(used):
+                    blocks.append(lv.M[span])
+                    continue
+                A, g = offset(t.op, Ms), self.gain[t.name]
                 if not np.isfinite(A).all():
                     raise ValueError(f"task {t.name!r}: A has non-finite entries")
-                if g == 1.0:
-                    M[span] = A
-                else:
-                    np.multiply(g, A, out=M[span])
-            out.levels.append(lv.restacked(_frozen(M)))
+                blocks.append(A if g == 1.0 else g * A)
+            out.levels.append(lv.restacked(_frozen(np.concatenate(blocks))))
         out.ranges = [(r, new) for (r, _), new in zip(self.ranges, out.levels)]
         return out
 
