@@ -169,7 +169,8 @@ class Task:
         """A task on rows that are known to be valid (read-only ``A`` of ``m x n``, ``lower``
         and ``upper`` of ``m`` rows, checked where they were made): no validation, no copy."""
         t = object.__new__(cls)
-        t.__dict__.update(name=name, A=A, lower=lower, upper=upper)
+        d = t.__dict__  # (written key by key: cheaper than a keyword dict and an update)
+        d["name"], d["A"], d["lower"], d["upper"] = name, A, lower, upper
         return t
 
     # -- evaluation -------------------------------------------------------------------
@@ -193,7 +194,8 @@ class WeightedTask:
     def trusted(cls, task: Task, weight: float) -> WeightedTask:
         """A weighted task whose weight is known to be finite and > 0."""
         e = object.__new__(cls)
-        e.__dict__.update(task=task, weight=weight)
+        d = e.__dict__
+        d["task"], d["weight"] = task, weight
         return e
 
 
@@ -261,3 +263,8 @@ class _StackedLevel(Level):
     def entries(self) -> tuple[WeightedTask, ...]:
         M, lo, hi, _ = self.stacked
         return tuple(WeightedTask.trusted(Task.trusted(name, M[s], lo[s], hi[s]), w) for name, w, s in self.spans)
+
+    @cached_property
+    def task_slices(self) -> list[tuple[WeightedTask, slice]]:
+        """Each entry with the slice of its rows: its span's."""
+        return [(e, span[2]) for e, span in zip(self.entries, self.spans)]
