@@ -47,7 +47,9 @@ class Step(Protocol):
     ``variables`` name -> size in the order of the decision vector; ``layouts`` name ->
     :class:`Layout` of each variable block (how the plan of that block shifts by one control
     period); ``expressions`` name -> :class:`Affine`; ``regions`` name -> per-row
-    ``(lower, upper)``; ``references`` name -> per-row values."""
+    ``(lower, upper)``; ``references`` name -> per-row values.  A step may also offer
+    ``fresh``: the names of the expressions whose matrices it makes anew at every step (a
+    caching hint for :mod:`humoto_cli.spec.structure`, read with ``getattr``)."""
 
     variables: dict[str, int]
     layouts: dict[str, Layout]
