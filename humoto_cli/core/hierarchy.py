@@ -136,16 +136,22 @@ _ACTIVATIONS = (Activation.INACTIVE, Activation.LOWER, Activation.UPPER, Activat
 CODE_LOWER, CODE_INACTIVE, CODE_UPPER, CODE_EQUALITY = -1, 0, 1, 2
 
 
-def level_codes(level: Level, r: np.ndarray, tol: float) -> np.ndarray:
-    """The activation codes (``CODE_*``) of the rows of ``level`` at row values ``r``."""
+def level_codes(level: Level, row_values, tol: float) -> np.ndarray:
+    """The activation codes (``CODE_*``) of the rows of ``level`` at row values ``r``
+    (``row_values()``, called only when the level has inequality rows): ``lower`` when
+    ``r - lower <= tol (1 + |lower|)``, ``upper`` likewise, ``equality`` when ``lower ==
+    upper`` (see :meth:`Hierarchy.active_set`)."""
     _, lo, hi, _ = level.stacked
     eq = lo == hi
     if eq.all():
         return np.full(lo.size, CODE_EQUALITY, dtype=np.int8)
-    with np.errstate(invalid="ignore"):
-        at_lo = np.isfinite(lo) & (r <= lo + tol * (1 + np.abs(lo)))
-        at_hi = np.isfinite(hi) & (r >= hi - tol * (1 + np.abs(hi)))
-    return np.where(eq, CODE_EQUALITY, np.where(at_lo, CODE_LOWER, np.where(at_hi, CODE_UPPER, CODE_INACTIVE))).astype(np.int8)
+    r = row_values()
+    # (r - lo and hi - r are +inf, never NaN, at an infinite bound; the isfinite masks drop those)
+    codes = np.zeros(lo.size, dtype=np.int8)
+    codes[np.isfinite(hi) & (hi - r <= tol * (1 + np.abs(hi)))] = CODE_UPPER
+    codes[np.isfinite(lo) & (r - lo <= tol * (1 + np.abs(lo)))] = CODE_LOWER
+    codes[eq] = CODE_EQUALITY
+    return codes
 
 
 def level_activations(level: Level, r: np.ndarray, tol: float, out: ActiveSet) -> None:
@@ -183,7 +189,7 @@ class Solution:
 
     __slots__ = ("chi", "status", "method", "backend", "time_s", "backend_time_s", "iterations", "message",
                  "uncertified_reason", "widening", "warnings", "_levels", "_active_set", "_variables",
-                 "_objectives", "_hierarchy", "_active_tol", "_values", "_codes")
+                 "_objectives", "_hierarchy", "_active_tol", "_values", "_codes", "_stacked")
 
     def __init__(self, chi: np.ndarray, status: Status, levels: list[LevelResult] | None = None,
                  active_set: ActiveSet | None = None, variables: dict[str, np.ndarray] | None = None,
@@ -202,7 +208,7 @@ class Solution:
         self.widening = widening
         self.warnings = [] if warnings is None else warnings
         self._levels, self._active_set, self._variables = levels, active_set, variables
-        self._objectives = self._codes = None
+        self._objectives = self._codes = self._stacked = None
         self._hierarchy, self._active_tol, self._values = None, 0.0, None
 
     def __repr__(self) -> str:
@@ -265,6 +271,20 @@ class Solution:
         self._active_set = value
 
     @property
+    def stacked_codes(self) -> np.ndarray:
+        """The activation codes of every row of the hierarchy, levels in order and each
+        level's rows as stacked (:attr:`Level.stacked`): one ``int8`` per row, as in
+        :attr:`active_codes`.  Accepted as ``active_set_guess`` of the same hierarchy's rows."""
+        if self._stacked is None:
+            if self._hierarchy is not None:
+                parts = [level_codes(lv, lambda k=k: self._row_values(k), self._active_tol)
+                         for k, lv in enumerate(self._hierarchy.levels)]
+                self._stacked = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int8)
+            else:
+                raise ValueError("the stacked codes of a solution need its hierarchy (Solution.evaluate)")
+        return self._stacked
+
+    @property
     def active_codes(self) -> dict[str, np.ndarray]:
         """:attr:`active_set` as integer codes, task name -> one ``int8`` per row
         (``CODE_LOWER`` -1, ``CODE_INACTIVE`` 0, ``CODE_UPPER`` 1, ``CODE_EQUALITY`` 2):
@@ -272,10 +292,11 @@ class Solution:
         if self._codes is None:
             out: dict[str, np.ndarray] = {}
             if self._hierarchy is not None:
-                for k, lv in enumerate(self._hierarchy.levels):
-                    codes = level_codes(lv, self._row_values(k), self._active_tol)
+                codes, at = self.stacked_codes, 0
+                for lv in self._hierarchy.levels:
                     for e, rows in lv.task_slices:
-                        out[e.task.name] = codes[rows]
+                        out[e.task.name] = codes[at + rows.start:at + rows.stop]
+                    at += lv.stacked[1].size
             elif self._active_set is not None:
                 table = {Activation.LOWER: CODE_LOWER, Activation.UPPER: CODE_UPPER, Activation.EQUALITY: CODE_EQUALITY}
                 out = {name: np.array([table.get(a, CODE_INACTIVE) for a in acts], dtype=np.int8)

@@ -4,7 +4,8 @@ block and every task's expression (:func:`~humoto_cli.mpc.affine.shift_rows`).""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import OrderedDict
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -59,32 +60,87 @@ def _row_map(old: int, layout: Layout, size: int) -> list[int]:
     return shift_rows(np.arange(old), layout, size, fill=old).tolist()
 
 
+def code_map(old_spans: tuple, new_spans: tuple, layouts: dict[str, Layout]) -> np.ndarray:
+    """Where each of the stacked rows of a hierarchy (levels of spans ``new_spans``, see
+    :attr:`~humoto_cli.core.task.Level.spans`) takes its activation code from, in the stacked
+    codes of the previous one (``old_spans``; :attr:`Solution.stacked_codes`): each task's rows
+    moved by the layout of its expression, as :func:`shift_active_set` moves them; rows that
+    enter and tasks that are new point past the end (an inactive code is appended there)."""
+    old, at = {}, 0
+    for level in old_spans:
+        for name, _, rows in level:
+            old[name] = (at + rows.start, rows.stop - rows.start)
+        at += level[-1][2].stop if level else 0
+    parts = []
+    for level in new_spans:
+        for name, _, rows in level:
+            size = rows.stop - rows.start
+            prev = old.get(name)
+            if prev is None:
+                parts.append(np.full(size, at, dtype=int))
+                continue
+            start, m = prev
+            moved = np.array(_row_map(m, layouts[name], size), dtype=int)
+            parts.append(np.where(moved < m, start + moved, at))
+    out = np.concatenate(parts) if parts else np.zeros(0, dtype=int)
+    out.setflags(write=False)
+    return out
+
+
+#: index maps kept by a :class:`HotStart` (a receding horizon cycles through few structures)
+MAPS_KEPT = 64
+
+
 @dataclass
 class HotStart:
     """What each step starts from (``mode``: ``solution_and_active_set``, ``solution``,
-    ``active_set`` or ``none``): the previous optimal step's answer, shifted."""
+    ``active_set`` or ``none``): the previous optimal step's answer, shifted.  The active set
+    is kept as the stacked activation codes of the previous hierarchy
+    (:attr:`~humoto_cli.core.hierarchy.Solution.stacked_codes`) and moved by one index map
+    per pair of structures (:func:`code_map`, kept while the levels' spans and the tasks'
+    layouts are those objects: a compiled structure shares them between its steps)."""
 
     mode: str
     _chi: np.ndarray | None = None
     _variables: dict[str, int] | None = None
-    _active: ActiveSet | None = None
-    _spans: tuple = ()  # the spans of the last hierarchy's levels, and the rows of each task
-    _sizes: dict | None = None
+    _codes: np.ndarray | None = None  # the stacked codes of the last hierarchy, then an inactive code
+    _spans: tuple = ()  # the spans of the last hierarchy's levels
+    _maps: OrderedDict = field(default_factory=OrderedDict)
 
-    def guesses(self, step, hierarchy: Hierarchy, task_layouts: dict[str, Layout]) -> tuple[np.ndarray | None, ActiveSet | None]:
-        """The solution and active-set guesses of ``step`` (``None`` where the mode has none)."""
+    @property
+    def _active_set(self) -> bool:
+        return self.mode in ("solution_and_active_set", "active_set")
+
+    def guesses(self, step, hierarchy: Hierarchy, task_layouts: dict[str, Layout]) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The solution guess and the active-set guess of ``step`` (stacked codes of its
+        hierarchy's rows; ``None`` where the mode has none)."""
         if self._chi is None:
             return None, None
         guess = active = None
         if self.mode in ("solution_and_active_set", "solution"):
             guess = shift_solution(self._chi, self._variables, step.variables, step.layouts)
-        if self.mode in ("solution_and_active_set", "active_set"):
-            spans = tuple(level.spans for level in hierarchy.levels)
-            if spans != self._spans:  # (one structure's levels share their spans: compared by identity first)
-                self._spans, self._sizes = spans, {name: s.stop - s.start for lv in spans for name, _, s in lv}
-            active = shift_active_set(self._active, task_layouts, self._sizes)
+        if self._active_set:
+            active = self._codes[self._map(tuple([level.spans for level in hierarchy.levels]), task_layouts)]
         return guess, active
 
-    def remember(self, step, solution) -> None:
-        """Keep what the next step needs (the solution, its layout and active set)."""
-        self._chi, self._variables, self._active = solution.chi.copy(), dict(step.variables), solution.active_set
+    def _map(self, spans: tuple, layouts: dict[str, Layout]) -> np.ndarray:
+        """The :func:`code_map` from the last hierarchy's rows to those of levels ``spans``
+        (an entry holds the spans it was made for: their ids cannot be reused while it is kept)."""
+        key = (*map(id, self._spans), None, *map(id, spans), id(layouts))
+        entry = self._maps.get(key)
+        if entry is not None and entry[1] == layouts:
+            self._maps.move_to_end(key)
+            return entry[3]
+        idx = code_map(self._spans, spans, layouts)
+        self._maps[key] = (self._spans, dict(layouts), spans, idx)
+        if len(self._maps) > MAPS_KEPT:
+            self._maps.popitem(last=False)
+        return idx
+
+    def remember(self, step, hierarchy: Hierarchy, solution) -> None:
+        """Keep what the next step needs (the solution, its layout and, when the mode uses
+        it, the active set of ``hierarchy`` at the solution)."""
+        self._chi, self._variables = solution.chi.copy(), dict(step.variables)
+        if self._active_set:
+            self._codes = np.append(solution.stacked_codes, np.int8(0))
+            self._spans = tuple([level.spans for level in hierarchy.levels])

@@ -134,7 +134,7 @@ def run(scenario: Scenario, sinks: Iterable[Sink] = (), max_steps: int | None = 
                 optimal = solution.status is Status.OPTIMAL
                 event = monitor.step(record)
                 if optimal and event is None:
-                    hot.remember(step, solution)
+                    hot.remember(step, hierarchy, solution)
                     model.advance(record)
                 record.step_s = time.perf_counter() - t0
                 steps += 1

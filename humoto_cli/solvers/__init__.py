@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..core.hierarchy import ActiveSet, Hierarchy, Solution
 from .backends import BACKEND_NAMES, available_backends, backend_name_error, make_backend
 from .backends.base import Backend
@@ -33,12 +35,13 @@ class Solver:
         hierarchy: Hierarchy,
         *,
         guess=None,
-        active_set_guess: ActiveSet | None = None,
+        active_set_guess: ActiveSet | np.ndarray | None = None,
         max_iterations: int | None = None,
         time_limit: float | None = None,
     ) -> Solution:
         """Solve ``hierarchy``: ``guess`` a solution guess (chi), ``active_set_guess`` as
-        returned in :attr:`Solution.active_set`, ``time_limit`` in seconds."""
+        returned in :attr:`Solution.active_set` or :attr:`Solution.active_codes`, or the codes of
+        all the stacked rows (:attr:`Solution.stacked_codes`), ``time_limit`` in seconds."""
         return METHODS[self.method](hierarchy, self.backend, guess=guess, active_set_guess=active_set_guess,
                                     max_iterations=max_iterations, time_limit=time_limit, tol=self.tolerances,
                                     workspace=self.workspace)

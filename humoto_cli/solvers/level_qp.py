@@ -171,13 +171,25 @@ def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: in
     return (x if exact else None), res.iterations, res.time_s
 
 
-def guess_codes(hierarchy: Hierarchy, guess: ActiveSet | None) -> np.ndarray | None:
+def guess_codes(hierarchy: Hierarchy, guess: ActiveSet | np.ndarray | None) -> np.ndarray | None:
     """A per-task active-set guess as activation codes of the hierarchy's stacked rows (rows
     a task's guess does not cover are inactive; so are equality rows, whose guess is never
     used: they are always held).  A task's guess is a sequence of :class:`Activation` (or
-    their strings), or an integer array of codes (:attr:`Solution.active_codes`)."""
+    their strings), or an integer array of codes (:attr:`Solution.active_codes`).  The guess
+    can also be one integer array of codes of all the stacked rows, levels in order
+    (:attr:`Solution.stacked_codes`): it is taken as it is (codes outside ``-1..2``
+    inactive; the codes of equality rows are never read)."""
     if guess is None:
         return None
+    if isinstance(guess, np.ndarray):
+        m = sum(level.stacked[1].size for level in hierarchy.levels)
+        if guess.shape != (m,) or guess.dtype.kind not in "iu":
+            raise ValueError(f"an active-set guess of stacked codes needs one integer per row ({m}), "
+                             f"not an array of shape {guess.shape} and type {guess.dtype}")
+        codes = guess.astype(np.int8, copy=False)
+        if codes.size and (codes.min() < LOWER or codes.max() > EQUALITY):
+            codes = np.where((codes < LOWER) | (codes > EQUALITY), 0, codes).astype(np.int8)
+        return codes
     parts = []
     lookup = _CODES.__getitem__
     for level in hierarchy.levels:

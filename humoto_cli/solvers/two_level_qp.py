@@ -39,7 +39,7 @@ def solve_two_level_qp(
     backend: Backend,
     *,
     guess: np.ndarray | None = None,
-    active_set_guess: ActiveSet | None = None,
+    active_set_guess: ActiveSet | np.ndarray | None = None,
     max_iterations: int | None = None,
     time_limit: float | None = None,
     tol: Tolerances,
