@@ -99,7 +99,8 @@ def level_hessian(MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray, cache: Hessia
 def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0.0,
              cache: HessianCache | None = None) -> tuple[QP, int, Origins, Origins, Origins]:
     """The QP of ``rows`` over ``fs`` (retained constraints widened by ``relax``, see
-    :meth:`FeasibleSet.constraints`); ``cache``: where the level's Hessian is kept."""
+    :meth:`FeasibleSet.constraints`); ``cache``: where the level's Hessian is kept (its
+    ``H`` is then never written: :attr:`QP.kept_H`)."""
     d = fs.dof
     Mz = fs.reduce(rows.M)
     r0 = rows.M @ fs.x
@@ -118,7 +119,7 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0
     g[:d] = 2.0 * MzE.T @ (WE * (r0E - bE))
     Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints(live_tol, relax)
     if mi == 0:
-        return QP(H, g, Cr, lr, ur, lbz, ubz), d, orig_r, lbo, ubo
+        return QP(H, g, Cr, lr, ur, lbz, ubz, cache is not None), d, orig_r, lbo, ubo
     C = np.zeros((mi + Cr.shape[0], d + mi))
     C[:mi, :d] = Mz[ineq]
     C[:mi, d:] = -np.eye(mi)
@@ -129,7 +130,7 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0
     ub = np.concatenate([ubz, np.full(mi, np.inf)])
     origins = np.concatenate([rows.origins[ineq], orig_r])
     none = np.full(mi, NO_ORIGIN)
-    return QP(H, g, C, l, u, lb, ub), d, origins, np.concatenate([lbo, none]), np.concatenate([ubo, none])
+    return QP(H, g, C, l, u, lb, ub, cache is not None), d, origins, np.concatenate([lbo, none]), np.concatenate([ubo, none])
 
 
 def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float) -> QP:

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
 from ..core.task import violation
-from .backends.base import Backend, fingerprint
+from .backends.base import Backend, Bits, fingerprint
 from .certificate import finish
 from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds
 from .hot_start import Candidate, hierarchical_guess
@@ -115,9 +115,13 @@ class Workspace:
         """The least-squares data of rows ``M``, weights ``w`` (kept for the
         :data:`SQUARES_KEPT` most recent distinct ones: a receding horizon cycles through
         few)."""
+        if self.squares:  # the most recent one first (consecutive steps share their level 2)
+            key, entry = next(reversed(self.squares.items()))
+            if entry.M.matches(M) and entry.w.matches(w):
+                return entry
         key = (M.shape, fingerprint(M), fingerprint(w))
         entry = self.squares.get(key)
-        if entry is not None and np.array_equal(entry.M, M) and np.array_equal(entry.w, w):
+        if entry is not None and entry.M.matches(M) and entry.w.matches(w):
             self.squares.move_to_end(key)
             return entry
         entry = _Squares(M, w, tol)
@@ -144,7 +148,7 @@ class _BoundsPattern:
     bounds they make are then written from ``lo``/``hi`` without looking at ``M`` again."""
 
     def __init__(self, M: np.ndarray) -> None:
-        self.M = M.copy()
+        self.M = Bits(M)
         nz = M != 0
         count = np.count_nonzero(nz, axis=1)
         self.simple = count == 1
@@ -163,9 +167,11 @@ class _BoundsPattern:
             self.perm[self.cols] = self.rows
         self.gains2 = self.gains ** 2  # |row|^2 of a row of one non-zero
         self.gain_max = float(np.max(np.abs(self.gains), initial=0.0))
+        self._w: Bits | None = None  # the weights of the last weights_ok, its ratio and its verdict
+        self._w_ratio, self._w_ok = 0.0, False
 
     def matches(self, M: np.ndarray) -> bool:
-        return M.shape == self.M.shape and np.array_equal(M, self.M)
+        return self.M.matches(M)
 
     def bounds(self, lo: np.ndarray, hi: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
         """``lb <= x <= ub`` from rows of one non-zero on distinct columns (``unique``),
@@ -181,13 +187,27 @@ class _BoundsPattern:
     def bound_codes(self, codes: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> np.ndarray:
         """Activation codes of the bounds from the guessed codes of the rows they come from
         (as :func:`.level_qp.active_guess` maps them)."""
+        out = np.zeros(lb.size, dtype=np.int8)
         if self.perm is not None:
             rc = codes[self.perm]
-            return np.where((rc == LOWER) & (lb > -np.inf), LOWER, np.where((rc == UPPER) & (ub < np.inf), UPPER, 0)).astype(np.int8)
-        out = np.zeros(lb.size, dtype=np.int8)
+            out[(rc == LOWER) & (lb > -np.inf)] = LOWER
+            out[(rc == UPPER) & (ub < np.inf)] = UPPER
+            return out
         rc, c = codes[self.rows], self.cols
         out[c] = np.where((rc == LOWER) & (lb[c] > -np.inf), LOWER, np.where((rc == UPPER) & (ub[c] < np.inf), UPPER, 0))
         return out
+
+    def weights_ok(self, w: np.ndarray, ratio: float) -> bool:
+        """Whether the effective weights ``w_i g_i^2`` of the simple rows span at most
+        ``ratio`` (kept for the last ``w``)."""
+        if self._w is None or not self._w.matches(w):
+            eff = w[self.rows] * self.gains2
+            self._w, self._w_ok = Bits(w), bool(not eff.size or eff.max() <= ratio * eff.min())
+            self._w_ratio = ratio
+        elif self._w_ratio != ratio:
+            self._w = None
+            return self.weights_ok(w, ratio)
+        return self._w_ok
 
     def feasible_set(self, rows: LevelRows, x: np.ndarray) -> FeasibleSet:
         """The level's rows as a feasible set at ``x``: simple rows as bounds, the others as
@@ -226,7 +246,7 @@ class _Squares:
     __slots__ = ("M", "w", "H", "MtW2", "singular", "weights_ok")
 
     def __init__(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> None:
-        self.M, self.w = M.copy(), w.copy()
+        self.M, self.w = Bits(M), Bits(w)
         self.MtW2 = 2.0 * (M.T * w)
         self.H = self.MtW2 @ M
         self.singular = needs_regularisation(self.H, M.shape[1], tol.singular)
@@ -274,11 +294,11 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     if not pattern.unique or pattern.general.size or pattern.rows.size != lo1.size:
         return None
     M2, lo2, hi2, w2 = hierarchy.levels[1].stacked
-    if not np.array_equal(lo2, hi2):
+    if lo2.shape != hi2.shape or not (lo2 == hi2).all():
         return None
     n = start.size
     lb, ub = pattern.bounds(lo1, hi1, n)
-    if np.any(lb > ub):
+    if (lb > ub).any():
         return None
     squares = ws.squares_of(M2, w2, tol)
     if squares.singular and backend.needs_pd:
@@ -288,7 +308,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     C = _NO_ROWS.get(n)
     if C is None:
         C = _NO_ROWS[n] = np.zeros((0, n))
-    qp = QP(squares.H, g, C, _EMPTY, _EMPTY, lb - x0, ub - x0)
+    qp = QP(squares.H, g, C, _EMPTY, _EMPTY, lb - x0, ub - x0, kept_H=True)
     m1 = lo1.size
     active = None if codes is None else (_EMPTY_CODES, pattern.bound_codes(codes[:m1], lb, ub))
     res = backend.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
@@ -300,8 +320,8 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         return None
     y = res.y
     x = x0 + y
-    outside = max(float(np.max(lb - x)), float(np.max(x - ub)))
-    if outside > tol.rounding * (1.0 + float(np.max(np.abs(y)))):
+    outside = max(float((lb - x).max()), float((x - ub).max()))
+    if outside > tol.rounding * (1.0 + float(np.abs(y).max())):
         return None  # a vertex outside the bounds by more than rounding: the general route polishes it
     r1 = None
     if outside * pattern.gain_max > tol.rounding:  # (else every row g x holds to rounding (1 + |r|))
@@ -310,9 +330,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
             return None
     out.x = x
-    eff = w1[pattern.rows] * pattern.gains2
-    weights_ok = squares.weights_ok and (not eff.size or eff.max() <= tol.weight_ratio * eff.min())
-    return x, out, [r1, None], weights_ok
+    return x, out, [r1, None], squares.weights_ok and pattern.weights_ok(w1, tol.weight_ratio)
 
 
 def _one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,

@@ -29,6 +29,9 @@ class QP:
     u: np.ndarray
     lb: np.ndarray
     ub: np.ndarray
+    #: ``H`` is an array that its maker keeps and never writes (a cached Hessian): a backend
+    #: may take the same object for the same numbers
+    kept_H: bool = False
 
     @property
     def n(self) -> int:

@@ -34,6 +34,20 @@ def fingerprint(a: np.ndarray) -> float:
     return float(a.reshape(-1) @ probe)
 
 
+class Bits:
+    """The numbers of an array kept to recognise them later, bit for bit: the same bits give
+    the same results, so a match is a safe cache hit (``-0.0`` and ``0.0`` differ: a miss,
+    which costs only the recomputation).  Cheaper than comparing arrays."""
+
+    __slots__ = ("shape", "dtype", "bits")
+
+    def __init__(self, a: np.ndarray) -> None:
+        self.shape, self.dtype, self.bits = a.shape, a.dtype, a.tobytes()
+
+    def matches(self, a: np.ndarray) -> bool:
+        return a.shape == self.shape and a.dtype == self.dtype and a.tobytes() == self.bits
+
+
 def finite(b: np.ndarray, big: float = BIG) -> np.ndarray:
     """``b`` with ``+-inf`` replaced by ``+-big``."""
     return np.minimum(np.maximum(b, -big), big)

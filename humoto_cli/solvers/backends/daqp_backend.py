@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import time
 from collections import OrderedDict
-from ctypes import c_int
-
 import daqp
 import numpy as np
 
@@ -25,6 +23,7 @@ _WORDS = {
     -6: "overdetermined initial working set", -7: "time limit reached",
 }
 _DAQP_INF = 1e30
+_SENSE = np.intc  # DAQP's sense array: C ints (numpy's own type: converting ctypes.c_int costs more than the array)
 _VOID_LOW, _VOID_HIGH = np.array([-np.inf]), np.array([np.inf])
 _VOID_CODE = np.zeros(1, dtype=np.int8)
 _VOID_ROWS: dict[int, np.ndarray] = {}
@@ -66,6 +65,7 @@ class DaqpBackend(Backend):
     def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
         super().__init__(tolerances)
         self._models: dict[int, OrderedDict[tuple, _Workspace]] = {}
+        self._last: dict[int, tuple | None] = {}  # per slot: the last kept Hessian (QP.kept_H) and its key
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n, m = qp.n, qp.m
@@ -84,7 +84,7 @@ class DaqpBackend(Backend):
         eq = bl == bu
         sense = None
         if active is not None or eq.any():
-            sense = np.zeros(n + m, dtype=c_int)
+            sense = np.zeros(n + m, dtype=_SENSE)
             sense[eq] = _ACTIVE | _IMMUTABLE
             if active is not None:
                 codes = np.concatenate([active[1], active[0]])
@@ -100,10 +100,16 @@ class DaqpBackend(Backend):
         if models is None:
             models = self._models[slot] = OrderedDict()
         H = qp.H if qp.H.flags.c_contiguous else np.ascontiguousarray(qp.H)
-        key = (n, m, fingerprint(H))
-        ws = models.get(key)
-        if ws is not None and not _same(H, ws.H):
-            ws = None  # a hash collision
+        last = self._last.get(slot)
+        if last is not None and H is last[0] and last[1][:2] == (n, m):  # the last kept H (QP.kept_H)
+            key = last[1]
+            ws = models.get(key)
+        else:
+            key = (n, m, fingerprint(H))
+            ws = models.get(key)
+            if ws is not None and not _same(H, ws.H):
+                ws = None  # a hash collision
+        self._last[slot] = (H, key) if qp.kept_H else None
         if ws is None and len(models) >= HESSIANS_PER_SLOT:
             old_key, ws = models.popitem(last=False)  # the least recently used one, refactorised
             if ws.shape != (n, m):
@@ -118,7 +124,7 @@ class DaqpBackend(Backend):
             new_H = ws.H is None
             A = None if (C is ws.A or _same(C, ws.A)) else C
             if sense is None and ws.eq.any():
-                sense = np.zeros(n + m, dtype=c_int)  # equalities gone: clear their bits
+                sense = np.zeros(n + m, dtype=_SENSE)  # equalities gone: clear their bits
             elif sense is not None and active is None and np.array_equal(ws.eq, eq):
                 sense = None  # the same equalities: keep the working set of the last solve
             warm = sense is None
@@ -132,7 +138,7 @@ class DaqpBackend(Backend):
             model = daqp.Model()
             model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
             kw = {"primal_start": np.asarray(y0, dtype=float)} if (y0 is not None and active is None) else {}
-            flag, _ = model.setup(H, qp.g, C, bu, bl, np.zeros(n + m, dtype=c_int) if sense is None else sense, **kw)
+            flag, _ = model.setup(H, qp.g, C, bu, bl, np.zeros(n + m, dtype=_SENSE) if sense is None else sense, **kw)
             ws = _Workspace(model, (n, m), eq, H.copy(), C if C is _VOID_ROWS.get(n) else C.copy(), settings)
             warm = False
         models.pop(key, None)
@@ -142,7 +148,7 @@ class DaqpBackend(Backend):
         x, _, exitflag, info = model.solve()
         iterations = int(info["iterations"])
         if exitflag <= 0 and warm:  # from the working set of the last solve: try once from none
-            cold = np.zeros(n + m, dtype=c_int)
+            cold = np.zeros(n + m, dtype=_SENSE)
             cold[eq] = _ACTIVE | _IMMUTABLE
             if model.update(sense=cold) >= 0:
                 x, _, exitflag, info = model.solve()
