@@ -45,14 +45,14 @@ _QR_RANK = 1e-6
 
 
 #: recent structures kept for reuse (:class:`Candidate`'s ``cache``)
-STRUCTURES_KEPT = 4
+STRUCTURES_KEPT = 16
 
 
 class _Factor:
     """What level ``j`` of the candidate left for the multipliers of the levels below: its
     working rows and the factorisation of their reduced matrix ``D M_E Z``."""
 
-    __slots__ = ("E", "side", "ME", "Z", "simple", "P", "D", "cols", "gains", "_left_null", "DB")
+    __slots__ = ("E", "side", "ME", "Z", "simple", "P", "D", "cols", "gains", "_left_null", "DB", "G", "DBt")
 
     def __init__(self, E, side, ME, Z) -> None:
         self.E, self.side, self.ME, self.Z = E, side, ME, Z  # E: row indices; side: LOWER/UPPER/0 (equality)
@@ -60,6 +60,15 @@ class _Factor:
         self.P = self.D = self.cols = self.gains = None  # P: pinv((D M_E Z)'), for the multipliers
         self._left_null = None  # multipliers of the working rows that change nothing (dependent rows)
         self.DB = None  # D M_E Z when its left null space is computed on demand
+        self.G = self.DBt = None  # the last level's normal equations (DB'DB, DB'): its step without P
+
+    def step(self, resid: np.ndarray) -> np.ndarray:
+        """The least-norm weighted least-squares step ``z`` of ``D M_E Z z = D resid``:
+        ``P' D resid``, or from the normal equations when ``P`` was not formed (the last
+        level, whose multipliers no level needs)."""
+        if self.P is None:
+            return np.linalg.solve(self.G, self.DBt @ (self.D * resid))
+        return self.P.T @ (self.D * resid)
 
     @property
     def left_null(self) -> np.ndarray | None:
@@ -108,7 +117,7 @@ class Structure:
         Z = None  # identity
         dof = n
         factors: list[_Factor | None] = []
-        for rows, work in zip(levels, works):
+        for j, (rows, work) in enumerate(zip(levels, works)):
             if dof == 0 or work is None:
                 factors.append(None)
                 continue
@@ -118,7 +127,7 @@ class Structure:
             B = _reduce(ME, Z)
             step = self._simple(f, B, Z, n) if (Z is None or Z.ndim == 1) else None
             if step is None:  # general rows: weighted least squares (Cholesky, QR or SVD)
-                step = self._general(f, B, rows.w[E], Z, n)
+                step = self._general(f, B, rows.w[E], Z, n, last=j == len(levels) - 1)
             Z, dof = step
             factors.append(f)
         self.factors = factors
@@ -134,6 +143,14 @@ class Structure:
         self.null: dict[int, np.ndarray] = {}  # see Candidate._null_block
         self.sign_models: dict[tuple, _SmallestFeasible] = {}
         self._weights_ok: bool | None = None
+        self._abs: list[np.ndarray | None] = [None] * len(levels)  # see abs_M
+
+    def abs_M(self, k: int) -> np.ndarray:
+        """``|M|`` of level ``k`` (computed once)."""
+        a = self._abs[k]
+        if a is None:
+            a = self._abs[k] = np.abs(self.M[k])
+        return a
 
     def weights_ok(self, ratio: float) -> bool:
         """Whether every level's effective row weights ``w |M_i|^2`` (all rows) span at most
@@ -174,12 +191,14 @@ class Structure:
         Znew = np.flatnonzero(free) if Z is None else Z[free]
         return Znew, Znew.size
 
-    def _general(self, f: _Factor, B: np.ndarray, w: np.ndarray, Z, n: int):
+    def _general(self, f: _Factor, B: np.ndarray, w: np.ndarray, Z, n: int, last: bool = False):
         """Weighted least squares over the free directions, the least-norm step: by the
         normal equations (Cholesky) or QR when the reduced rows have full column or row rank
         (well conditioned), by SVD with the rank threshold of :meth:`FeasibleSet.pin`
         otherwise.  Keeps ``P = pinv((D B)')`` for the multipliers,
-        the new null space and the left null space (dependent rows)."""
+        the new null space and the left null space (dependent rows); the ``last`` level's
+        multipliers are never needed: with full column rank it keeps the normal equations
+        for its step (:meth:`_Factor.step`) instead of ``P``."""
         D = np.sqrt(w)
         DB = B * D[:, None]
         m, d = DB.shape
@@ -196,6 +215,9 @@ class Structure:
             if L is not None:
                 diag = np.diagonal(L)
                 if diag.size and diag.min() > _QR_RANK * max(scale, float(diag.max())):
+                    if last:  # no null space left, no multipliers needed: the normal equations
+                        f.G, f.DBt, f.D = G, DB.T, D
+                        return np.zeros((n, 0)), 0
                     Linv = np.linalg.inv(L)
                     P = DB @ (Linv.T @ Linv)  # D B (B'D'D B)^-1 = pinv((D B)')
                     N = np.zeros((d, 0))
@@ -279,8 +301,8 @@ class Candidate:
             resid = b - f.ME @ x
             if f.simple:
                 x[f.cols] += resid / f.gains
-            elif f.P.shape[0]:
-                z = f.P.T @ (f.D * resid)
+            elif f.P is None or f.P.shape[0]:
+                z = f.step(resid)
                 Z = f.Z
                 if Z is None:
                     x += z
@@ -323,9 +345,10 @@ class Candidate:
             lo, hi = rows.lo[f.E], rows.hi[f.E]
             fr = (f.side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
             free[sl] = fr
-            with np.errstate(invalid="ignore"):
-                at_lo[sl] = ~fr & (f.side == LOWER) & (r <= lo + tol.rounding * (1.0 + np.abs(lo)))
-                at_hi[sl] = ~fr & (f.side == UPPER) & (r >= hi - tol.rounding * (1.0 + np.abs(hi)))
+            # (r - lo and hi - r are +inf, never NaN, at an infinite bound: a row held at a bound
+            # has that bound finite, the side masks keep those)
+            at_lo[sl] = ~fr & (f.side == LOWER) & (r - lo <= tol.rounding * (1.0 + np.abs(lo)))
+            at_hi[sl] = ~fr & (f.side == UPPER) & (hi - r <= tol.rounding * (1.0 + np.abs(hi)))
         self.free, self.at_lo, self.at_hi = free, at_lo, at_hi
         self.inside = (~free & ~at_lo & ~at_hi).astype(float)
         self.wrong_sign = at_lo.astype(float) - at_hi  # nu * this > 0: the wrong sign
@@ -343,7 +366,7 @@ class Candidate:
             if not v.any():
                 continue  # every row holds: the level's optimum (zero) is attained
             grad = rows.M.T @ (2.0 * rows.w * v)
-            absM = np.abs(rows.M)
+            absM = self.structure.abs_M(k)
             mags = absM.T @ (2.0 * rows.w * (absM @ abs_x + np.abs(values[k] - v)))
             # the grad + M_E' nu = 0 test (the polish's): rounding scaled by the gradient's
             # terms (|H| |y| + |g| of the level QP) and sqrt(n), not by the multipliers
