@@ -156,23 +156,31 @@ def tighten_bounds(M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: Origi
     rows = np.flatnonzero(simple)
     if rows.size:
         cols = np.argmax(nz[rows], axis=1)
-        g = M[rows, cols]
-        blo = np.where(g > 0, lo[rows], hi[rows]) / g
-        bhi = np.where(g > 0, hi[rows], lo[rows]) / g
-        orig = origins[rows]
-        if np.unique(cols).size == cols.size:  # one row per column: no order to respect
-            tighter = blo > lb[cols]
-            lb[cols[tighter]], lb_origin[cols[tighter]] = blo[tighter], orig[tighter]
-            tighter = bhi < ub[cols]
-            ub[cols[tighter]], ub_origin[cols[tighter]] = bhi[tighter], orig[tighter]
-            return simple
-        # fancy assignment applies in order: sorted, the tightest bound of a column wins
-        up = np.argsort(blo, kind="stable")
-        tighter = blo[up] > lb[cols[up]]
-        lb[cols[up][tighter]] = blo[up][tighter]
-        lb_origin[cols[up][tighter]] = orig[up][tighter]
-        down = np.argsort(-bhi, kind="stable")
-        tighter = bhi[down] < ub[cols[down]]
-        ub[cols[down][tighter]] = bhi[down][tighter]
-        ub_origin[cols[down][tighter]] = orig[down][tighter]
+        tighten_simple(rows, cols, M[rows, cols], np.unique(cols).size == cols.size, lo, hi, origins,
+                       lb, ub, lb_origin, ub_origin)
     return simple
+
+
+def tighten_simple(rows: np.ndarray, cols: np.ndarray, g: np.ndarray, unique: bool, lo: np.ndarray,
+                   hi: np.ndarray, origins: Origins, lb: np.ndarray, ub: np.ndarray, lb_origin: Origins,
+                   ub_origin: Origins) -> None:
+    """:func:`tighten_bounds` for the simple rows ``rows`` of a matrix, known: row ``rows[i]``
+    has its one non-zero ``g[i]`` in column ``cols[i]`` (``unique``: no column twice)."""
+    blo = np.where(g > 0, lo[rows], hi[rows]) / g
+    bhi = np.where(g > 0, hi[rows], lo[rows]) / g
+    orig = origins[rows]
+    if unique:  # one row per column: no order to respect
+        tighter = blo > lb[cols]
+        lb[cols[tighter]], lb_origin[cols[tighter]] = blo[tighter], orig[tighter]
+        tighter = bhi < ub[cols]
+        ub[cols[tighter]], ub_origin[cols[tighter]] = bhi[tighter], orig[tighter]
+        return
+    # fancy assignment applies in order: sorted, the tightest bound of a column wins
+    up = np.argsort(blo, kind="stable")
+    tighter = blo[up] > lb[cols[up]]
+    lb[cols[up][tighter]] = blo[up][tighter]
+    lb_origin[cols[up][tighter]] = orig[up][tighter]
+    down = np.argsort(-bhi, kind="stable")
+    tighter = bhi[down] < ub[cols[down]]
+    ub[cols[down][tighter]] = bhi[down][tighter]
+    ub_origin[cols[down][tighter]] = orig[down][tighter]

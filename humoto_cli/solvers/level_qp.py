@@ -28,7 +28,7 @@ import numpy as np
 
 from ..core.hierarchy import Activation, ActiveSet, Hierarchy, Status
 from ..core.task import violation
-from .backends.base import Backend
+from .backends.base import Backend, Bits
 from .feasible_set import NO_ORIGIN, FeasibleSet, Origins, tighten_bounds
 from .polish import polish
 from .qp import EQUALITY, LOWER, QP, QPResult, UPPER
@@ -71,13 +71,12 @@ class HessianCache:
         self.singular: bool | None = None
 
     def get(self, MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray) -> np.ndarray | None:
-        if self.H is not None and MzE.shape == self.MzE.shape and WI.shape == self.WI.shape \
-                and np.array_equal(MzE, self.MzE) and np.array_equal(WE, self.WE) and np.array_equal(WI, self.WI):
+        if self.H is not None and self.MzE.matches(MzE) and self.WE.matches(WE) and self.WI.matches(WI):
             return self.H
         return None
 
     def put(self, MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray, H: np.ndarray) -> None:
-        self.MzE, self.WE, self.WI, self.H, self.singular = MzE.copy(), WE.copy(), WI.copy(), H, None
+        self.MzE, self.WE, self.WI, self.H, self.singular = Bits(MzE), Bits(WE), Bits(WI), H, None
 
 
 def level_hessian(MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray, cache: HessianCache | None) -> np.ndarray:

@@ -42,7 +42,7 @@ from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
 from ..core.task import violation
 from .backends.base import Backend, Bits, fingerprint
 from .certificate import finish
-from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds
+from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds, tighten_simple
 from .hot_start import Candidate, hierarchical_guess
 from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
 from .qp import LOWER, QP, UPPER
@@ -131,7 +131,7 @@ class Workspace:
         return entry
 
     def bounds_pattern(self, M: np.ndarray) -> _BoundsPattern:
-        """The simple rows of ``M`` (from the last call when ``M`` holds the same numbers)."""
+        """The simple rows of ``M`` (from the last call when ``M`` has its pattern, see :meth:`_BoundsPattern.matches`)."""
         if self.bounds is None or not self.bounds.matches(M):
             self.bounds = _BoundsPattern(M)
         return self.bounds
@@ -148,8 +148,8 @@ class _BoundsPattern:
     bounds they make are then written from ``lo``/``hi`` without looking at ``M`` again."""
 
     def __init__(self, M: np.ndarray) -> None:
-        self.M = Bits(M)
         nz = M != 0
+        self.nz = Bits(nz)
         count = np.count_nonzero(nz, axis=1)
         self.simple = count == 1
         self.rows = np.flatnonzero(self.simple)
@@ -171,7 +171,9 @@ class _BoundsPattern:
         self._w_ratio, self._w_ok = 0.0, False
 
     def matches(self, M: np.ndarray) -> bool:
-        return self.M.matches(M)
+        """Whether ``M`` has this pattern: the same non-zeros, the same numbers in its simple
+        rows (its general rows' numbers are read from ``M`` itself)."""
+        return self.nz.matches(M != 0) and bool((M[self.rows, self.cols] == self.gains).all())
 
     def bounds(self, lo: np.ndarray, hi: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
         """``lb <= x <= ub`` from rows of one non-zero on distinct columns (``unique``),
@@ -224,7 +226,7 @@ class _BoundsPattern:
             lbo[c] = np.where(blo > -np.inf, origins[r], NO_ORIGIN)
             ubo[c] = np.where(bhi < np.inf, origins[r], NO_ORIGIN)
         else:
-            tighten_bounds(rows.M, lo, hi, origins, lb, ub, lbo, ubo)
+            tighten_simple(self.rows, self.cols, self.gains, False, lo, hi, origins, lb, ub, lbo, ubo)
         gen = self.general
         if gen.size:
             keep = gen[np.isfinite(lo[gen]) | np.isfinite(hi[gen])]

@@ -11,7 +11,7 @@ import numpy as np
 from ...core.hierarchy import Status
 from ..qp import LOWER, QP, QPResult, UPPER
 from ..tolerances import DEFAULT_TOLERANCES
-from .base import Backend, fingerprint
+from .base import Backend, Bits, fingerprint
 
 # DAQP constraint-sense bits and exit flags (daqp/include/constants.h; -7 measured with
 # settings time_limit)
@@ -35,19 +35,13 @@ def exitflag_words(flag: int) -> str:
 
 
 class _Workspace:
-    """A ``daqp.Model`` and what was last written into it (so that an update passes only
-    what changed: an unchanged ``A`` is not transformed again)."""
+    """A ``daqp.Model`` and what was last written into it (``H`` and ``A`` as :class:`Bits`,
+    so that an update passes only what changed: an unchanged ``A`` is not transformed again)."""
 
     __slots__ = ("model", "shape", "eq", "H", "A", "settings")
 
     def __init__(self, model, shape, eq, H, A, settings) -> None:
         self.model, self.shape, self.eq, self.H, self.A, self.settings = model, shape, eq, H, A, settings
-
-
-def _same(new: np.ndarray, old: np.ndarray) -> bool:
-    """Whether ``new`` holds the numbers of ``old`` (the same object is not enough: callers
-    may write new numbers into the arrays they passed before)."""
-    return new.shape == old.shape and np.array_equal(new, old)
 
 
 #: Workspaces kept per slot, one per distinct Hessian (least recently used dropped first): a
@@ -73,7 +67,7 @@ class DaqpBackend(Backend):
         if m == 0:  # daqp 0.11 cannot update an empty A in place: keep one void row 0 y in R
             C = _VOID_ROWS.get(n)
             if C is None:
-                C = _VOID_ROWS[n] = np.zeros((1, n))  # (never written: compared by identity)
+                C = _VOID_ROWS[n] = np.zeros((1, n))
             l, u = _VOID_LOW, _VOID_HIGH
             active = None if active is None else (_VOID_CODE, active[1])
             m = 1
@@ -107,7 +101,7 @@ class DaqpBackend(Backend):
         else:
             key = (n, m, fingerprint(H))
             ws = models.get(key)
-            if ws is not None and not _same(H, ws.H):
+            if ws is not None and not ws.H.matches(H):
                 ws = None  # a hash collision
         self._last[slot] = (H, key) if qp.kept_H else None
         if ws is None and len(models) >= HESSIANS_PER_SLOT:
@@ -122,7 +116,7 @@ class DaqpBackend(Backend):
                 model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
                 ws.settings = settings
             new_H = ws.H is None
-            A = None if (C is ws.A or _same(C, ws.A)) else C
+            A = None if ws.A.matches(C) else C
             if sense is None and ws.eq.any():
                 sense = np.zeros(n + m, dtype=_SENSE)  # equalities gone: clear their bits
             elif sense is not None and active is None and np.array_equal(ws.eq, eq):
@@ -130,16 +124,16 @@ class DaqpBackend(Backend):
             warm = sense is None
             flag = model.update(H=H if new_H else None, f=qp.g, A=A, bupper=bu, blower=bl, sense=sense)
             if new_H:
-                ws.H = H.copy()
+                ws.H = Bits(H)
             if A is not None:
-                ws.A = A if A is _VOID_ROWS.get(n) else A.copy()
+                ws.A = Bits(A)
             ws.eq = eq
         else:
             model = daqp.Model()
             model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
             kw = {"primal_start": np.asarray(y0, dtype=float)} if (y0 is not None and active is None) else {}
             flag, _ = model.setup(H, qp.g, C, bu, bl, np.zeros(n + m, dtype=_SENSE) if sense is None else sense, **kw)
-            ws = _Workspace(model, (n, m), eq, H.copy(), C if C is _VOID_ROWS.get(n) else C.copy(), settings)
+            ws = _Workspace(model, (n, m), eq, Bits(H), Bits(C), settings)
             warm = False
         models.pop(key, None)
         if flag < 0:
