@@ -140,6 +140,11 @@ class Structure:
                 at += f.E.size
         self.offsets, self.m_work = offsets + [at], at
         self.ME = np.vstack(blocks) if blocks else np.zeros((0, n))
+        # the stacked working rows as indices of the rows of all levels, and their sides
+        starts = np.cumsum([0] + [rows.M.shape[0] for rows in levels])
+        used = [(starts[j] + f.E, f.side) for j, f in enumerate(factors) if f is not None]
+        self.work_index = np.concatenate([e for e, _ in used]) if used else np.zeros(0, dtype=int)
+        self.work_side = np.concatenate([side for _, side in used]) if used else np.zeros(0, dtype=np.int8)
         self.null: dict[int, np.ndarray] = {}  # see Candidate._null_block
         self.sign_models: dict[tuple, _SmallestFeasible] = {}
         self._weights_ok: bool | None = None
@@ -335,20 +340,15 @@ class Candidate:
         """Masks over the stacked working rows: ``free`` for pinned rows (equalities, rows
         violated beyond ``tol.pin``), ``at_lo``/``at_hi`` for retained rows at the bound
         they were guessed at, ``inside`` for the other retained rows."""
-        tol = self.tol
-        free, at_lo, at_hi = (np.zeros(self.m_work, dtype=bool) for _ in range(3))
-        for j, f in enumerate(self.factors):
-            if f is None:
-                continue
-            rows, sl = self.levels[j], slice(self.offsets[j], self.offsets[j] + f.E.size)
-            r, v = values[j][f.E], viols[j][f.E]
-            lo, hi = rows.lo[f.E], rows.hi[f.E]
-            fr = (f.side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
-            free[sl] = fr
-            # (r - lo and hi - r are +inf, never NaN, at an infinite bound: a row held at a bound
-            # has that bound finite, the side masks keep those)
-            at_lo[sl] = ~fr & (f.side == LOWER) & (r - lo <= tol.rounding * (1.0 + np.abs(lo)))
-            at_hi[sl] = ~fr & (f.side == UPPER) & (hi - r <= tol.rounding * (1.0 + np.abs(hi)))
+        tol, idx, side = self.tol, self.structure.work_index, self.structure.work_side
+        r, v = np.concatenate(values)[idx], np.concatenate(viols)[idx]
+        lo = np.concatenate([rows.lo for rows in self.levels])[idx]
+        hi = np.concatenate([rows.hi for rows in self.levels])[idx]
+        free = (side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
+        # (r - lo and hi - r are +inf, never NaN, at an infinite bound: a row held at a bound
+        # has that bound finite, the side masks keep those)
+        at_lo = ~free & (side == LOWER) & (r - lo <= tol.rounding * (1.0 + np.abs(lo)))
+        at_hi = ~free & (side == UPPER) & (hi - r <= tol.rounding * (1.0 + np.abs(hi)))
         self.free, self.at_lo, self.at_hi = free, at_lo, at_hi
         self.inside = (~free & ~at_lo & ~at_hi).astype(float)
         self.wrong_sign = at_lo.astype(float) - at_hi  # nu * this > 0: the wrong sign
