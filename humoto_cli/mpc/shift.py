@@ -19,8 +19,13 @@ def shift_solution(old: np.ndarray, old_variables: dict[str, int], variables: di
     """The previous solution ``old`` (laid out by ``old_variables``) moved by one control
     period into the blocks ``variables``: each block by its layout (a block that is new
     starts from zero)."""
-    idx = _solution_map(tuple(old_variables.items()), tuple((name, size, layouts.get(name)) for name, size in variables.items()))
-    return np.append(old, 0.0)[idx]
+    return np.append(old, 0.0)[solution_map(old_variables, variables, layouts)]
+
+
+def solution_map(old_variables: dict[str, int], variables: dict[str, int], layouts: dict[str, Layout]) -> np.ndarray:
+    """The index map of :func:`shift_solution`: where each entry of the shifted solution
+    comes from in the previous one, or its length for a zero."""
+    return _solution_map(tuple(old_variables.items()), tuple((name, size, layouts.get(name)) for name, size in variables.items()))
 
 
 @lru_cache(maxsize=1024)
@@ -101,11 +106,12 @@ class HotStart:
     layouts are those objects: a compiled structure shares them between its steps)."""
 
     mode: str
-    _chi: np.ndarray | None = None
+    _chi: np.ndarray | None = None  # the last solution, then a zero
     _variables: dict[str, int] | None = None
     _codes: np.ndarray | None = None  # the stacked codes of the last hierarchy, then an inactive code
     _spans: tuple = ()  # the spans of the last hierarchy's levels
-    _maps: OrderedDict = field(default_factory=OrderedDict)
+    _maps: OrderedDict = field(default_factory=OrderedDict)  # code maps (see _map)
+    _solution_maps: OrderedDict = field(default_factory=OrderedDict)  # see _solution_index
 
     @property
     def _active_set(self) -> bool:
@@ -118,10 +124,24 @@ class HotStart:
             return None, None
         guess = active = None
         if self.mode in ("solution_and_active_set", "solution"):
-            guess = shift_solution(self._chi, self._variables, step.variables, step.layouts)
+            guess = self._chi[self._solution_index(step.variables, step.layouts)]
         if self._active_set:
             active = self._codes[self._map(tuple([level.spans for level in hierarchy.levels]), task_layouts)]
         return guess, active
+
+    def _solution_index(self, variables: dict[str, int], layouts: dict[str, Layout]) -> np.ndarray:
+        """The :func:`solution_map` from the last solution's blocks to ``variables`` (kept by
+        the blocks' names and sizes, for the layouts it was made with)."""
+        key = (tuple(self._variables.items()), tuple(variables.items()))
+        entry = self._solution_maps.get(key)
+        if entry is not None and entry[0] == layouts:
+            self._solution_maps.move_to_end(key)
+            return entry[1]
+        idx = solution_map(self._variables, variables, layouts)
+        self._solution_maps[key] = (dict(layouts), idx)
+        if len(self._solution_maps) > MAPS_KEPT:
+            self._solution_maps.popitem(last=False)
+        return idx
 
     def _map(self, spans: tuple, layouts: dict[str, Layout]) -> np.ndarray:
         """The :func:`code_map` from the last hierarchy's rows to those of levels ``spans``
@@ -140,7 +160,7 @@ class HotStart:
     def remember(self, step, hierarchy: Hierarchy, solution) -> None:
         """Keep what the next step needs (the solution, its layout and, when the mode uses
         it, the active set of ``hierarchy`` at the solution)."""
-        self._chi, self._variables = solution.chi.copy(), dict(step.variables)
+        self._chi, self._variables = np.append(solution.chi, 0.0), dict(step.variables)
         if self._active_set:
             self._codes = np.append(solution.stacked_codes, np.int8(0))
             self._spans = tuple([level.spans for level in hierarchy.levels])
