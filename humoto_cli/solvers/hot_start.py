@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.task import violation
-from .backends.base import fingerprint
+from .backends.base import Bits, fingerprint
 from .level_qp import LevelRows
 from .qp import LOWER, UPPER
 from .tolerances import Tolerances
@@ -110,8 +110,8 @@ class Structure:
 
     def __init__(self, levels: list[LevelRows], works: list, tol: Tolerances) -> None:
         self.tol = tol
-        self.M = [rows.M.copy() for rows in levels]
-        self.w = [rows.w.copy() for rows in levels]
+        self.M = [Bits(rows.M) for rows in levels]  # the numbers this structure is for
+        self.w = [Bits(rows.w) for rows in levels]
         self.works = works
         n = levels[0].M.shape[1] if levels else 0
         Z = None  # identity
@@ -154,7 +154,7 @@ class Structure:
         """``|M|`` of level ``k`` (computed once)."""
         a = self._abs[k]
         if a is None:
-            a = self._abs[k] = np.abs(self.M[k])
+            a = self._abs[k] = np.abs(self.M[k].array())
         return a
 
     def weights_ok(self, ratio: float) -> bool:
@@ -163,6 +163,7 @@ class Structure:
         if self._weights_ok is None:
             ok = True
             for M, w in zip(self.M, self.w):
+                M, w = M.array(), w.array()
                 eff = w * np.einsum("ij,ij->i", M, M)
                 eff = eff[eff > 0]
                 ok = ok and (not eff.size or eff.max() <= ratio * eff.min())
@@ -175,9 +176,10 @@ class Structure:
         for rows, M, w, work, mine in zip(levels, self.M, self.w, works, self.works):
             if (work is None) != (mine is None) or M.shape != rows.M.shape:
                 return False
-            if work is not None and not (np.array_equal(work[0], mine[0]) and np.array_equal(work[1], mine[1])):
+            if work is not None and not all(a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+                                            for a, b in zip(work, mine)):
                 return False
-            if not (np.array_equal(rows.M, M) and np.array_equal(rows.w, w)):
+            if not (M.matches(rows.M) and w.matches(rows.w)):
                 return False
         return True
 

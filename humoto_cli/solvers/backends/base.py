@@ -47,6 +47,10 @@ class Bits:
     def matches(self, a: np.ndarray) -> bool:
         return a.shape == self.shape and a.dtype == self.dtype and a.tobytes() == self.bits
 
+    def array(self) -> np.ndarray:
+        """The kept numbers as a (read-only) array."""
+        return np.frombuffer(self.bits, dtype=self.dtype).reshape(self.shape)
+
 
 def finite(b: np.ndarray, big: float = BIG) -> np.ndarray:
     """``b`` with ``+-inf`` replaced by ``+-big``."""
