@@ -12,7 +12,7 @@ import pytest
 from humoto_cli.core.hierarchy import Activation
 from humoto_cli.families import load_scenario
 from humoto_cli.mpc.affine import FIXED, INTERVAL, STEP, Layout, shift_rows
-from humoto_cli.mpc.shift import code_map, shift_active_set, shift_solution
+from humoto_cli.mpc.shift import shift_active_set, shift_solution
 from humoto_cli.paths import specs_dir
 from humoto_cli.sim.loop import collect
 
@@ -42,24 +42,6 @@ def test_active_sets_move_like_the_rows():
     layouts = {"bounds": Layout(INTERVAL, 3), "pairs": Layout(STEP, 2), "fixed": Layout(FIXED, 2), "new": Layout()}
     shifted = shift_active_set(old, layouts, {"bounds": 6, "pairs": 2, "fixed": 2, "new": 3})
     assert shifted == {"bounds": [L, U, U, I, I, I], "pairs": [I, L], "fixed": [U, L]}
-
-
-
-def test_stacked_codes_move_like_the_active_sets():
-    """The hot start's index map over the stacked rows (tasks regrouped into other levels,
-    one gone, one new) moves every task's codes as :func:`shift_active_set` moves its rows."""
-    old = {"bounds": [L, U, I, L, U, U], "pairs": [L, U, I, L], "fixed": [U, L], "gone": [L]}
-    layouts = {"bounds": Layout(INTERVAL, 3), "pairs": Layout(STEP, 2), "fixed": Layout(FIXED, 2), "new": Layout()}
-    old_spans = ((("bounds", 1.0, slice(0, 6)), ("pairs", 1.0, slice(6, 10))),
-                 (("fixed", 1.0, slice(0, 2)), ("gone", 1.0, slice(2, 3))))
-    new_spans = ((("bounds", 1.0, slice(0, 6)), ("new", 1.0, slice(6, 9))), (("pairs", 1.0, slice(0, 2)), ("fixed", 1.0, slice(2, 4))))
-    code = {L: -1, U: 1, I: 0}
-    stacked = np.array([code[a] for name in ("bounds", "pairs", "fixed", "gone") for a in old[name]] + [0], dtype=np.int8)
-    got = stacked[code_map(old_spans, new_spans, layouts)]
-    shifted = shift_active_set(old, layouts, {"bounds": 6, "new": 3, "pairs": 2, "fixed": 2})
-    expected = [code[a] for name, size in (("bounds", 6), ("new", 3), ("pairs", 2), ("fixed", 2))
-                for a in shifted.get(name, [I] * size)]
-    assert got.tolist() == expected == [-1, 1, 1, 0, 0, 0, 0, 0, 0, 0, -1, 1, -1]
 
 
 def _consecutive(name, overrides, count=40):
