@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.task import violation
-from .backends.base import fingerprint
+from .backends.base import Bits, fingerprint
 from .level_qp import LevelRows
 from .qp import LOWER, UPPER
 from .tolerances import Tolerances
@@ -45,14 +45,14 @@ _QR_RANK = 1e-6
 
 
 #: recent structures kept for reuse (:class:`Candidate`'s ``cache``)
-STRUCTURES_KEPT = 4
+STRUCTURES_KEPT = 16
 
 
 class _Factor:
     """What level ``j`` of the candidate left for the multipliers of the levels below: its
     working rows and the factorisation of their reduced matrix ``D M_E Z``."""
 
-    __slots__ = ("E", "side", "ME", "Z", "simple", "P", "D", "cols", "gains", "_left_null", "DB")
+    __slots__ = ("E", "side", "ME", "Z", "simple", "P", "D", "cols", "gains", "_left_null", "DB", "G", "DBt")
 
     def __init__(self, E, side, ME, Z) -> None:
         self.E, self.side, self.ME, self.Z = E, side, ME, Z  # E: row indices; side: LOWER/UPPER/0 (equality)
@@ -60,6 +60,15 @@ class _Factor:
         self.P = self.D = self.cols = self.gains = None  # P: pinv((D M_E Z)'), for the multipliers
         self._left_null = None  # multipliers of the working rows that change nothing (dependent rows)
         self.DB = None  # D M_E Z when its left null space is computed on demand
+        self.G = self.DBt = None  # the last level's normal equations (DB'DB, DB'): its step without P
+
+    def step(self, resid: np.ndarray) -> np.ndarray:
+        """The least-norm weighted least-squares step ``z`` of ``D M_E Z z = D resid``:
+        ``P' D resid``, or from the normal equations when ``P`` was not formed (the last
+        level, whose multipliers no level needs)."""
+        if self.P is None:
+            return np.linalg.solve(self.G, self.DBt @ (self.D * resid))
+        return self.P.T @ (self.D * resid)
 
     @property
     def left_null(self) -> np.ndarray | None:
@@ -101,14 +110,14 @@ class Structure:
 
     def __init__(self, levels: list[LevelRows], works: list, tol: Tolerances) -> None:
         self.tol = tol
-        self.M = [rows.M.copy() for rows in levels]
-        self.w = [rows.w.copy() for rows in levels]
+        self.M = [Bits(rows.M) for rows in levels]  # the numbers this structure is for
+        self.w = [Bits(rows.w) for rows in levels]
         self.works = works
         n = levels[0].M.shape[1] if levels else 0
         Z = None  # identity
         dof = n
         factors: list[_Factor | None] = []
-        for rows, work in zip(levels, works):
+        for j, (rows, work) in enumerate(zip(levels, works)):
             if dof == 0 or work is None:
                 factors.append(None)
                 continue
@@ -118,7 +127,7 @@ class Structure:
             B = _reduce(ME, Z)
             step = self._simple(f, B, Z, n) if (Z is None or Z.ndim == 1) else None
             if step is None:  # general rows: weighted least squares (Cholesky, QR or SVD)
-                step = self._general(f, B, rows.w[E], Z, n)
+                step = self._general(f, B, rows.w[E], Z, n, last=j == len(levels) - 1)
             Z, dof = step
             factors.append(f)
         self.factors = factors
@@ -131,9 +140,22 @@ class Structure:
                 at += f.E.size
         self.offsets, self.m_work = offsets + [at], at
         self.ME = np.vstack(blocks) if blocks else np.zeros((0, n))
+        # the stacked working rows as indices of the rows of all levels, and their sides
+        starts = np.cumsum([0] + [rows.M.shape[0] for rows in levels])
+        used = [(starts[j] + f.E, f.side) for j, f in enumerate(factors) if f is not None]
+        self.work_index = np.concatenate([e for e, _ in used]) if used else np.zeros(0, dtype=int)
+        self.work_side = np.concatenate([side for _, side in used]) if used else np.zeros(0, dtype=np.int8)
         self.null: dict[int, np.ndarray] = {}  # see Candidate._null_block
         self.sign_models: dict[tuple, _SmallestFeasible] = {}
         self._weights_ok: bool | None = None
+        self._abs: list[np.ndarray | None] = [None] * len(levels)  # see abs_M
+
+    def abs_M(self, k: int) -> np.ndarray:
+        """``|M|`` of level ``k`` (computed once)."""
+        a = self._abs[k]
+        if a is None:
+            a = self._abs[k] = np.abs(self.M[k].array())
+        return a
 
     def weights_ok(self, ratio: float) -> bool:
         """Whether every level's effective row weights ``w |M_i|^2`` (all rows) span at most
@@ -141,6 +163,7 @@ class Structure:
         if self._weights_ok is None:
             ok = True
             for M, w in zip(self.M, self.w):
+                M, w = M.array(), w.array()
                 eff = w * np.einsum("ij,ij->i", M, M)
                 eff = eff[eff > 0]
                 ok = ok and (not eff.size or eff.max() <= ratio * eff.min())
@@ -153,9 +176,10 @@ class Structure:
         for rows, M, w, work, mine in zip(levels, self.M, self.w, works, self.works):
             if (work is None) != (mine is None) or M.shape != rows.M.shape:
                 return False
-            if work is not None and not (np.array_equal(work[0], mine[0]) and np.array_equal(work[1], mine[1])):
+            if work is not None and not all(a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+                                            for a, b in zip(work, mine)):
                 return False
-            if not (np.array_equal(rows.M, M) and np.array_equal(rows.w, w)):
+            if not (M.matches(rows.M) and w.matches(rows.w)):
                 return False
         return True
 
@@ -174,12 +198,14 @@ class Structure:
         Znew = np.flatnonzero(free) if Z is None else Z[free]
         return Znew, Znew.size
 
-    def _general(self, f: _Factor, B: np.ndarray, w: np.ndarray, Z, n: int):
+    def _general(self, f: _Factor, B: np.ndarray, w: np.ndarray, Z, n: int, last: bool = False):
         """Weighted least squares over the free directions, the least-norm step: by the
         normal equations (Cholesky) or QR when the reduced rows have full column or row rank
         (well conditioned), by SVD with the rank threshold of :meth:`FeasibleSet.pin`
         otherwise.  Keeps ``P = pinv((D B)')`` for the multipliers,
-        the new null space and the left null space (dependent rows)."""
+        the new null space and the left null space (dependent rows); the ``last`` level's
+        multipliers are never needed: with full column rank it keeps the normal equations
+        for its step (:meth:`_Factor.step`) instead of ``P``."""
         D = np.sqrt(w)
         DB = B * D[:, None]
         m, d = DB.shape
@@ -196,6 +222,9 @@ class Structure:
             if L is not None:
                 diag = np.diagonal(L)
                 if diag.size and diag.min() > _QR_RANK * max(scale, float(diag.max())):
+                    if last:  # no null space left, no multipliers needed: the normal equations
+                        f.G, f.DBt, f.D = G, DB.T, D
+                        return np.zeros((n, 0)), 0
                     Linv = np.linalg.inv(L)
                     P = DB @ (Linv.T @ Linv)  # D B (B'D'D B)^-1 = pinv((D B)')
                     N = np.zeros((d, 0))
@@ -279,8 +308,8 @@ class Candidate:
             resid = b - f.ME @ x
             if f.simple:
                 x[f.cols] += resid / f.gains
-            elif f.P.shape[0]:
-                z = f.P.T @ (f.D * resid)
+            elif f.P is None or f.P.shape[0]:
+                z = f.step(resid)
                 Z = f.Z
                 if Z is None:
                     x += z
@@ -313,19 +342,15 @@ class Candidate:
         """Masks over the stacked working rows: ``free`` for pinned rows (equalities, rows
         violated beyond ``tol.pin``), ``at_lo``/``at_hi`` for retained rows at the bound
         they were guessed at, ``inside`` for the other retained rows."""
-        tol = self.tol
-        free, at_lo, at_hi = (np.zeros(self.m_work, dtype=bool) for _ in range(3))
-        for j, f in enumerate(self.factors):
-            if f is None:
-                continue
-            rows, sl = self.levels[j], slice(self.offsets[j], self.offsets[j] + f.E.size)
-            r, v = values[j][f.E], viols[j][f.E]
-            lo, hi = rows.lo[f.E], rows.hi[f.E]
-            fr = (f.side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
-            free[sl] = fr
-            with np.errstate(invalid="ignore"):
-                at_lo[sl] = ~fr & (f.side == LOWER) & (r <= lo + tol.rounding * (1.0 + np.abs(lo)))
-                at_hi[sl] = ~fr & (f.side == UPPER) & (r >= hi - tol.rounding * (1.0 + np.abs(hi)))
+        tol, idx, side = self.tol, self.structure.work_index, self.structure.work_side
+        r, v = np.concatenate(values)[idx], np.concatenate(viols)[idx]
+        lo = np.concatenate([rows.lo for rows in self.levels])[idx]
+        hi = np.concatenate([rows.hi for rows in self.levels])[idx]
+        free = (side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
+        # (r - lo and hi - r are +inf, never NaN, at an infinite bound: a row held at a bound
+        # has that bound finite, the side masks keep those)
+        at_lo = ~free & (side == LOWER) & (r - lo <= tol.rounding * (1.0 + np.abs(lo)))
+        at_hi = ~free & (side == UPPER) & (hi - r <= tol.rounding * (1.0 + np.abs(hi)))
         self.free, self.at_lo, self.at_hi = free, at_lo, at_hi
         self.inside = (~free & ~at_lo & ~at_hi).astype(float)
         self.wrong_sign = at_lo.astype(float) - at_hi  # nu * this > 0: the wrong sign
@@ -343,7 +368,7 @@ class Candidate:
             if not v.any():
                 continue  # every row holds: the level's optimum (zero) is attained
             grad = rows.M.T @ (2.0 * rows.w * v)
-            absM = np.abs(rows.M)
+            absM = self.structure.abs_M(k)
             mags = absM.T @ (2.0 * rows.w * (absM @ abs_x + np.abs(values[k] - v)))
             # the grad + M_E' nu = 0 test (the polish's): rounding scaled by the gradient's
             # terms (|H| |y| + |g| of the level QP) and sqrt(n), not by the multipliers

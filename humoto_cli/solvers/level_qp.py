@@ -28,7 +28,7 @@ import numpy as np
 
 from ..core.hierarchy import Activation, ActiveSet, Hierarchy, Status
 from ..core.task import violation
-from .backends.base import Backend
+from .backends.base import Backend, Bits
 from .feasible_set import NO_ORIGIN, FeasibleSet, Origins, tighten_bounds
 from .polish import polish
 from .qp import EQUALITY, LOWER, QP, QPResult, UPPER
@@ -71,13 +71,12 @@ class HessianCache:
         self.singular: bool | None = None
 
     def get(self, MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray) -> np.ndarray | None:
-        if self.H is not None and MzE.shape == self.MzE.shape and WI.shape == self.WI.shape \
-                and np.array_equal(MzE, self.MzE) and np.array_equal(WE, self.WE) and np.array_equal(WI, self.WI):
+        if self.H is not None and self.MzE.matches(MzE) and self.WE.matches(WE) and self.WI.matches(WI):
             return self.H
         return None
 
     def put(self, MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray, H: np.ndarray) -> None:
-        self.MzE, self.WE, self.WI, self.H, self.singular = MzE.copy(), WE.copy(), WI.copy(), H, None
+        self.MzE, self.WE, self.WI, self.H, self.singular = Bits(MzE), Bits(WE), Bits(WI), H, None
 
 
 def level_hessian(MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray, cache: HessianCache | None) -> np.ndarray:
@@ -99,7 +98,8 @@ def level_hessian(MzE: np.ndarray, WE: np.ndarray, WI: np.ndarray, cache: Hessia
 def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0.0,
              cache: HessianCache | None = None) -> tuple[QP, int, Origins, Origins, Origins]:
     """The QP of ``rows`` over ``fs`` (retained constraints widened by ``relax``, see
-    :meth:`FeasibleSet.constraints`); ``cache``: where the level's Hessian is kept."""
+    :meth:`FeasibleSet.constraints`); ``cache``: where the level's Hessian is kept (its
+    ``H`` is then never written: :attr:`QP.kept_H`)."""
     d = fs.dof
     Mz = fs.reduce(rows.M)
     r0 = rows.M @ fs.x
@@ -118,7 +118,7 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0
     g[:d] = 2.0 * MzE.T @ (WE * (r0E - bE))
     Cr, lr, ur, orig_r, lbz, ubz, lbo, ubo = fs.constraints(live_tol, relax)
     if mi == 0:
-        return QP(H, g, Cr, lr, ur, lbz, ubz), d, orig_r, lbo, ubo
+        return QP(H, g, Cr, lr, ur, lbz, ubz, cache is not None), d, orig_r, lbo, ubo
     C = np.zeros((mi + Cr.shape[0], d + mi))
     C[:mi, :d] = Mz[ineq]
     C[:mi, d:] = -np.eye(mi)
@@ -129,7 +129,7 @@ def build_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float, relax: float = 0
     ub = np.concatenate([ubz, np.full(mi, np.inf)])
     origins = np.concatenate([rows.origins[ineq], orig_r])
     none = np.full(mi, NO_ORIGIN)
-    return QP(H, g, C, l, u, lb, ub), d, origins, np.concatenate([lbo, none]), np.concatenate([ubo, none])
+    return QP(H, g, C, l, u, lb, ub, cache is not None), d, origins, np.concatenate([lbo, none]), np.concatenate([ubo, none])
 
 
 def build_feasibility_qp(rows: LevelRows, fs: FeasibleSet, live_tol: float) -> QP:
@@ -171,13 +171,25 @@ def _feasible_point(rows: LevelRows, fs: FeasibleSet, backend: Backend, slot: in
     return (x if exact else None), res.iterations, res.time_s
 
 
-def guess_codes(hierarchy: Hierarchy, guess: ActiveSet | None) -> np.ndarray | None:
+def guess_codes(hierarchy: Hierarchy, guess: ActiveSet | np.ndarray | None) -> np.ndarray | None:
     """A per-task active-set guess as activation codes of the hierarchy's stacked rows (rows
     a task's guess does not cover are inactive; so are equality rows, whose guess is never
     used: they are always held).  A task's guess is a sequence of :class:`Activation` (or
-    their strings), or an integer array of codes (:attr:`Solution.active_codes`)."""
+    their strings), or an integer array of codes (:attr:`Solution.active_codes`).  The guess
+    can also be one integer array of codes of all the stacked rows, levels in order
+    (:attr:`Solution.stacked_codes`): it is taken as it is (codes outside ``-1..2``
+    inactive; the codes of equality rows are never read)."""
     if guess is None:
         return None
+    if isinstance(guess, np.ndarray):
+        m = sum(level.stacked[1].size for level in hierarchy.levels)
+        if guess.shape != (m,) or guess.dtype.kind not in "iu":
+            raise ValueError(f"an active-set guess of stacked codes needs one integer per row ({m}), "
+                             f"not an array of shape {guess.shape} and type {guess.dtype}")
+        codes = guess.astype(np.int8, copy=False)
+        if codes.size and (codes.min() < LOWER or codes.max() > EQUALITY):
+            codes = np.where((codes < LOWER) | (codes > EQUALITY), 0, codes).astype(np.int8)
+        return codes
     parts = []
     lookup = _CODES.__getitem__
     for level in hierarchy.levels:

@@ -5,15 +5,13 @@ from __future__ import annotations
 
 import time
 from collections import OrderedDict
-from ctypes import c_int
-
 import daqp
 import numpy as np
 
 from ...core.hierarchy import Status
 from ..qp import LOWER, QP, QPResult, UPPER
 from ..tolerances import DEFAULT_TOLERANCES
-from .base import Backend, fingerprint
+from .base import Backend, Bits, fingerprint
 
 # DAQP constraint-sense bits and exit flags (daqp/include/constants.h; -7 measured with
 # settings time_limit)
@@ -25,6 +23,7 @@ _WORDS = {
     -6: "overdetermined initial working set", -7: "time limit reached",
 }
 _DAQP_INF = 1e30
+_SENSE = np.intc  # DAQP's sense array: C ints (numpy's own type: converting ctypes.c_int costs more than the array)
 _VOID_LOW, _VOID_HIGH = np.array([-np.inf]), np.array([np.inf])
 _VOID_CODE = np.zeros(1, dtype=np.int8)
 _VOID_ROWS: dict[int, np.ndarray] = {}
@@ -36,19 +35,13 @@ def exitflag_words(flag: int) -> str:
 
 
 class _Workspace:
-    """A ``daqp.Model`` and what was last written into it (so that an update passes only
-    what changed: an unchanged ``A`` is not transformed again)."""
+    """A ``daqp.Model`` and what was last written into it (``H`` and ``A`` as :class:`Bits`,
+    so that an update passes only what changed: an unchanged ``A`` is not transformed again)."""
 
     __slots__ = ("model", "shape", "eq", "H", "A", "settings")
 
     def __init__(self, model, shape, eq, H, A, settings) -> None:
         self.model, self.shape, self.eq, self.H, self.A, self.settings = model, shape, eq, H, A, settings
-
-
-def _same(new: np.ndarray, old: np.ndarray) -> bool:
-    """Whether ``new`` holds the numbers of ``old`` (the same object is not enough: callers
-    may write new numbers into the arrays they passed before)."""
-    return new.shape == old.shape and np.array_equal(new, old)
 
 
 #: Workspaces kept per slot, one per distinct Hessian (least recently used dropped first): a
@@ -66,6 +59,7 @@ class DaqpBackend(Backend):
     def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
         super().__init__(tolerances)
         self._models: dict[int, OrderedDict[tuple, _Workspace]] = {}
+        self._last: dict[int, tuple | None] = {}  # per slot: the last kept Hessian (QP.kept_H) and its key
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n, m = qp.n, qp.m
@@ -73,7 +67,7 @@ class DaqpBackend(Backend):
         if m == 0:  # daqp 0.11 cannot update an empty A in place: keep one void row 0 y in R
             C = _VOID_ROWS.get(n)
             if C is None:
-                C = _VOID_ROWS[n] = np.zeros((1, n))  # (never written: compared by identity)
+                C = _VOID_ROWS[n] = np.zeros((1, n))
             l, u = _VOID_LOW, _VOID_HIGH
             active = None if active is None else (_VOID_CODE, active[1])
             m = 1
@@ -84,7 +78,7 @@ class DaqpBackend(Backend):
         eq = bl == bu
         sense = None
         if active is not None or eq.any():
-            sense = np.zeros(n + m, dtype=c_int)
+            sense = np.zeros(n + m, dtype=_SENSE)
             sense[eq] = _ACTIVE | _IMMUTABLE
             if active is not None:
                 codes = np.concatenate([active[1], active[0]])
@@ -100,10 +94,16 @@ class DaqpBackend(Backend):
         if models is None:
             models = self._models[slot] = OrderedDict()
         H = qp.H if qp.H.flags.c_contiguous else np.ascontiguousarray(qp.H)
-        key = (n, m, fingerprint(H))
-        ws = models.get(key)
-        if ws is not None and not _same(H, ws.H):
-            ws = None  # a hash collision
+        last = self._last.get(slot)
+        if last is not None and H is last[0] and last[1][:2] == (n, m):  # the last kept H (QP.kept_H)
+            key = last[1]
+            ws = models.get(key)
+        else:
+            key = (n, m, fingerprint(H))
+            ws = models.get(key)
+            if ws is not None and not ws.H.matches(H):
+                ws = None  # a hash collision
+        self._last[slot] = (H, key) if qp.kept_H else None
         if ws is None and len(models) >= HESSIANS_PER_SLOT:
             old_key, ws = models.popitem(last=False)  # the least recently used one, refactorised
             if ws.shape != (n, m):
@@ -116,24 +116,24 @@ class DaqpBackend(Backend):
                 model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
                 ws.settings = settings
             new_H = ws.H is None
-            A = None if (C is ws.A or _same(C, ws.A)) else C
+            A = None if ws.A.matches(C) else C
             if sense is None and ws.eq.any():
-                sense = np.zeros(n + m, dtype=c_int)  # equalities gone: clear their bits
+                sense = np.zeros(n + m, dtype=_SENSE)  # equalities gone: clear their bits
             elif sense is not None and active is None and np.array_equal(ws.eq, eq):
                 sense = None  # the same equalities: keep the working set of the last solve
             warm = sense is None
             flag = model.update(H=H if new_H else None, f=qp.g, A=A, bupper=bu, blower=bl, sense=sense)
             if new_H:
-                ws.H = H.copy()
+                ws.H = Bits(H)
             if A is not None:
-                ws.A = A if A is _VOID_ROWS.get(n) else A.copy()
+                ws.A = Bits(A)
             ws.eq = eq
         else:
             model = daqp.Model()
             model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
             kw = {"primal_start": np.asarray(y0, dtype=float)} if (y0 is not None and active is None) else {}
-            flag, _ = model.setup(H, qp.g, C, bu, bl, np.zeros(n + m, dtype=c_int) if sense is None else sense, **kw)
-            ws = _Workspace(model, (n, m), eq, H.copy(), C if C is _VOID_ROWS.get(n) else C.copy(), settings)
+            flag, _ = model.setup(H, qp.g, C, bu, bl, np.zeros(n + m, dtype=_SENSE) if sense is None else sense, **kw)
+            ws = _Workspace(model, (n, m), eq, Bits(H), Bits(C), settings)
             warm = False
         models.pop(key, None)
         if flag < 0:
@@ -142,7 +142,7 @@ class DaqpBackend(Backend):
         x, _, exitflag, info = model.solve()
         iterations = int(info["iterations"])
         if exitflag <= 0 and warm:  # from the working set of the last solve: try once from none
-            cold = np.zeros(n + m, dtype=c_int)
+            cold = np.zeros(n + m, dtype=_SENSE)
             cold[eq] = _ACTIVE | _IMMUTABLE
             if model.update(sense=cold) >= 0:
                 x, _, exitflag, info = model.solve()
