@@ -1,4 +1,5 @@
 """The log as hmt wrote it before issue 13's cheap logging (commit f80651a), kept verbatim
+(the functions issue 13 left as they were, ``with_step`` and the linear preview, imported)
 for the tests (``test_log_encoding.py``) and ``benchmarks/bench_log.py`` to compare the
 present encoders with: the message dicts of every family, ``json.dumps``, the Foxglove
 scenes built with the protobuf classes (the families' ``foxglove_scene``, unchanged) and the
@@ -16,7 +17,8 @@ from mcap_protobuf.schema import register_schema
 from humoto_cli import __version__
 from humoto_cli.draw import foxglove
 from humoto_cli.families.linear.system import split
-from humoto_cli.log.messages import RunStatus, channel_schemas
+from humoto_cli.families.linear.messages import preview_message as linear_preview
+from humoto_cli.log.messages import RunStatus, channel_schemas, with_step
 
 
 # -- humoto_cli/log/messages.py --------------------------------------------------------------
@@ -25,26 +27,6 @@ def floats(a) -> list[float]:
 
 
 _l = floats
-
-
-def solver_info(sol) -> dict:
-    """The ``solver`` part of a state message."""
-    info = {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
-            "iterations": int(sol.iterations), "objectives": [float(v) for v in sol.objectives], "certified": sol.certified,
-            "widening": float(sol.widening), "warnings": list(sol.warnings)}
-    if not sol.certified:
-        info["uncertified_reason"] = sol.uncertified_reason
-    return info
-
-
-def with_step(msg: dict, record) -> dict:
-    """``msg`` with the ``solver`` part of the record's solution (none for the last state)
-    and what disturbed the robot at the record's step (if anything)."""
-    if record.solution is not None:
-        msg["solver"] = solver_info(record.solution)
-    if record.disturbance is not None:
-        msg["disturbance"] = record.disturbance
-    return msg
 
 
 # -- humoto_cli/families/walking/messages.py --------------------------------------------------
@@ -105,15 +87,6 @@ def linear_state(r) -> dict:
     return with_step({"t": r.t, "step": r.step, "states": split(r.x, system.states), "controls": split(r.u, system.controls),
                         "outputs": split(system.output(r.x, r.u), system.outputs)}, r)
 
-
-def linear_preview(r) -> dict | None:
-    if r.solution is None:
-        return None
-    system = r.plant.system
-    plan = r.program_step.plan(r.solution.chi)
-    pick = lambda sigs: {s.name: plan[s.name].tolist() for s in sigs}  # noqa: E731
-    return {"t": r.t, "step": r.step, "T": r.plant.T_ms / 1000, "states": pick(system.states), "controls": pick(system.controls),
-            "outputs": pick(system.outputs)}
 
 
 BUILDERS = {"walking": (walking_state, walking_preview), "pepper": (pepper_state, pepper_preview),
