@@ -18,7 +18,7 @@ from humoto_cli.paths import specs_dir
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "OPENBLAS_NUM_THREADS": "1"}
-LONG_RUN = ["simulate", "wpg04/walk_forward", "--set", "controller.gait.steps=200"]  # about 10 s
+LONG_RUN = ["simulate", "wpg04/walk_forward", "--set", "controller.gait.steps=2000"]  # 16,000 steps: ~10 s
 SCENARIO = (specs_dir() / "wpg04" / "walk_forward.yaml").read_text().replace(
     "controller: controller.yaml", "controller: wpg04/controller") + "robot: robot.yaml\n"
 
