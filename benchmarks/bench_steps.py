@@ -8,7 +8,9 @@
 2. The walk vs the original C++ Humoto (``/work/shared/anchors/humoto-cpp/run.sh``, when g++,
    Eigen and Boost are present: said so when not) and vs the same MPC in cvxpy (DPP
    parameters, Clarabel; :mod:`cvxpy_walk`).
-3. The 74-step walk loop as ``hmt simulate`` runs it: with the MCAP log, and without.
+3. The 74-step walk loop as ``hmt simulate`` runs it: without a log, with the MCAP log, with
+   the log as written before issue 13, and the MCAP sink's step inside the loop
+   (:mod:`bench_log`).
 4. General hierarchies (2-5 levels, 40-120 variables, :mod:`hierarchies`): hmt cold (a new
    solver) and hot (the same solver, started from its own answer and active set) vs DAQP's
    hierarchical mode (cold: a new workspace; hot: the workspace again).
@@ -41,6 +43,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 import bench_horizon
+import bench_log
 import bench_startup
 from capture import RawDaqp, capture
 from closed_loop import per_step_minima
@@ -48,7 +51,6 @@ from cvxpy_walk import CvxpyWalk
 from hierarchies import SHAPES, DaqpHierarchy, whole_body
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
-from humoto_cli.sim.run import simulate
 from humoto_cli.solvers import Solver
 
 SCENARIOS = {  # label: (scenario, overrides)
@@ -69,7 +71,7 @@ class Targets:
         "wpg04/terminal_constraint_3_levels step": ("µs", 300),
         "pepper/s_curve step": ("µs", 250),
         "74-step walk loop with its log": ("ms", 25),
-        "a step's log (the loop's difference)": ("µs", 50),
+        "a step's log (the MCAP sink's step in the loop)": ("µs", 50),
         "88-variable 5-level hierarchy, cold": ("ms", 3),
         "88-variable 5-level hierarchy, hot": ("ms", 0.5),
         "88-variable 5-level hierarchy, cold / hot": ("x, at least", 5),
@@ -178,23 +180,22 @@ def walk_baselines(walk, repeat: int) -> None:
           f"not counted above); largest |x_cvxpy - x_hmt| over the steps {dx:.1e}")
 
 
-def walk_loop(scenario, repeat: int) -> None:
-    print("\n## 3. The 74-step walk loop as `hmt simulate` runs it (ms per run, minimum over runs in turn)\n")
+def walk_loop(walk, repeat: int) -> None:
+    scenario, records, _ = walk
+    print("\n## 3. The 74-step walk loop as `hmt simulate` runs it (`bench_log.loop_times`: minima over runs in turn)\n")
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "walk.mcap"
-        logged, bare = float("inf"), float("inf")
-        for _ in range(repeat + 1):  # in turn, so that both see the same machine
-            t0 = time.perf_counter()
-            steps = simulate(scenario, output=out).steps
-            t1 = time.perf_counter()
-            simulate(scenario)
-            logged, bare = min(logged, t1 - t0), min(bare, time.perf_counter() - t1)
-    print("| loop | run | per step |\n|---|---|---|")
-    print(f"| with the MCAP log | {logged * 1e3:.1f} | {logged / steps * US:.0f} µs |")
-    print(f"| without a log | {bare * 1e3:.1f} | {bare / steps * US:.0f} µs |")
-    print(f"| the log's share | {(logged - bare) * 1e3:.1f} | {(logged - bare) / steps * US:.0f} µs |")
+        bare, logged, before, sink, sink_before = bench_log.loop_times(scenario, repeat, Path(tmp))
+    steps = len(records)
+    print("| loop | run (ms) | per step (µs) |\n|---|---|---|")
+    print(f"| without a log | {bare * 1e3:.1f} | {bare / steps * US:.0f} |")
+    print(f"| with the MCAP log | {logged * 1e3:.1f} | {logged / steps * US:.0f} |")
+    print(f"| with the log as written before issue 13 (`tests/log_reference.py`) | {before * 1e3:.1f} | {before / steps * US:.0f} |")
+    print(f"| the MCAP sink's step inside the loop (mean; every 32nd encodes the last 32) | | {sink * US:.1f} "
+          f"(before: {sink_before * US:.1f}) |")
+    print(f"| the log's share of the loop (its opening and closing included) | {(logged - bare) * 1e3:.1f} "
+          f"| {(logged - bare) / steps * US:.0f} |")
     TARGETS.measured("74-step walk loop with its log", logged * 1e3)
-    TARGETS.measured("a step's log (the loop's difference)", (logged - bare) / steps * US)
+    TARGETS.measured("a step's log (the MCAP sink's step in the loop)", sink * US)
 
 
 def general(repeat: int) -> None:
@@ -290,7 +291,7 @@ def main() -> None:
         steps = control_steps(args.repeat)
         walk = steps["wpg04/walk_forward"]
         walk_baselines(walk, args.repeat)
-        walk_loop(walk[0], args.repeat)
+        walk_loop(walk, args.repeat)
         general(args.repeat)
         long_horizons(max(args.repeat // 2, 2))
     blas(walk, args.repeat)
