@@ -94,6 +94,12 @@ def code_map(old_spans: tuple, new_spans: tuple, layouts: dict[str, Layout]) -> 
 
 #: index maps kept by a :class:`HotStart` (a receding horizon cycles through few structures)
 MAPS_KEPT = 64
+# the entry appended to the kept solution and codes (a new variable's guess, a new row's
+# code: inactive), one array each (``np.append`` costs more in calls than the copy)
+_ZERO = np.zeros(1)
+_INACTIVE = np.zeros(1, dtype=np.int8)
+_ZERO.setflags(write=False)
+_INACTIVE.setflags(write=False)
 
 
 @dataclass
@@ -160,7 +166,7 @@ class HotStart:
     def remember(self, step, hierarchy: Hierarchy, solution) -> None:
         """Keep what the next step needs (the solution, its layout and, when the mode uses
         it, the active set of ``hierarchy`` at the solution)."""
-        self._chi, self._variables = np.append(solution.chi, 0.0), dict(step.variables)
+        self._chi, self._variables = np.concatenate((solution.chi, _ZERO)), dict(step.variables)
         if self._active_set:
-            self._codes = np.append(solution.stacked_codes, np.int8(0))
+            self._codes = np.concatenate((solution.stacked_codes, _INACTIVE))
             self._spans = tuple([level.spans for level in hierarchy.levels])

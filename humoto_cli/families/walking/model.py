@@ -65,6 +65,12 @@ class WalkingState:
     stance: StanceType
     next_stance: StanceType | None = None
 
+    def __init__(self, cstate: np.ndarray, com_height: float, feet: dict[str, Foot], stance: StanceType,
+                 next_stance: StanceType | None = None) -> None:
+        # (frozen: the fields are written once, here, without the generated __init__'s
+        # object.__setattr__ per field: every control step makes one)
+        self.__dict__.update(cstate=cstate, com_height=com_height, feet=feet, stance=stance, next_stance=next_stance)
+
     def support_position(self) -> np.ndarray:
         """The support foot (SS), midway between the feet (DS), the coming support (TDS)."""
         s = self.next_stance if self.stance is StanceType.TDS else self.stance
@@ -104,6 +110,10 @@ class Support:
     yaw: float
     lower: np.ndarray
     upper: np.ndarray
+
+    def __init__(self, phase: StanceType, position: np.ndarray, yaw: float, lower: np.ndarray, upper: np.ndarray) -> None:
+        # (frozen: written once, here, as WalkingState: every control step makes one or two)
+        self.__dict__.update(phase=phase, position=position, yaw=yaw, lower=lower, upper=upper)
 
 
 @dataclass

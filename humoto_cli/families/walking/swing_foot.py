@@ -60,6 +60,11 @@ class SwingState:
     acceleration: np.ndarray  # desired acceleration now, 2b (2.59)-(2.60)
     jerk: np.ndarray  # initial jerk of x, y (2.61)-(2.62); z is not penalised (0)
 
+    def __init__(self, position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, jerk: np.ndarray) -> None:
+        # (frozen: the fields are written once, here, without the generated __init__'s
+        # object.__setattr__ per field: a single support makes one per control step)
+        self.__dict__.update(position=position, velocity=velocity, acceleration=acceleration, jerk=jerk)
+
 
 def swing_step(position, velocity, landing_xy, elapsed: float, ss_duration: float, step_height: float,
                ground: float, dt: float) -> tuple[SwingState, list[float], list[float]]:
