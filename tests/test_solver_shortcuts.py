@@ -187,6 +187,48 @@ def test_the_one_qp_path_equals_the_general_path_and_method_qp(seed, general_row
     assert lexicographic_mismatch(one.objectives, cascade_slacks(h)) is None
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_general_rows_in_level_1_take_the_one_qp_from_cached_pieces(seed):
+    """Level 1 of bounds (3 fixed) and general inequality rows, as the DCM parametrisation's
+    walk: when level 1 can hold, the one QP from cached pieces (level 2's Hessian kept in the
+    workspace's squares, no level QP) gives the general path's answer; when it cannot
+    (seed 1), the general path decides."""
+    h = two_level(seed, general_rows=True, fixed=3)
+    solver = Solver()
+    one = solver.solve(h)
+    general = general_solver().solve(h)
+    assert one.status == general.status == Status.OPTIMAL
+    assert len(solver.workspace.squares) == 1
+    assert (not solver.workspace.hessians) == (general.objectives[0] < 1e-12)
+    assert lexicographic_mismatch(one.objectives, general.objectives, **TIGHT) is None
+    np.testing.assert_allclose(one.chi, general.chi, atol=1e-9)
+    assert lexicographic_mismatch(one.objectives, cascade_slacks(h)) is None
+
+
+def test_a_level_2_changing_a_few_columns_updates_its_hessian_exactly():
+    """A receding horizon's level 2 whose steps change a few columns (the footsteps' in the
+    DCM parametrisation): the Hessian updated from the last step's is ``2 M'WM`` computed
+    whole, and the answers are those of fresh solvers."""
+    rng = np.random.default_rng(11)
+    n, m = 16, 30
+    A = rng.standard_normal((m, n))
+    w = rng.uniform(0.5, 2.0, m)
+    solver = Solver()
+    for step in range(10):
+        A = A.copy()
+        A[:, rng.choice(n, 3, replace=False)] = rng.standard_normal((m, 3))
+        b = rng.standard_normal(m)
+        h = Hierarchy.build({"x": n}, [[Task.bounds("box", n, range(n), -0.5, 0.5)],
+                                       [(Task.equality(f"t{i}", A[i:i + 1], b[i:i + 1]), float(w[i])) for i in range(m)]])
+        kept = solver.solve(h)
+        fresh = Solver().solve(h)
+        assert kept.status == fresh.status == Status.OPTIMAL
+        np.testing.assert_allclose(kept.chi, fresh.chi, atol=1e-12)
+        M, _, _, wk = h.levels[1].stacked
+        H = next(reversed(solver.workspace.squares.values())).H
+        np.testing.assert_allclose(H, 2.0 * (M.T * wk) @ M, rtol=1e-13, atol=1e-13 * np.abs(H).max())
+
+
 def test_an_infeasible_level_1_goes_the_general_way():
     """Two boxes on the same variables that do not meet: level 1 cannot hold, so the
     hierarchy is not one QP; the answer is the least violation of level 1 (the general

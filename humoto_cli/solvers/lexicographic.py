@@ -20,7 +20,7 @@ Shortcuts, each exact or not taken (the general path above decides then):
   constraints, as WPG v.04's walk) are solved as one QP, level 2's objective over level 1's
   rows; when level 1 holds at its answer (to ``tol.rounding``), level 1 can hold, so the
   answer is the lexicographic optimum (:func:`_one_qp`, and :func:`_fast_one_qp` for bounds
-  and least squares from cached pieces);
+  and general inequality rows over least squares from cached pieces);
 * **a certified candidate**: with an active-set guess (a hot start), or for a cold start with
   DAQP the active set of DAQP's hierarchical mode, the lexicographic answer of that active
   set is computed directly and certified level by level (:mod:`.hot_start`); the solve goes
@@ -115,16 +115,18 @@ class Workspace:
         """The least-squares data of rows ``M``, weights ``w`` (kept for the
         :data:`SQUARES_KEPT` most recent distinct ones: a receding horizon cycles through
         few)."""
+        last = None
         if self.squares:  # the most recent one first (consecutive steps share their level 2)
-            key, entry = next(reversed(self.squares.items()))
-            if entry.M.matches(M) and entry.w.matches(w):
-                return entry
+            key, last = next(reversed(self.squares.items()))
+            if last.M.matches(M) and last.w.matches(w):
+                return last
         key = (M.shape, fingerprint(M), fingerprint(w))
         entry = self.squares.get(key)
         if entry is not None and entry.M.matches(M) and entry.w.matches(w):
             self.squares.move_to_end(key)
             return entry
-        entry = _Squares(M, w, tol)
+        near = last is not None and last.M.shape == M.shape and last.w.matches(w)
+        entry = _Squares(M, w, tol, last if near else None)
         self.squares[key] = entry
         if len(self.squares) > SQUARES_KEPT:
             self.squares.popitem(last=False)
@@ -240,22 +242,39 @@ SQUARES_KEPT = 32
 
 class _Squares:
     """A level of equality rows ``M x = b`` (weights ``w``) as the objective of a QP in
-    ``z = x - x0``: ``H = 2 M'WM``, ``g = 2 M'W (M x0 - b)``; whether ``H`` is singular to
-    rounding (:func:`.level_qp.needs_regularisation`) and whether the rows' effective
-    weights stay within :attr:`Tolerances.weight_ratio` (then the level needs no weight
-    warning, whatever the answer)."""
+    ``z = x - x0``: ``H = 2 M'WM`` (the gradient ``g = 2 M'W (M x0 - b)`` is the
+    caller's); whether ``H`` is singular to rounding
+    (:func:`.level_qp.needs_regularisation`) and whether the rows' effective weights stay
+    within :attr:`Tolerances.weight_ratio` (then the level needs no weight warning,
+    whatever the answer).
 
-    __slots__ = ("M", "w", "H", "MtW2", "singular", "weights_ok")
+    ``near``: the data of rows of the same shape and weights (the last step's level 2: a
+    receding horizon changes few columns, e.g. the footsteps' in the DCM parametrisation).
+    ``H_ij = 2 sum_k w_k M_ki M_kj`` depends on columns ``i`` and ``j`` only, so only the
+    rows and columns of ``H`` of the changed columns are computed anew, the others kept (the
+    same numbers up to the last bit of the sums' order)."""
 
-    def __init__(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> None:
+    __slots__ = ("M", "w", "H", "singular", "weights_ok")
+
+    def __init__(self, M: np.ndarray, w: np.ndarray, tol: Tolerances, near: _Squares | None = None) -> None:
         self.M, self.w = Bits(M), Bits(w)
-        self.MtW2 = 2.0 * (M.T * w)
-        self.H = self.MtW2 @ M
+        changed = None if near is None else np.flatnonzero((near.M.array() != M).any(axis=0))
+        if changed is not None and changed.size <= M.shape[1] // NEAR_SHARE:
+            self.H = near.H.copy()
+            cols = M.T @ ((2.0 * w)[:, None] * M[:, changed])
+            self.H[:, changed] = cols
+            self.H[changed, :] = cols.T
+        else:
+            self.H = (2.0 * (M.T * w)) @ M
         self.singular = needs_regularisation(self.H, M.shape[1], tol.singular)
         eff = w * np.einsum("ij,ij->i", M, M)
         eff = eff[eff > 0]
         self.weights_ok = not eff.size or eff.max() <= tol.weight_ratio * eff.min()
 
+
+#: a level 2 whose changed columns are at most 1/NEAR_SHARE of its columns has its Hessian
+#: updated from the last one's (:class:`_Squares`), else computed whole
+NEAR_SHARE = 4
 
 _EMPTY = np.zeros(0)
 _NO_ORIGINS = np.zeros(0, dtype=int)
@@ -280,20 +299,27 @@ def one_qp_shape(hierarchy: Hierarchy, ws: Workspace | None = None) -> bool:
 
 def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
                  codes, max_iterations, time_limit, guess_given: bool):
-    """:func:`_one_qp` for its commonest case, without the general machinery: level 1 bounds
-    on distinct variables, level 2 least squares (equality rows), an exact backend (an
-    active-set method) and a regular Hessian: the QP is written from cached pieces (the
-    pattern of the bounds, ``H`` and its verdicts per distinct level 2), and its answer is
-    taken when it is a vertex that holds the bounds to ``tol.rounding`` (as
-    :func:`.level_qp.solve_level` takes it).  ``None`` whenever anything else is met (the
-    caller then takes the general route); otherwise ``(x, outcome, row_values, weights_ok)``,
-    ``x`` the point after level 1 when the caller's iteration or time limit stopped the QP
-    (``outcome`` says so), ``weights_ok`` when no level can need a weight warning."""
+    """:func:`_one_qp` for its commonest cases, without the general machinery: level 1 bounds
+    on distinct variables and (optionally) general inequality rows ``lo < hi`` (the DCM
+    parametrisation's CoP-in-support rows), level 2 least squares (equality rows), an exact
+    backend (an active-set method) and a regular Hessian: the QP in ``y = x - x0`` (``x0``
+    the start projected onto the bounds) is ``min 1/2 y'Hy + g'y`` subject to
+    ``lb - x0 <= y <= ub - x0`` and ``lo - C x0 <= C y <= hi - C x0`` (``C`` the general
+    rows with a finite side), written from cached pieces (the pattern of the bounds, ``H``
+    and its verdicts per distinct level 2).  Its answer is taken when it is a vertex that
+    holds the bounds and rows to ``tol.rounding`` (as :func:`.level_qp.solve_level` takes
+    it) and level 1's rows hold at it (as :func:`_one_qp` requires): then level 1 is at its
+    optimum and, ``H`` being regular, the answer is the unique lexicographic optimum.
+    ``None`` whenever anything else is met (the caller then takes the general route);
+    otherwise ``(x, outcome, row_values, weights_ok)``, ``x`` the point after level 1 when
+    the caller's iteration or time limit stopped the QP (``outcome`` says so; bounds only),
+    ``weights_ok`` when no level can need a weight warning."""
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
     pattern = ws.bounds_pattern(M1)
-    if not pattern.unique or pattern.general.size or pattern.rows.size != lo1.size:
+    gen = pattern.general
+    if not pattern.unique or pattern.rows.size + gen.size != lo1.size or not (lo1[gen] < hi1[gen]).all():
         return None
     M2, lo2, hi2, w2 = hierarchy.levels[1].stacked
     if lo2.shape != hi2.shape or not (lo2 == hi2).all():
@@ -303,36 +329,52 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     if (lb > ub).any():
         return None
     squares = ws.squares_of(M2, w2, tol)
-    if squares.singular and backend.needs_pd:
-        return None
+    if squares.singular and (backend.needs_pd or gen.size):
+        return None  # (general rows: only a unique optimum makes the answer independent of the start)
     x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
-    g = squares.MtW2 @ (M2 @ x0 - lo2)
-    C = _NO_ROWS.get(n)
-    if C is None:
-        C = _NO_ROWS[n] = np.zeros((0, n))
-    qp = QP(squares.H, g, C, _EMPTY, _EMPTY, lb - x0, ub - x0, kept_H=True)
+    g = M2.T @ (2.0 * w2 * (M2 @ x0 - lo2))
     m1 = lo1.size
-    active = None if codes is None else (_EMPTY_CODES, pattern.bound_codes(codes[:m1], lb, ub))
+    if gen.size:
+        keep = gen[np.isfinite(lo1[gen]) | np.isfinite(hi1[gen])]
+        C = M1[keep]
+        c0 = C @ x0
+        l, u, row_codes = lo1[keep] - c0, hi1[keep] - c0, None if codes is None else codes[:m1][keep]
+    else:
+        C = _NO_ROWS.get(n)
+        if C is None:
+            C = _NO_ROWS[n] = np.zeros((0, n))
+        l = u = _EMPTY
+        row_codes = _EMPTY_CODES
+    qp = QP(squares.H, g, C, l, u, lb - x0, ub - x0, kept_H=True)
+    active = None if codes is None else (row_codes, pattern.bound_codes(codes[:m1], lb, ub))
     res = backend.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
                         max_iter=max_iterations, time_limit=time_limit)
     out = LevelOutcome(None, res.status, res.iterations, res.time_s, res.status == Status.OPTIMAL, res.message)
     if res.status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None):
+        if gen.size:
+            return None  # the point after level 1 is not known without its rows' QP: the general route
         return x0, out, None, False  # the caller's limit, in level 2: the answer is the point after level 1
     if res.status != Status.OPTIMAL or res.y is None:
         return None
     y = res.y
     x = x0 + y
-    outside = max(float((lb - x).max()), float((x - ub).max()))
+    outside = qp.infeasibility(y) if gen.size else max(float((lb - x).max()), float((x - ub).max()))
     if outside > tol.rounding * (1.0 + float(np.abs(y).max())):
-        return None  # a vertex outside the bounds by more than rounding: the general route polishes it
+        return None  # a vertex outside the bounds or rows by more than rounding: the general route polishes it
     r1 = None
-    if outside * pattern.gain_max > tol.rounding:  # (else every row g x holds to rounding (1 + |r|))
+    if gen.size or outside * pattern.gain_max > tol.rounding:  # (else every row g x holds to rounding (1 + |r|))
         r1 = M1 @ x
         v1 = violation(r1, lo1, hi1)
         if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
             return None
     out.x = x
-    return x, out, [r1, None], squares.weights_ok and pattern.weights_ok(w1, tol.weight_ratio)
+    if gen.size:  # level 1's weights over all its rows (the general rows' numbers are not in the pattern)
+        eff = w1 * np.einsum("ij,ij->i", M1, M1)
+        eff = eff[eff > 0]
+        weights1 = not eff.size or eff.max() <= tol.weight_ratio * eff.min()
+    else:
+        weights1 = pattern.weights_ok(w1, tol.weight_ratio)
+    return x, out, [r1, None], squares.weights_ok and bool(weights1)
 
 
 def _one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
