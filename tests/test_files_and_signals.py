@@ -8,6 +8,7 @@ import signal
 import stat
 import subprocess
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -197,3 +198,28 @@ def test_listening_beyond_loopback_warns(log, tmp_path):
     proc, _ = _start_viewer(log, tmp_path)
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=30) == 130 and "warning" not in proc.stderr.read()
+
+
+def test_a_signal_inside_a_callback_that_cannot_raise_still_interrupts(tmp_path):
+    # the handler's exception raised inside __del__ (as inside an import lock's weakref
+    # callback, where a signal at start-up once landed) cannot leave it: it is delivered again
+    code = textwrap.dedent("""
+        import os, signal, time
+        from humoto_cli import signals
+        signals.install()
+        class Finalised:
+            def __del__(self):
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(1.0)  # the handler runs in here
+        try:
+            Finalised()
+            for _ in range(200):
+                time.sleep(0.01)
+            print("not interrupted")
+        except signals.Interrupted as exc:
+            print("interrupted", exc.signum)
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=tmp_path,
+                          env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    assert proc.stdout == f"interrupted {int(signal.SIGTERM)}\n", proc.stderr
+    assert "Exception ignored" not in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
