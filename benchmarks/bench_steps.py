@@ -141,8 +141,9 @@ def control_steps(repeat: int) -> dict:
         t_step = float(np.median(steps))
         out[name] = (scenario, records, t_step)
         TARGETS.measured(name + " step", t_step * US)
+        qps_solved = t_raw * US >= 1.0  # else (nearly) every step was a certified hot start: no QP
         print(f"| {name} | {len(records)} | {t_step * US:.0f} | {np.median(backend) * US:.0f} | {t_raw * US:.1f} "
-              f"| {raw.distinct_hessians()} | {t_step / t_raw:.0f}x |")
+              f"| {raw.distinct_hessians()} | {f'{t_step / t_raw:.0f}x' if qps_solved else '– (no QP on most steps)'} |")
     print(f"\nraw DAQP's answers vs those hmt's backend returned on the same QPs: largest difference {worst:.1e}")
     return out
 
@@ -293,8 +294,9 @@ def main() -> None:
         walk_baselines(walk, args.repeat)
         walk_loop(walk, args.repeat)
         general(args.repeat)
-        long_horizons(max(args.repeat // 2, 2))
     blas(walk, args.repeat)
+    with threadpool_limits(1, user_api="blas"):
+        long_horizons(max(args.repeat // 2, 2))
     start_up(args.repeat)
     TARGETS.print()
     print(f"\n({args.repeat} repeats; the whole benchmark took {time.perf_counter() - t0:.0f} s)")
