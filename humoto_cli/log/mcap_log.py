@@ -58,6 +58,19 @@ def _protobuf_schema(message_type) -> tuple[str, bytes]:
     return message_type.DESCRIPTOR.full_name, build_file_descriptor_set(message_type).SerializeToString()
 
 
+_SCHEMA_BYTES: dict[int, tuple[dict, bytes]] = {}  # id(schema) -> (the schema, kept alive; its JSON)
+
+
+def _schema_bytes(schema: dict) -> bytes:
+    """A channel's JSON Schema as ``json.dumps`` writes it, encoded once per schema dict of
+    the process (:func:`humoto_cli.log.messages.channel_schemas` shares one dict per model,
+    not to be changed; ~0.1 ms per log otherwise)."""
+    made = _SCHEMA_BYTES.get(id(schema))
+    if made is None or made[0] is not schema:
+        made = _SCHEMA_BYTES[id(schema)] = schema, json.dumps(schema).encode()
+    return made[1]
+
+
 class McapLog:
     def __init__(self, path: str | Path, channels: dict[str, dict], metadata: dict[str, str] | None = None,
                  attachments: dict[str, bytes] | None = None, protobuf_channels: dict[str, type] | None = None) -> None:
@@ -77,8 +90,7 @@ class McapLog:
         self._writer.start(profile="", library=f"hmt {__version__}")
         self._channels = {}
         for topic, schema in channels.items():
-            sid = self._writer.register_schema(schema.get("title", topic), SchemaEncoding.JSONSchema,
-                                               json.dumps(schema).encode())
+            sid = self._writer.register_schema(schema.get("title", topic), SchemaEncoding.JSONSchema, _schema_bytes(schema))
             self._channels[topic] = self._writer.register_channel(topic, MessageEncoding.JSON, sid)
         for topic, message_type in protobuf_channels.items():
             name, data = _protobuf_schema(message_type)

@@ -82,11 +82,13 @@ def floats(a) -> list[float]:
 
 
 def solver_info(sol) -> dict:
-    """The ``solver`` part of a state message."""
-    info = {"status": sol.status.value, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
-            "iterations": int(sol.iterations), "objectives": floats(sol.objectives), "certified": sol.certified,
+    """The ``solver`` part of a state message (the status's ``_value_``: its value, without
+    the Python-level ``Enum.value`` property a step would pay ~1 µs for)."""
+    certified = sol.certified
+    info = {"status": sol.status._value_, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
+            "iterations": int(sol.iterations), "objectives": floats(sol.objectives), "certified": certified,
             "widening": float(sol.widening), "warnings": list(sol.warnings)}
-    if not sol.certified:
+    if not certified:
         info["uncertified_reason"] = sol.uncertified_reason
     return info
 

@@ -103,7 +103,7 @@ def state_message(r: StepRecord) -> dict:
         "com": {"position": [x, y, r.state.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
         "cop": _l(r.cop),
         "feet": feet,
-        "support": {"phase": sup.phase.value, "frame": {"position": _l(sup.position), "yaw": float(sup.yaw)},
+        "support": {"phase": sup.phase._value_, "frame": {"position": _l(sup.position), "yaw": float(sup.yaw)},
                     "cop_lower": _l(sup.lower), "cop_upper": _l(sup.upper)},
     }
     if r.wrench is not None:
