@@ -205,6 +205,37 @@ def test_general_rows_in_level_1_take_the_one_qp_from_cached_pieces(seed):
     assert lexicographic_mismatch(one.objectives, cascade_slacks(h)) is None
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_several_bounds_on_a_variable_take_the_one_qp_from_cached_pieces(seed):
+    """Level 1 bounding variables more than once (Pepper's velocity and acceleration bounds,
+    here a box, scaled rows ``g x_j`` with ``g`` of either sign on some of its variables and
+    general inequality rows) whose intervals meet: the one QP from cached pieces (no level
+    QP) over their intersection gives the general path's answer and the reference's, cold
+    and hot started from its own active set."""
+    rng = np.random.default_rng(seed)
+    h0 = two_level(seed, general_rows=True)
+    n = h0.n
+    cols = rng.choice(n, 6, replace=False)
+    g = rng.choice([-2.0, -0.5, 0.5, 3.0], 6)
+    S = np.zeros((6, n))
+    S[np.arange(6), cols] = g
+    lo, hi = -rng.uniform(0.1, 0.6, 6) * np.abs(g), rng.uniform(0.1, 0.6, 6) * np.abs(g)
+    hard = [e.task for e in h0.levels[0].entries] + [Task("scaled", S, lo, hi)]
+    h = Hierarchy(h0.variables, [Level(tuple(WeightedTask(t, 1.0) for t in hard)), h0.levels[1]])
+    solver = Solver()
+    one = solver.solve(h)
+    general = general_solver().solve(h)
+    assert one.status == general.status == Status.OPTIMAL
+    if general.objectives[0] < 1e-12:  # level 1 can hold: the one QP from cached pieces
+        assert not solver.workspace.hessians and len(solver.workspace.squares) == 1
+    assert lexicographic_mismatch(one.objectives, general.objectives, **TIGHT) is None
+    np.testing.assert_allclose(one.chi, general.chi, atol=1e-9)
+    assert lexicographic_mismatch(one.objectives, cascade_slacks(h)) is None
+    hot = solver.solve(h, guess=one.chi, active_set_guess=one.active_set)
+    assert hot.status == Status.OPTIMAL
+    np.testing.assert_allclose(hot.chi, general.chi, atol=1e-9)
+
+
 def test_a_level_2_changing_a_few_columns_updates_its_hessian_exactly():
     """A receding horizon's level 2 whose steps change a few columns (the footsteps' in the
     DCM parametrisation): the Hessian updated from the last step's is ``2 M'WM`` computed

@@ -178,14 +178,21 @@ class _BoundsPattern:
         return self.nz.matches(M != 0) and bool((M[self.rows, self.cols] == self.gains).all())
 
     def bounds(self, lo: np.ndarray, hi: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-        """``lb <= x <= ub`` from rows of one non-zero on distinct columns (``unique``),
+        """``lb <= x <= ub`` from the simple rows ``lo_i <= g_i x_c <= hi_i``: on a column
+        the intersection of its rows' intervals (the largest ``lo_i / g_i`` and the smallest
+        ``hi_i / g_i``, sides swapped for ``g_i < 0``; one row per column when ``unique``),
         ``-inf``/``+inf`` on the other columns."""
         if self.perm is not None:
             return lo[self.perm], hi[self.perm]
         r, c, g = self.rows, self.cols, self.gains
         lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
-        lb[c] = np.where(self.positive, lo[r], hi[r]) / g
-        ub[c] = np.where(self.positive, hi[r], lo[r]) / g
+        blo = np.where(self.positive, lo[r], hi[r]) / g
+        bhi = np.where(self.positive, hi[r], lo[r]) / g
+        if self.unique:
+            lb[c], ub[c] = blo, bhi
+        else:
+            np.maximum.at(lb, c, blo)
+            np.minimum.at(ub, c, bhi)
         return lb, ub
 
     def bound_codes(self, codes: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> np.ndarray:
@@ -198,7 +205,15 @@ class _BoundsPattern:
             out[(rc == UPPER) & (ub < np.inf)] = UPPER
             return out
         rc, c = codes[self.rows], self.cols
-        out[c] = np.where((rc == LOWER) & (lb[c] > -np.inf), LOWER, np.where((rc == UPPER) & (ub[c] < np.inf), UPPER, 0))
+        if self.unique:
+            out[c] = np.where((rc == LOWER) & (lb[c] > -np.inf), LOWER, np.where((rc == UPPER) & (ub[c] < np.inf), UPPER, 0))
+            return out
+        # several rows on a column: its bound is guessed active when one of its rows is
+        lower, upper = np.zeros(lb.size, dtype=bool), np.zeros(lb.size, dtype=bool)
+        lower[c[rc == LOWER]] = True
+        upper[c[rc == UPPER]] = True
+        out[lower & (lb > -np.inf)] = LOWER
+        out[upper & ~lower & (ub < np.inf)] = UPPER
         return out
 
     def weights_ok(self, w: np.ndarray, ratio: float) -> bool:
@@ -300,10 +315,12 @@ def one_qp_shape(hierarchy: Hierarchy, ws: Workspace | None = None) -> bool:
 def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
                  codes, max_iterations, time_limit, guess_given: bool):
     """:func:`_one_qp` for its commonest cases, without the general machinery: level 1 bounds
-    on distinct variables and (optionally) general inequality rows ``lo < hi`` (the DCM
-    parametrisation's CoP-in-support rows), level 2 least squares (equality rows), an exact
-    backend (an active-set method) and a regular Hessian: the QP in ``y = x - x0`` (``x0``
-    the start projected onto the bounds) is ``min 1/2 y'Hy + g'y`` subject to
+    (several on a variable make the intersection of their intervals: Pepper's base velocity
+    bounds and its first base accelerations') and (optionally) general inequality rows
+    ``lo < hi`` (the DCM parametrisation's CoP-in-support rows), level 2 least squares
+    (equality rows), an exact backend (an active-set method) and a regular Hessian: the QP
+    in ``y = x - x0`` (``x0`` the start projected onto the bounds) is ``min 1/2 y'Hy + g'y``
+    subject to
     ``lb - x0 <= y <= ub - x0`` and ``lo - C x0 <= C y <= hi - C x0`` (``C`` the general
     rows with a finite side), written from cached pieces (the pattern of the bounds, ``H``
     and its verdicts per distinct level 2).  Its answer is taken when it is a vertex that
@@ -319,7 +336,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
     pattern = ws.bounds_pattern(M1)
     gen = pattern.general
-    if not pattern.unique or pattern.rows.size + gen.size != lo1.size or not (lo1[gen] < hi1[gen]).all():
+    if pattern.rows.size + gen.size != lo1.size or not (lo1[gen] < hi1[gen]).all():
         return None
     M2, lo2, hi2, w2 = hierarchy.levels[1].stacked
     if lo2.shape != hi2.shape or not (lo2 == hi2).all():
