@@ -588,5 +588,13 @@ def run(collector_paused: bool = False) -> None:
         if signals.received is not None:
             raise SystemExit(signals.exit_code()) from None
         raise
+    except Exception:
+        # a library that wraps the exceptions of the Python code it calls (pydantic-core
+        # building a model's validator while a command imports) turns the Interrupted of a
+        # signal into its own error: after a handled signal, any error is the interruption
+        if signals.received is not None:
+            typer.echo("interrupted", err=True)
+            raise SystemExit(signals.exit_code()) from None
+        raise
     finally:
         gc.freeze()  # the process ends: its last collections need not scan all it made

@@ -223,3 +223,29 @@ def test_a_signal_inside_a_callback_that_cannot_raise_still_interrupts(tmp_path)
                           env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
     assert proc.stdout == f"interrupted {int(signal.SIGTERM)}\n", proc.stderr
     assert "Exception ignored" not in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_a_signal_that_a_library_wraps_into_its_own_error_still_exits_quietly(tmp_path):
+    # pydantic-core building a validator while a command imports turned the Interrupted of a
+    # SIGINT into a SchemaError (a traceback, exit 1): here a loader wraps it the same way
+    code = textwrap.dedent("""
+        import os, signal, sys, time
+        import humoto_cli.families
+        from humoto_cli import cli
+
+        def loader_of_a_library(*args, **kwargs):
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(1.0)  # the handler raises in here
+            except KeyboardInterrupt as exc:
+                raise RuntimeError("an error of the library's own") from exc
+
+        humoto_cli.families.load_scenario = loader_of_a_library
+        sys.argv = ["hmt", "simulate", "wpg04/walk_forward", "-o", "run.mcap"]
+        cli.run()
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=tmp_path,
+                          env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    assert proc.returncode == 128 + signal.SIGINT, proc.stderr
+    assert "Traceback" not in proc.stderr and "RuntimeError" not in proc.stderr and proc.stdout == "", proc.stderr
+    assert list(tmp_path.iterdir()) == []
