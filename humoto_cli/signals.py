@@ -44,7 +44,7 @@ def _raise(signum: int, _frame) -> None:
     raise Interrupted(signum)
 
 
-_installed: list[int] = []  # the signals install() handles
+_installed: set[int] = set()  # the signals install() handles (it runs again in cli.run())
 
 
 def _redeliver(unraisable, _default=sys.unraisablehook) -> None:
@@ -65,7 +65,7 @@ def install() -> None:
     for sig in HANDLED:
         if signal.getsignal(sig) is not signal.SIG_IGN:
             signal.signal(sig, _raise)
-            _installed.append(sig)
+            _installed.add(sig)
     sys.unraisablehook = _redeliver
 
 
