@@ -67,13 +67,12 @@ import numpy as np
 
 from ...core.hierarchy import Solution
 from ...mpc.affine import INTERVAL_HOLD, XY, XY_INTERVALS, XY_STEPS, Affine, Expressions, Layout
-from ...mpc.kronecker import block_kron
 from ...mpc.frames import rotations
 from .model import StepRecord, WalkingModel
 from .point_mass import G, omega, two_axes
 from .preview_horizon import PreviewHorizon
 from .walking_mpc import (COM_STATE, WalkingStep, _Shape, _footsteps, _geometry, _local, _of_state, _selections,
-                          footsteps_world, form_step, walk_bounds_and_references)
+                          _two_axes, footsteps_world, form_step, walk_bounds_and_references)
 
 _I2 = np.eye(2)
 #: the variables d_k, [x, y] per interval end; a hot start holds the last one for the interval
@@ -149,10 +148,6 @@ def dcm_axis(T_ms: tuple[int, ...], w: float) -> DcmAxis:
     return out
 
 
-def _two(U: np.ndarray, p: int, q: int) -> np.ndarray:
-    return block_kron(_I2, U, (p, q))
-
-
 @dataclass(frozen=True)
 class _World:
     """Both axes of :class:`DcmAxis`, padded to the ``2M`` footstep columns of one step (the
@@ -171,9 +166,9 @@ class _World:
 def _world(T_ms: tuple[int, ...], w: float, M: int) -> _World:
     ax = dcm_axis(T_ms, w)
     pad = lambda U: np.hstack([U, np.zeros((U.shape[0], 2 * M))])  # noqa: E731
-    state = pad(_two(ax.state_d, 3, 1))
-    out = _World(state, _two(ax.state_0, 3, 3), pad(_two(ax.cop_d, 1, 1)), _two(ax.cop_0, 1, 3),
-                 pad(_two(ax.dz_d, 1, 1)), _two(ax.dz_0, 1, 3), tuple(state[s] for s in _selections(len(T_ms))))
+    state = pad(_two_axes(ax.state_d, 3, 1))
+    out = _World(state, _two_axes(ax.state_0, 3, 3), pad(_two_axes(ax.cop_d, 1, 1)), _two_axes(ax.cop_0, 1, 3),
+                 pad(_two_axes(ax.dz_d, 1, 1)), _two_axes(ax.dz_0, 1, 3), tuple(state[s] for s in _selections(len(T_ms))))
     for v in (out.state, out.state_0, out.cop, out.cop_0, out.dz, out.dz_0, *out.rows):
         v.setflags(write=False)
     return out
@@ -206,7 +201,7 @@ def _shape(shape: tuple, w: float) -> _Shape:
     n = 2 * (N + M)
     cop_local = W.cop.copy()
     if M:
-        cop_local[:, 2 * N:] = -two_axes_blocks(Ir) @ Rp_d
+        cop_local[:, 2 * N:] = -_two_axes(Ir, 1, 1) @ Rp_d
     last = slice(6 * (N - 1), 6 * N)
     D = two_axes(np.array([[0.0, 1.0, 1.0 / w]]))
     matrices = {
@@ -336,11 +331,6 @@ def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float
     return DcmStep(N, M, expressions, references, regions, w, {"dcm": 2 * N, "footsteps": 2 * M},
                    {"dcm": DCM_LAYOUT, "footsteps": XY_STEPS}, preview, (*S.plan, x0),
                    cop_map=expressions["cop_local"], chi0=c0, _public=public)
-
-
-def two_axes_blocks(U: np.ndarray) -> np.ndarray:
-    """``U ⊗ I_2`` of a one-axis matrix of scalar blocks (``I ⊠ U`` with 1x1 blocks)."""
-    return _two(U, 1, 1)
 
 
 class DcmWalkingModel(WalkingModel):
