@@ -104,9 +104,6 @@ class McapLog:
         """A JSON message (:func:`json_bytes`)."""
         self.write_data(topic, t, json_bytes(message))
 
-    def write_protobuf(self, topic: str, t: float, message) -> None:
-        self.write_data(topic, t, message.SerializeToString())
-
     def write_data(self, topic: str, t: float, data: bytes) -> None:
         """A message already encoded as its channel's encoding says."""
         ns = int(round(t * 1e9))

@@ -297,13 +297,12 @@ def solve_level(
     widen: bool = True,
     retry_on: tuple[Status, ...] = (Status.INFEASIBLE, Status.FAILED, Status.MAX_ITERATIONS),
     cache: HessianCache | None = None,
-    feasibility_first: bool = True,
 ) -> LevelOutcome:
     """Solve the level QP and return the new point ``x = x* + Z z`` (not yet adopted).
 
     A level of inequality rows only (and rows fixing one variable each) is first tried as a
-    feasibility problem (see :func:`build_feasibility_qp`; not when ``feasibility_first`` is
-    false); the slack formulation is used when its rows cannot all hold.
+    feasibility problem (see :func:`build_feasibility_qp`); the slack formulation is used when
+    its rows cannot all hold.
     When the backend reports the (feasible by construction) QP infeasible or fails, the
     level is solved again with a larger proximal weight and, last (unless ``widen`` is
     false), with the retained constraints widened by ``tol.widening`` (:func:`attempts`):
@@ -313,7 +312,7 @@ def solve_level(
     An answer whose polish finds no certificate is returned with ``certified`` false.
     ``cache``: the level's Hessian from the last solve, reused when its numbers repeat."""
     iterations, backend_time = 0, 0.0
-    if feasibility_first and fs.dof > 0 and _hard_rows(rows):
+    if fs.dof > 0 and _hard_rows(rows):
         # inequality rows only: if they can all hold, the optimum (zero) is any point where
         # they do; the nearest one is found without slacks and is exact by construction.  The
         # active-set guess (rows active at the previous *optimum*) is not passed: the nearest

@@ -299,7 +299,7 @@ _EMPTY_CODES = np.zeros(0, dtype=np.int8)
 ONE_QP_SLOT = -1
 
 
-def one_qp_shape(hierarchy: Hierarchy, ws: Workspace | None = None) -> bool:
+def one_qp_shape(hierarchy: Hierarchy, ws: Workspace) -> bool:
     """Whether ``hierarchy`` is one QP when its level 1 can hold: two levels, level 1 of
     inequality rows and simple rows (bounds, ``lo == hi`` allowed): hard constraints then."""
     if len(hierarchy.levels) != 2:
@@ -308,7 +308,6 @@ def one_qp_shape(hierarchy: Hierarchy, ws: Workspace | None = None) -> bool:
     inequality = lo < hi
     if inequality.all():
         return True
-    ws = Workspace() if ws is None else ws
     return bool(np.all(inequality | ws.bounds_pattern(M).simple))
 
 

@@ -105,7 +105,7 @@ class DaqpBackend(Backend):
                 ws = None  # a hash collision
         self._last[slot] = (H, key) if qp.kept_H else None
         if ws is None and len(models) >= HESSIANS_PER_SLOT:
-            old_key, ws = models.popitem(last=False)  # the least recently used one, refactorised
+            _, ws = models.popitem(last=False)  # the least recently used one, refactorised
             if ws.shape != (n, m):
                 ws = None
             else:
