@@ -491,7 +491,9 @@ def _blas_starts_as_the_loop_runs_it() -> None:
     (~40 ms of CPU on 2 cores, taken from the command on a busy machine) before the loop limits
     BLAS to its one thread: where the loop will (``HMT_BLAS_THREADS`` unset or 1) and no BLAS or
     OpenMP variable says otherwise, the console script has BLAS start with one."""
-    if (_console and "numpy" not in sys.modules and os.environ.get("HMT_BLAS_THREADS", "1").strip() == "1"
+    from .blas import blas_threads_setting
+
+    if (_console and "numpy" not in sys.modules and blas_threads_setting() == 1
             and not any(v in os.environ for v in ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"))):
         os.environ["OPENBLAS_NUM_THREADS"] = "1"
 

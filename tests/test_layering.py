@@ -12,7 +12,7 @@ from pathlib import Path
 import humoto_cli
 
 ROOT = Path(humoto_cli.__file__).parent
-LAYERS = [{"errors", "paths", "_version", "outputs", "signals"}, {"core"}, {"solvers"}, {"mpc"}, {"spec", "log", "draw"},
+LAYERS = [{"errors", "paths", "_version", "outputs", "signals"}, {"core", "blas"}, {"solvers"}, {"mpc"}, {"spec", "log", "draw"},
           {"families"}, {"sim"}, {"sweep"}, {"view", "schemas"}, {"cli"}, {"__main__", "__init__"}]
 RANK = {name: i for i, group in enumerate(LAYERS) for name in group}
 

@@ -20,7 +20,6 @@ leaves BLAS as the process found it.
 from __future__ import annotations
 
 import gc
-import os
 import time
 from contextlib import nullcontext
 from dataclasses import dataclass, field
@@ -28,7 +27,8 @@ from functools import cache
 from typing import Callable, Iterable, Protocol
 
 from ..core.hierarchy import Status
-from ..errors import NonFiniteData, SettingError
+from ..blas import blas_threads_setting
+from ..errors import NonFiniteData
 from ..families.base import Record, Scenario
 from ..mpc.shift import HotStart
 from ..solvers import Solver
@@ -79,14 +79,12 @@ def _failed(status: Status) -> str:
 
 
 def blas_threads():
-    """The context of the loop's BLAS threads: ``HMT_BLAS_THREADS`` (default 1) as a
-    threadpoolctl limit, or no limit for ``default``."""
-    threads = os.environ.get("HMT_BLAS_THREADS", "1").strip()
-    if threads == "default":
+    """The context of the loop's BLAS threads (:func:`humoto_cli.blas.blas_threads_setting`)
+    as a threadpoolctl limit, or no limit for ``default``."""
+    threads = blas_threads_setting()
+    if threads is None:
         return nullcontext()
-    if not threads.isdigit() or int(threads) < 1:
-        raise SettingError(f"HMT_BLAS_THREADS: a number of threads (1, 2, ...) or 'default', not {threads!r}")
-    return _threadpools().limit(limits=int(threads), user_api="blas")
+    return _threadpools().limit(limits=threads, user_api="blas")
 
 
 @cache
