@@ -303,9 +303,7 @@ def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float
     """The step of :func:`.walking_mpc.form_step` in the DCM parametrisation: the matrices of
     the horizon's shape (:func:`_shape`), the offsets of ``[p_0; ĉ_0]`` made when asked for."""
     w = omega(com_height, g)
-    S = preview.derived.get(("dcm", w))
-    if S is None:
-        S = preview.derived[("dcm", w)] = _shape(preview.shape, w)
+    S = preview.derive(("dcm", w), lambda: _shape(preview.shape, w))
     N, M = S.N, S.M
     x0 = np.empty(8)  # [p_0; ĉ_0]
     x0[:2], x0[2:] = support_position, cstate

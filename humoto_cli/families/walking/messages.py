@@ -130,11 +130,11 @@ def _horizon_lists(p) -> tuple[list[float], list[str]]:
     """The ``intervals`` and ``phases`` of a preview message: the horizon's, made once per
     horizon (in its ``derived``; the lists are shared by the messages of its steps, not to be
     changed)."""
-    made = p.derived.get("message")
-    if made is None:
+    def make():
         phases = [s.type.value for s in p.states]  # (the preview's few stances, not one per interval)
-        made = p.derived["message"] = (list(map(_T, p.intervals)), [phases[k] for k in map(_STATE, p.intervals)])
-    return made
+        return list(map(_T, p.intervals)), [phases[k] for k in map(_STATE, p.intervals)]
+
+    return p.derive("message", make)
 
 
 _T, _STATE = attrgetter("T"), attrgetter("state")

@@ -23,6 +23,7 @@ from __future__ import annotations
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
+from typing import Callable
 
 import numpy as np
 
@@ -74,6 +75,13 @@ class PreviewHorizon:
     @property
     def M(self) -> int:
         return len(self.variable_steps)
+
+    def derive(self, key, make: Callable[[], object]):
+        """``derived[key]``, made by ``make()`` the first time it is asked for."""
+        made = self.derived.get(key)
+        if made is None:
+            made = self.derived[key] = make()
+        return made
 
     def interval_state(self, k: int) -> WalkState:
         return self.states[self.intervals[k].state]

@@ -221,9 +221,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     """Condense the model over ``preview`` from the CoM state ``cstate`` (6,) and the current
     support position ``p_0`` (world, m)."""
     w = omega(com_height, g)
-    S = preview.derived.get(("cop_position", w))
-    if S is None:
-        S = preview.derived[("cop_position", w)] = _shape(preview.shape, w)
+    S = preview.derive(("cop_position", w), lambda: _shape(preview.shape, w))
     x0 = np.empty(8)  # [p_0; ĉ_0]
     x0[:2], x0[2:] = support_position, cstate
     references, regions = walk_bounds_and_references(preview)

@@ -28,9 +28,8 @@ class WrenchTracker:
         """The wrench at the end of each interval: the partner's, constant (3.40) or at its
         measured rate (3.41); the object's, with its offset constant (3.46) or following the
         predicted CoM while the object moves at the reference velocity (3.47)-(3.49)."""
-        ends = preview.derived.get("ends")  # the times of the intervals' ends (s), once per horizon
-        if ends is None:
-            ends = preview.derived["ends"] = np.cumsum([iv.T for iv in preview.intervals])
+        # the times of the intervals' ends (s), once per horizon
+        ends = preview.derive("ends", lambda: np.cumsum([iv.T for iv in preview.intervals]))
         slope = None
         if self.prediction == "linear" and self._previous is not None:
             slope = (partner_now - self._previous) / self.Ts

@@ -282,9 +282,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
     reference path's position now (world), for the trajectory-tracking expressions."""
     carried = None if forecast.carried is None else float(forecast.carried[0])
     key = ("com_jerk", tuple(forecast.fz.tolist()), float(mass), float(com_height), float(g), bool(decision_wrench), carried)
-    S = preview.derived.get(key)
-    if S is None:
-        S = preview.derived[key] = _shape(preview.shape, *key[1:])
+    S = preview.derive(key, lambda: _shape(preview.shape, *key[1:]))
     N, M = S.N, S.M
     p0 = np.asarray(support_position, dtype=float)
     c0 = np.asarray(cstate, dtype=float)
@@ -304,11 +302,8 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float, su
 def _path(preview: PreviewHorizon) -> np.ndarray:
     """The reference path's displacement at each interval's end, ``Σ_k T_k v_k`` (N, 2),
     made once per horizon."""
-    made = preview.derived.get("path")
-    if made is None:
-        made = preview.derived["path"] = np.cumsum(np.array([iv.T for iv in preview.intervals])[:, None]
-                                                   * preview.bounds["walk_velocity"].reshape(-1, 2), axis=0)
-    return made
+    return preview.derive("path", lambda: np.cumsum(np.array([iv.T for iv in preview.intervals])[:, None]
+                                                    * preview.bounds["walk_velocity"].reshape(-1, 2), axis=0))
 
 
 def advance(cstate: np.ndarray, jerk: np.ndarray, Ts: float) -> np.ndarray:
