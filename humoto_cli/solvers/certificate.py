@@ -14,7 +14,7 @@ import numpy as np
 
 from ..core.hierarchy import Hierarchy, Solution, Status
 from .level_qp import LevelOutcome
-from .tolerances import Tolerances
+from .tolerances import Tolerances, row_weights, within_ratio
 
 
 def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances, *,
@@ -55,18 +55,17 @@ def weight_warnings(hierarchy: Hierarchy, solution: Solution, ratio: float) -> l
     out = []
     for k, level in enumerate(hierarchy.levels, start=1):
         M, lo, hi, w = level.stacked
-        eff = w * np.einsum("ij,ij->i", M, M)
-        eff = eff[eff > 0]
-        if not eff.size or eff.max() <= ratio * eff.min():
+        eff = row_weights(M, w)
+        if within_ratio(eff, ratio):
             continue  # the span over all rows bounds that over any of them: no warning
         result = solution.levels[k - 1]
         if result.objective == 0.0:
             continue  # every row holds: the weights decide nothing
         v = np.concatenate([t.violation for t in result.tasks.values()])
         shaping = (lo == hi) | (v != 0)
-        eff = w[shaping] * np.einsum("ij,ij->i", M[shaping], M[shaping])
-        eff = eff[eff > 0]
-        if eff.size and eff.max() > ratio * eff.min():
+        eff = eff[shaping]
+        if not within_ratio(eff, ratio):
+            eff = eff[eff > 0]
             out.append(f"level {k}: its weights (w |row|^2) span {eff.max() / eff.min():.1e}, beyond the {ratio:.0e} "
                        f"that double precision resolves: its small-weight tasks may be solved inexactly "
                        f"(put them on a lower level)")

@@ -36,7 +36,7 @@ from ..core.task import violation
 from .backends.base import Bits, fingerprint
 from .level_qp import LevelRows
 from .qp import LOWER, UPPER
-from .tolerances import Tolerances
+from .tolerances import Tolerances, row_weights, within_ratio
 
 
 #: The reduced rows of a level are factorised by Cholesky (normal equations) or QR when the
@@ -164,9 +164,7 @@ class Structure:
             ok = True
             for M, w in zip(self.M, self.w):
                 M, w = M.array(), w.array()
-                eff = w * np.einsum("ij,ij->i", M, M)
-                eff = eff[eff > 0]
-                ok = ok and (not eff.size or eff.max() <= ratio * eff.min())
+                ok = ok and within_ratio(row_weights(M, w), ratio)
             self._weights_ok = ok
         return self._weights_ok
 

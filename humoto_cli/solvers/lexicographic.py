@@ -46,7 +46,7 @@ from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds, tighten_simple
 from .hot_start import Candidate, hierarchical_guess
 from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
 from .qp import LOWER, QP, UPPER
-from .tolerances import Tolerances
+from .tolerances import Tolerances, row_weights, within_ratio
 
 
 def level_rows(level: Level, offset: int) -> LevelRows:
@@ -282,9 +282,7 @@ class _Squares:
         else:
             self.H = (2.0 * (M.T * w)) @ M
         self.singular = needs_regularisation(self.H, M.shape[1], tol.singular)
-        eff = w * np.einsum("ij,ij->i", M, M)
-        eff = eff[eff > 0]
-        self.weights_ok = not eff.size or eff.max() <= tol.weight_ratio * eff.min()
+        self.weights_ok = within_ratio(row_weights(M, w), tol.weight_ratio)
 
 
 #: a level 2 whose changed columns are at most 1/NEAR_SHARE of its columns has its Hessian
@@ -385,9 +383,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
             return None
     out.x = x
     if gen.size:  # level 1's weights over all its rows (the general rows' numbers are not in the pattern)
-        eff = w1 * np.einsum("ij,ij->i", M1, M1)
-        eff = eff[eff > 0]
-        weights1 = not eff.size or eff.max() <= tol.weight_ratio * eff.min()
+        weights1 = within_ratio(row_weights(M1, w1), tol.weight_ratio)
     else:
         weights1 = pattern.weights_ok(w1, tol.weight_ratio)
     return x, out, [r1, None], squares.weights_ok and bool(weights1)

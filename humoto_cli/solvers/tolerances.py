@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Tolerances:
@@ -113,3 +115,15 @@ class Tolerances:
 
 
 DEFAULT_TOLERANCES = Tolerances()
+
+
+def row_weights(M: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The effective weights ``w_i |M_i|^2`` of the rows of ``M`` (weights ``w``)."""
+    return w * np.einsum("ij,ij->i", M, M)
+
+
+def within_ratio(weights: np.ndarray, ratio: float) -> bool:
+    """Whether the positive ``weights`` span at most ``ratio`` (see
+    :attr:`Tolerances.weight_ratio`)."""
+    positive = weights[weights > 0]
+    return bool(not positive.size or positive.max() <= ratio * positive.min())
