@@ -71,6 +71,20 @@ def importtime(args: list[str], cwd: str, env: dict[str, str], top: int) -> list
     return [("(all imports)", sum(own.values()))] + own.most_common(top)
 
 
+def rounds(repeat: int, cwd: str, env: dict[str, str]) -> tuple[dict[str, list[float]], dict[str, list[float]]]:
+    """Wall and CPU seconds of every command, ``repeat`` counted rounds after a warm-up, each
+    round running the commands in turn (so that a busy machine slows them alike)."""
+    walls: dict[str, list[float]] = {label: [] for label, _, _ in COMMANDS}
+    cpus: dict[str, list[float]] = {label: [] for label, _, _ in COMMANDS}
+    for round_ in range(repeat + 1):  # round 0: the warm-up
+        for label, args, _ in COMMANDS:
+            wall, cpu = run_once(args, cwd, env)
+            if round_:
+                walls[label].append(wall)
+                cpus[label].append(cpu)
+    return walls, cpus
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=9, help="counted rounds (default 9)")
@@ -84,14 +98,7 @@ def main() -> None:
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}; hmt's bytecode "
           f"{'cached' if cached else 'compiled from source at every run (PYTHONDONTWRITEBYTECODE, no __pycache__)'}")
     with tempfile.TemporaryDirectory() as cwd:
-        walls: dict[str, list[float]] = {label: [] for label, _, _ in COMMANDS}
-        cpus: dict[str, list[float]] = {label: [] for label, _, _ in COMMANDS}
-        for round_ in range(opts.repeat + 1):  # round 0: the warm-up
-            for label, args, _ in COMMANDS:
-                wall, cpu = run_once(args, cwd, env)
-                if round_:
-                    walls[label].append(wall)
-                    cpus[label].append(cpu)
+        walls, cpus = rounds(opts.repeat, cwd, env)
         base_wall, base_cpu = (statistics.median(v[COMMANDS[0][0]]) for v in (walls, cpus))
         print(f"\n{opts.repeat} rounds, each command in turn; seconds")
         print(f"{'command':<44} {'wall min':>8} {'median':>8} {'- base':>8}   {'cpu min':>8} {'median':>8} {'- base':>8}   target")

@@ -266,14 +266,8 @@ def long_horizons(repeat: int) -> None:
 
 def start_up(repeat: int) -> None:
     print("\n## 7. Start-up: whole processes, in turn (`bench_startup.py`; seconds of wall time)\n")
-    env = bench_startup.environment()
-    walls: dict[str, list[float]] = {label: [] for label, _, _ in bench_startup.COMMANDS}
     with tempfile.TemporaryDirectory() as cwd:
-        for round_ in range(repeat + 1):  # round 0: the warm-up
-            for label, args, _ in bench_startup.COMMANDS:
-                wall, _ = bench_startup.run_once(args, cwd, env)
-                if round_:
-                    walls[label].append(wall)
+        walls, _ = bench_startup.rounds(repeat, cwd, bench_startup.environment())
     base = float(np.median(walls[bench_startup.COMMANDS[0][0]]))
     print("| command | wall min | wall median | median - python -c pass |\n|---|---|---|---|")
     for label, w in walls.items():
