@@ -235,15 +235,7 @@ class _BoundsPattern:
         lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
         lbo, ubo = np.full(n, NO_ORIGIN), np.full(n, NO_ORIGIN)
         lo, hi, origins = rows.lo, rows.hi, rows.origins
-        if self.unique:
-            r, c, g = self.rows, self.cols, self.gains
-            blo = np.where(self.positive, lo[r], hi[r]) / g
-            bhi = np.where(self.positive, hi[r], lo[r]) / g
-            lb[c], ub[c] = blo, bhi
-            lbo[c] = np.where(blo > -np.inf, origins[r], NO_ORIGIN)
-            ubo[c] = np.where(bhi < np.inf, origins[r], NO_ORIGIN)
-        else:
-            tighten_simple(self.rows, self.cols, self.gains, False, lo, hi, origins, lb, ub, lbo, ubo)
+        tighten_simple(self.rows, self.cols, self.gains, self.unique, lo, hi, origins, lb, ub, lbo, ubo)
         gen = self.general
         if gen.size:
             keep = gen[np.isfinite(lo[gen]) | np.isfinite(hi[gen])]
