@@ -182,6 +182,11 @@ class Solution:
     higher levels that a backend needed (0 when none; the higher levels then hold to
     within ``2 widening (1 + |b|)``).  ``warnings`` are things the caller should know even
     about a certified answer (weights beyond double precision, a widening).
+    ``working_codes``: when the answer came from one active-set QP over every row, the
+    backend's final working set as codes of the stacked rows (as :attr:`stacked_codes`, but
+    a row is active only when it is in the working set, not whenever it lies within
+    ``active_tol`` of a side; rows with equal sides have unspecified codes): what the next
+    receding-horizon step's hot start starts from (``None`` otherwise).
 
     ``levels`` (violations and objectives), ``objectives``, ``active_set`` and ``variables``
     are computed from ``chi`` when first read (a solver's answer made by :meth:`evaluate`),
@@ -189,13 +194,13 @@ class Solution:
 
     __slots__ = ("chi", "status", "method", "backend", "time_s", "backend_time_s", "iterations", "message",
                  "uncertified_reason", "widening", "warnings", "_levels", "_active_set", "_variables",
-                 "_objectives", "_hierarchy", "_active_tol", "_values", "_codes", "_stacked")
+                 "_objectives", "_hierarchy", "_active_tol", "_values", "_codes", "_stacked", "working_codes")
 
     def __init__(self, chi: np.ndarray, status: Status, levels: list[LevelResult] | None = None,
                  active_set: ActiveSet | None = None, variables: dict[str, np.ndarray] | None = None,
                  method: str = "", backend: str = "", time_s: float = 0.0, backend_time_s: float = 0.0,
                  iterations: int = 0, message: str = "", uncertified_reason: str = "", widening: float = 0.0,
-                 warnings: list[str] | None = None) -> None:
+                 warnings: list[str] | None = None, working_codes: np.ndarray | None = None) -> None:
         self.chi = chi
         self.status = status
         self.method = method
@@ -207,6 +212,7 @@ class Solution:
         self.uncertified_reason = uncertified_reason
         self.widening = widening
         self.warnings = [] if warnings is None else warnings
+        self.working_codes = working_codes
         self._levels, self._active_set, self._variables = levels, active_set, variables
         self._objectives = self._codes = self._stacked = None
         self._hierarchy, self._active_tol, self._values = None, 0.0, None

@@ -168,5 +168,6 @@ class HotStart:
         it, the active set of ``hierarchy`` at the solution)."""
         self._chi, self._variables = np.concatenate((solution.chi, _ZERO)), dict(step.variables)
         if self._active_set:
-            self._codes = np.concatenate((solution.stacked_codes, _INACTIVE))
+            codes = solution.working_codes
+            self._codes = np.concatenate((solution.stacked_codes if codes is None else codes, _INACTIVE))
             self._spans = tuple([level.spans for level in hierarchy.levels])

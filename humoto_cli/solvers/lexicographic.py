@@ -42,10 +42,11 @@ from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
 from ..core.task import violation
 from .backends.base import Backend, Bits, fingerprint
 from .certificate import finish
+from .derived import ByIdentity, frozen
 from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds, tighten_simple
 from .hot_start import Candidate, hierarchical_guess
 from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
-from .qp import LOWER, QP, UPPER
+from .qp import EQUALITY, LOWER, QP, UPPER
 from .tolerances import Tolerances, row_weights, within_ratio
 
 
@@ -109,33 +110,47 @@ class Workspace:
         self.hessians: dict[int, HessianCache] = {}
         self.bounds: _BoundsPattern | None = None
         self.squares: OrderedDict[tuple, _Squares] = OrderedDict()
+        self.last_squares: _Squares | None = None
         self.structures: dict = {}  # recent hot-start factorisations (hot_start.Structure)
 
     def squares_of(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> _Squares:
-        """The least-squares data of rows ``M``, weights ``w`` (kept for the
-        :data:`SQUARES_KEPT` most recent distinct ones: a receding horizon cycles through
+        """The least-squares data of rows ``M``, weights ``w``: for read-only arrays (a
+        compiled structure's) kept with them (:data:`_SQUARES`), else kept for the
+        :data:`SQUARES_KEPT` most recent distinct ones (a receding horizon cycles through
         few)."""
-        last = None
-        if self.squares:  # the most recent one first (consecutive steps share their level 2)
-            key, last = next(reversed(self.squares.items()))
-            if last.M.matches(M) and last.w.matches(w):
-                return last
+        extra = (tol.singular, tol.weight_ratio)
+        entry = _SQUARES.get((M, w), extra)
+        if entry is not None:
+            self.last_squares = entry
+            return entry
+        last = self.last_squares  # (consecutive steps share their level 2, or most of it)
+        if last is not None and last.M.matches(M) and last.w.matches(w):
+            return last
         key = (M.shape, fingerprint(M), fingerprint(w))
         entry = self.squares.get(key)
         if entry is not None and entry.M.matches(M) and entry.w.matches(w):
             self.squares.move_to_end(key)
-            return entry
-        near = last is not None and last.M.shape == M.shape and last.w.matches(w)
-        entry = _Squares(M, w, tol, last if near else None)
-        self.squares[key] = entry
-        if len(self.squares) > SQUARES_KEPT:
-            self.squares.popitem(last=False)
+        else:
+            near = last is not None and last.M.shape == M.shape and last.w.matches(w)
+            entry = _Squares(M, w, tol, last if near else None)
+            self.squares[key] = entry
+            if len(self.squares) > SQUARES_KEPT:
+                self.squares.popitem(last=False)
+        if frozen(M) and frozen(w):
+            _SQUARES.put((M, w), entry, extra)
+        self.last_squares = entry
         return entry
 
     def bounds_pattern(self, M: np.ndarray) -> _BoundsPattern:
-        """The simple rows of ``M`` (from the last call when ``M`` has its pattern, see :meth:`_BoundsPattern.matches`)."""
+        """The simple rows of ``M``: for a read-only ``M`` kept with it (:data:`_PATTERNS`),
+        else from the last call when ``M`` has its pattern (see :meth:`_BoundsPattern.matches`)."""
+        pattern = _PATTERNS.get((M,))
+        if pattern is not None:
+            return pattern
         if self.bounds is None or not self.bounds.matches(M):
             self.bounds = _BoundsPattern(M)
+            if frozen(M):
+                _PATTERNS.put((M,), self.bounds)
         return self.bounds
 
     def hessian(self, slot: int) -> HessianCache:
@@ -163,10 +178,11 @@ class _BoundsPattern:
 
         n = M.shape[1]
         #: every column bounded once with gain 1: the bounds are a permutation of the rows'
-        self.perm = None
+        self.perm = self.inverse = None
         if self.unique and self.rows.size == M.shape[0] == n and np.all(self.gains == 1.0):
             self.perm = np.empty(n, dtype=int)
             self.perm[self.cols] = self.rows
+            self.inverse = self.cols  # row i bounds column inverse[i]
         self.gains2 = self.gains ** 2  # |row|^2 of a row of one non-zero
         self.gain_max = float(np.max(np.abs(self.gains), initial=0.0))
         self._w: Bits | None = None  # the weights of the last weights_ok, its ratio and its verdict
@@ -245,6 +261,9 @@ class _BoundsPattern:
 
 #: distinct least-squares levels kept by a :class:`Workspace`
 SQUARES_KEPT = 32
+#: least-squares levels and level-1 bound patterns of read-only rows (compiled structures:
+#: the structures of a program are at most 256, :mod:`humoto_cli.spec.structure`)
+_SQUARES, _PATTERNS = ByIdentity(256), ByIdentity(256)
 
 
 class _Squares:
@@ -285,6 +304,7 @@ _EMPTY = np.zeros(0)
 _NO_ORIGINS = np.zeros(0, dtype=int)
 _NO_ROWS: dict[int, np.ndarray] = {}
 _EMPTY_CODES = np.zeros(0, dtype=np.int8)
+_EQUALITY_CODES: dict[int, np.ndarray] = {}
 #: the backend workspace slot of a one-QP hierarchy's QP (the levels' slots are 0, 1, ...)
 ONE_QP_SLOT = -1
 
@@ -317,9 +337,11 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     it) and level 1's rows hold at it (as :func:`_one_qp` requires): then level 1 is at its
     optimum and, ``H`` being regular, the answer is the unique lexicographic optimum.
     ``None`` whenever anything else is met (the caller then takes the general route);
-    otherwise ``(x, outcome, row_values, weights_ok)``, ``x`` the point after level 1 when
-    the caller's iteration or time limit stopped the QP (``outcome`` says so; bounds only),
-    ``weights_ok`` when no level can need a weight warning."""
+    otherwise ``(x, outcome, row_values, weights_ok, working)``, ``x`` the point after level
+    1 when the caller's iteration or time limit stopped the QP (``outcome`` says so; bounds
+    only), ``weights_ok`` when no level can need a weight warning, ``working`` the backend's
+    final working set as stacked codes of the hierarchy's rows when level 1's rows are the
+    bounds themselves (:attr:`Solution.working_codes`), else ``None``."""
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
@@ -359,7 +381,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     if res.status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None):
         if gen.size:
             return None  # the point after level 1 is not known without its rows' QP: the general route
-        return x0, out, None, False  # the caller's limit, in level 2: the answer is the point after level 1
+        return x0, out, None, False, None  # the caller's limit, in level 2: the answer is the point after level 1
     if res.status != Status.OPTIMAL or res.y is None:
         return None
     y = res.y
@@ -378,7 +400,19 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         weights1 = within_ratio(row_weights(M1, w1), tol.weight_ratio)
     else:
         weights1 = pattern.weights_ok(w1, tol.weight_ratio)
-    return x, out, [r1, None], squares.weights_ok and bool(weights1)
+    working = None
+    if pattern.perm is not None and res.working is not None:  # level 1's rows are the bounds, permuted
+        working = np.concatenate((res.working[1][pattern.inverse], _equality_codes(lo2.size)))
+    return x, out, [r1, None], squares.weights_ok and bool(weights1), working
+
+
+def _equality_codes(m: int) -> np.ndarray:
+    """``m`` codes ``EQUALITY`` (read-only, kept per size)."""
+    codes = _EQUALITY_CODES.get(m)
+    if codes is None:
+        codes = _EQUALITY_CODES[m] = np.full(m, EQUALITY, dtype=np.int8)
+        codes.setflags(write=False)
+    return codes
 
 
 def _one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
@@ -447,13 +481,14 @@ def solve_lexicographic(
         fast = _fast_one_qp(hierarchy, backend, tol, ws, start, codes, max_iterations, limit, guess is not None) \
             if len(levels) == 2 else None
         if fast is not None:
-            x, out, values, weights_ok = fast
+            x, out, values, weights_ok, working = fast
             status, message = Status.OPTIMAL, ""
             if out.status != Status.OPTIMAL:
                 status, message = out.status, f"level 2: {out.message or out.status.value}"
             return finish(hierarchy, x, status, tol, outcomes={2: out} if out.status == Status.OPTIMAL else {},
                           message=message, time_s=time.perf_counter() - t0, backend_time_s=out.backend_time_s,
-                          iterations=out.iterations, row_values=values, weights_checked=weights_ok, **common)
+                          iterations=out.iterations, row_values=values, weights_checked=weights_ok,
+                          working_codes=working, **common)
         if len(levels) == 2 and one_qp_shape(hierarchy, ws):
             x, out, pair = _one_qp(hierarchy, backend, tol, ws, start, codes, max_iterations, limit, guess is not None)
             if out is not None:

@@ -24,6 +24,11 @@ _WORDS = {
 }
 _DAQP_INF = 1e30
 _SENSE = np.intc  # DAQP's sense array: C ints (numpy's own type: converting ctypes.c_int costs more than the array)
+#: the sense of a guessed activation code (LOWER, INACTIVE, UPPER, EQUALITY at index code + 1):
+#: active at the lower or the upper side; an equality code on a row whose sides differ is
+#: inactive, and rows whose sides are equal are made active and immutable whatever their code
+_SENSE_OF_CODE = np.zeros(4, dtype=_SENSE)
+_SENSE_OF_CODE[LOWER + 1], _SENSE_OF_CODE[UPPER + 1] = _ACTIVE | _LOWER, _ACTIVE
 _VOID_LOW, _VOID_HIGH = np.array([-np.inf]), np.array([np.inf])
 _VOID_CODE = np.zeros(1, dtype=np.int8)
 _VOID_ROWS: dict[int, np.ndarray] = {}
@@ -77,13 +82,12 @@ class DaqpBackend(Backend):
         np.maximum(bl, -_DAQP_INF, out=bl)
         eq = bl == bu
         sense = None
-        if active is not None or eq.any():
+        if active is not None:
+            sense = _SENSE_OF_CODE[np.concatenate([active[1], active[0]]) + 1]
+            sense[eq] = _ACTIVE | _IMMUTABLE
+        elif eq.any():
             sense = np.zeros(n + m, dtype=_SENSE)
             sense[eq] = _ACTIVE | _IMMUTABLE
-            if active is not None:
-                codes = np.concatenate([active[1], active[0]])
-                sense[(codes == LOWER) & ~eq] = _ACTIVE | _LOWER
-                sense[(codes == UPPER) & ~eq] = _ACTIVE
         if not C.flags.c_contiguous:
             C = np.ascontiguousarray(C)
         # eps_prox = 0: no automatic proximal iterations.  They bias an ill-conditioned but
@@ -149,7 +153,10 @@ class DaqpBackend(Backend):
                 iterations += int(info["iterations"])
         dt = time.perf_counter() - t0
         if exitflag > 0:
-            return QPResult(x, Status.OPTIMAL, iterations, dt)
+            # the working set: DAQP's multiplier of a constraint active at its lower side is
+            # negative, at its upper side positive, zero off the working set ([bounds; rows])
+            codes = np.sign(info["lam"]).astype(np.int8)
+            return QPResult(x, Status.OPTIMAL, iterations, dt, working=(codes[n:n + qp.m], codes[:n]))
         models.pop(key, None)  # do not warm start from a failed working set
         status = _EXITFLAGS.get(exitflag, Status.FAILED)
         return QPResult(None, status, iterations, dt, f"daqp: {exitflag_words(exitflag)}")
