@@ -347,14 +347,14 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
     pattern = ws.bounds_pattern(M1)
     gen = pattern.general
-    if pattern.rows.size + gen.size != lo1.size or not (lo1[gen] < hi1[gen]).all():
+    if pattern.rows.size + gen.size != lo1.size or (gen.size and not (lo1[gen] < hi1[gen]).all()):
         return None
     M2, lo2, hi2, w2 = hierarchy.levels[1].stacked
     if lo2.shape != hi2.shape or not (lo2 == hi2).all():
         return None
     n = start.size
     lb, ub = pattern.bounds(lo1, hi1, n)
-    if (lb > ub).any():
+    if pattern.perm is None and (lb > ub).any():  # (a permutation of rows, lo <= hi, keeps lb <= ub)
         return None
     squares = ws.squares_of(M2, w2, tol)
     if squares.singular and (backend.needs_pd or gen.size):
@@ -386,7 +386,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         return None
     y = res.y
     x = x0 + y
-    outside = qp.infeasibility(y) if gen.size else max(float((lb - x).max()), float((x - ub).max()))
+    outside = qp.infeasibility(y) if gen.size else float(np.maximum(lb - x, x - ub).max())
     if outside > tol.rounding * (1.0 + float(np.abs(y).max())):
         return None  # a vertex outside the bounds or rows by more than rounding: the general route polishes it
     r1 = None
