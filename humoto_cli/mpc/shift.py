@@ -106,15 +106,16 @@ _INACTIVE.setflags(write=False)
 class HotStart:
     """What each step starts from (``mode``: ``solution_and_active_set``, ``solution``,
     ``active_set`` or ``none``): the previous optimal step's answer, shifted.  The active set
-    is kept as the stacked activation codes of the previous hierarchy
-    (:attr:`~humoto_cli.core.hierarchy.Solution.stacked_codes`) and moved by one index map
+    is the stacked activation codes of the previous hierarchy
+    (:attr:`~humoto_cli.core.hierarchy.Solution.stacked_codes`), made from the kept solution
+    when a solve asks for the guess, and moved by one index map
     per pair of structures (:func:`code_map`, kept while the levels' spans and the tasks'
     layouts are those objects: a compiled structure shares them between its steps)."""
 
     mode: str
     _chi: np.ndarray | None = None  # the last solution, then a zero
     _variables: dict[str, int] | None = None
-    _codes: np.ndarray | None = None  # the stacked codes of the last hierarchy, then an inactive code
+    _solution = None  # the last solution (its codes are made when a guess asks for them)
     _spans: tuple = ()  # the spans of the last hierarchy's levels
     _maps: OrderedDict = field(default_factory=OrderedDict)  # code maps (see _map)
     _solution_maps: OrderedDict = field(default_factory=OrderedDict)  # see _solution_index
@@ -123,16 +124,23 @@ class HotStart:
     def _active_set(self) -> bool:
         return self.mode in ("solution_and_active_set", "active_set")
 
-    def guesses(self, step, hierarchy: Hierarchy, task_layouts: dict[str, Layout]) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """The solution guess and the active-set guess of ``step`` (stacked codes of its
-        hierarchy's rows; ``None`` where the mode has none)."""
+    def guesses(self, step, hierarchy: Hierarchy, task_layouts: dict[str, Layout]):
+        """The solution guess and the active-set guess of ``step`` (``None`` where the mode
+        has none); the active-set guess as a function giving the stacked codes of the
+        hierarchy's rows, shifted when the solver asks for them (see
+        :meth:`~humoto_cli.solvers.Solver.solve`)."""
         if self._chi is None:
             return None, None
         guess = active = None
         if self.mode in ("solution_and_active_set", "solution"):
             guess = self._chi[self._solution_index(step.variables, step.layouts)]
         if self._active_set:
-            active = self._codes[self._map(tuple([level.spans for level in hierarchy.levels]), task_layouts)]
+            solution = self._solution
+
+            def active():
+                codes = solution.working_codes
+                codes = np.concatenate((solution.stacked_codes if codes is None else codes, _INACTIVE))
+                return codes[self._map(tuple([level.spans for level in hierarchy.levels]), task_layouts)]
         return guess, active
 
     def _solution_index(self, variables: dict[str, int], layouts: dict[str, Layout]) -> np.ndarray:
@@ -165,9 +173,10 @@ class HotStart:
 
     def remember(self, step, hierarchy: Hierarchy, solution) -> None:
         """Keep what the next step needs (the solution, its layout and, when the mode uses
-        it, the active set of ``hierarchy`` at the solution)."""
+        it, the solution of ``hierarchy`` whose active set, the backend's working set or the
+        rows within tolerance of a side (:attr:`Solution.working_codes`,
+        :attr:`Solution.stacked_codes`), is made when the next step's solve asks for it)."""
         self._chi, self._variables = np.concatenate((solution.chi, _ZERO)), dict(step.variables)
         if self._active_set:
-            codes = solution.working_codes
-            self._codes = np.concatenate((solution.stacked_codes if codes is None else codes, _INACTIVE))
+            self._solution = solution
             self._spans = tuple([level.spans for level in hierarchy.levels])

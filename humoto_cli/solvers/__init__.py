@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from ..core.hierarchy import ActiveSet, Hierarchy, Solution
@@ -35,13 +37,16 @@ class Solver:
         hierarchy: Hierarchy,
         *,
         guess=None,
-        active_set_guess: ActiveSet | np.ndarray | None = None,
+        active_set_guess: ActiveSet | np.ndarray | Callable[[], ActiveSet | np.ndarray | None] | None = None,
         max_iterations: int | None = None,
         time_limit: float | None = None,
     ) -> Solution:
         """Solve ``hierarchy``: ``guess`` a solution guess (chi), ``active_set_guess`` as
         returned in :attr:`Solution.active_set` or :attr:`Solution.active_codes`, or the codes of
-        all the stacked rows (:attr:`Solution.stacked_codes`), ``time_limit`` in seconds."""
+        all the stacked rows (:attr:`Solution.stacked_codes`), or a function of no arguments
+        returning one of these (called only when the solve uses the guess: a two-level
+        hierarchy solved as one QP by a backend that kept the working set of an earlier solve
+        on the same Hessian, DAQP, starts from there instead), ``time_limit`` in seconds."""
         return METHODS[self.method](hierarchy, self.backend, guess=guess, active_set_guess=active_set_guess,
                                     max_iterations=max_iterations, time_limit=time_limit, tol=self.tolerances,
                                     workspace=self.workspace)

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import time
 from collections import OrderedDict
+from typing import Callable
 
 import numpy as np
 
@@ -322,7 +323,7 @@ def one_qp_shape(hierarchy: Hierarchy, ws: Workspace) -> bool:
 
 
 def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
-                 codes, max_iterations, time_limit, guess_given: bool):
+                 guessed: Callable[[], np.ndarray | None], max_iterations, time_limit, guess_given: bool):
     """:func:`_one_qp` for its commonest cases, without the general machinery: level 1 bounds
     (several on a variable make the intersection of their intervals: Pepper's base velocity
     bounds and its first base accelerations') and (optionally) general inequality rows
@@ -341,7 +342,16 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     1 when the caller's iteration or time limit stopped the QP (``outcome`` says so; bounds
     only), ``weights_ok`` when no level can need a weight warning, ``working`` the backend's
     final working set as stacked codes of the hierarchy's rows when level 1's rows are the
-    bounds themselves (:attr:`Solution.working_codes`), else ``None``."""
+    bounds themselves (:attr:`Solution.working_codes`), else ``None``.
+
+    ``guessed()`` gives the active-set guess (stacked codes or ``None``).  It is not asked
+    for when the backend keeps the working set of an earlier solve on the same Hessian
+    (:meth:`.Backend.has_working_set`, DAQP): the QP starts from there.  In a receding
+    horizon that is an earlier step of the same structure (the previous step, or the same
+    phase of the previous gait cycle); measured on the walks (``benchmarks/bench_steps.py``,
+    hot-start section), DAQP takes as much time from there as from the shifted guess of the
+    previous answer's active set, whose making (the shift, the bounds' codes, the senses)
+    costs more than it could save."""
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
@@ -362,6 +372,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
     g = M2.T @ (2.0 * w2 * (M2 @ x0 - lo2))
     m1 = lo1.size
+    codes = None if backend.has_working_set(ONE_QP_SLOT, squares.H, gen.size) else guessed()
     if gen.size:
         keep = gen[np.isfinite(lo1[gen]) | np.isfinite(hi1[gen])]
         C = M1[keep]
@@ -466,7 +477,15 @@ def solve_lexicographic(
     t0 = time.perf_counter()
     ws = Workspace() if workspace is None else workspace
     start = np.zeros(hierarchy.n) if guess is None else np.array(guess, dtype=float)
-    codes = guess_codes(hierarchy, active_set_guess)
+    lazy = callable(active_set_guess)  # (a function giving the guess: asked for when it is used)
+    codes = None if lazy else guess_codes(hierarchy, active_set_guess)
+
+    def asked() -> np.ndarray | None:
+        nonlocal codes, lazy
+        if lazy:
+            codes, lazy = guess_codes(hierarchy, active_set_guess()), False
+        return codes
+
     levels = hierarchy.levels
     common = dict(time_limit=time_limit, method="lexicographic", backend=backend.name)
 
@@ -478,7 +497,7 @@ def solve_lexicographic(
     prefix = None  # M x of the levels a candidate certified, when the solve goes on from it
     if ws.shortcuts and (time_limit is None or remaining() > 0):
         limit = remaining() if backend.supports_time_limit else None
-        fast = _fast_one_qp(hierarchy, backend, tol, ws, start, codes, max_iterations, limit, guess is not None) \
+        fast = _fast_one_qp(hierarchy, backend, tol, ws, start, asked, max_iterations, limit, guess is not None) \
             if len(levels) == 2 else None
         if fast is not None:
             x, out, values, weights_ok, working = fast
@@ -489,6 +508,7 @@ def solve_lexicographic(
                           message=message, time_s=time.perf_counter() - t0, backend_time_s=out.backend_time_s,
                           iterations=out.iterations, row_values=values, weights_checked=weights_ok,
                           working_codes=working, **common)
+        codes = asked()
         if len(levels) == 2 and one_qp_shape(hierarchy, ws):
             x, out, pair = _one_qp(hierarchy, backend, tol, ws, start, codes, max_iterations, limit, guess is not None)
             if out is not None:
@@ -527,6 +547,7 @@ def solve_lexicographic(
                     prefix = [values[k] for k in range(first)]
                 else:
                     first = 0
+    codes = asked()
     if fs is None:
         fs = FeasibleSet(start)
     if all_rows is None:

@@ -53,7 +53,7 @@ def solve_two_level_qp(
     n = hierarchy.n
     hard = level_rows(hierarchy.levels[0], 0)
     objective = level_rows(hierarchy.levels[1], hard.M.shape[0])
-    codes = guess_codes(hierarchy, active_set_guess)
+    codes = guess_codes(hierarchy, active_set_guess() if callable(active_set_guess) else active_set_guess)
     start = np.zeros(n) if guess is None else np.array(guess, dtype=float)
     eq = hard.lo == hard.hi
     E, e = hard.M[eq], hard.lo[eq]

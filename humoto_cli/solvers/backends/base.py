@@ -85,6 +85,14 @@ class Backend(ABC):
         (activation codes of the general rows and of the bounds); backends use what they
         can and ignore the rest.  ``time_limit`` in seconds."""
 
+    def has_working_set(self, slot: int, H: np.ndarray, m: int) -> bool:
+        """Whether this backend keeps, in ``slot``, the final working set of a solve on a
+        Hessian of ``H``'s numbers with ``m`` general rows, and starts the next such solve
+        given no active-set guess from there (an active-set method that keeps a workspace
+        per Hessian: a receding horizon's earlier steps on the same Hessian).  Others: never."""
+        return False
+
+
 
 @contextmanager
 def stdout_silenced():

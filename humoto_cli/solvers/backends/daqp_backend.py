@@ -66,6 +66,16 @@ class DaqpBackend(Backend):
         self._models: dict[int, OrderedDict[tuple, _Workspace]] = {}
         self._last: dict[int, tuple | None] = {}  # per slot: the last kept Hessian (QP.kept_H) and its key
 
+    def has_working_set(self, slot: int, H: np.ndarray, m: int) -> bool:
+        models = self._models.get(slot)
+        if not models:
+            return False
+        m = max(m, 1)  # (an empty A is one void row)
+        last = self._last.get(slot)
+        key = last[1] if last is not None and last[0] is H else (H.shape[0], m, fingerprint(H))
+        ws = models.get(key)
+        return ws is not None and ws.H is not None and key[1] == m and ws.H.matches(H)
+
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n, m = qp.n, qp.m
         C, l, u = qp.C, qp.l, qp.u
