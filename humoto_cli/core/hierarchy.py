@@ -194,13 +194,13 @@ class Solution:
 
     __slots__ = ("chi", "status", "method", "backend", "time_s", "backend_time_s", "iterations", "message",
                  "uncertified_reason", "widening", "warnings", "_levels", "_active_set", "_variables",
-                 "_objectives", "_hierarchy", "_active_tol", "_values", "_codes", "_stacked", "working_codes")
+                 "_objectives", "_hierarchy", "_active_tol", "_values", "_codes", "_stacked", "_working")
 
     def __init__(self, chi: np.ndarray, status: Status, levels: list[LevelResult] | None = None,
                  active_set: ActiveSet | None = None, variables: dict[str, np.ndarray] | None = None,
                  method: str = "", backend: str = "", time_s: float = 0.0, backend_time_s: float = 0.0,
                  iterations: int = 0, message: str = "", uncertified_reason: str = "", widening: float = 0.0,
-                 warnings: list[str] | None = None, working_codes: np.ndarray | None = None) -> None:
+                 warnings: list[str] | None = None, working_codes=None) -> None:
         self.chi = chi
         self.status = status
         self.method = method
@@ -212,7 +212,7 @@ class Solution:
         self.uncertified_reason = uncertified_reason
         self.widening = widening
         self.warnings = [] if warnings is None else warnings
-        self.working_codes = working_codes
+        self._working = working_codes  # the codes, or a function making them
         self._levels, self._active_set, self._variables = levels, active_set, variables
         self._objectives = self._codes = self._stacked = None
         self._hierarchy, self._active_tol, self._values = None, 0.0, None
@@ -289,6 +289,14 @@ class Solution:
             else:
                 raise ValueError("the stacked codes of a solution need its hierarchy (Solution.evaluate)")
         return self._stacked
+
+    @property
+    def working_codes(self) -> np.ndarray | None:
+        """See the class docstring (given as the codes or a function making them when first read)."""
+        codes = self._working
+        if callable(codes):
+            codes = self._working = codes()
+        return codes
 
     @property
     def active_codes(self) -> dict[str, np.ndarray]:

@@ -340,9 +340,9 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     ``None`` whenever anything else is met (the caller then takes the general route);
     otherwise ``(x, outcome, row_values, weights_ok, working)``, ``x`` the point after level
     1 when the caller's iteration or time limit stopped the QP (``outcome`` says so; bounds
-    only), ``weights_ok`` when no level can need a weight warning, ``working`` the backend's
-    final working set as stacked codes of the hierarchy's rows when level 1's rows are the
-    bounds themselves (:attr:`Solution.working_codes`), else ``None``.
+    only), ``weights_ok`` when no level can need a weight warning, ``working`` a function
+    giving the backend's final working set as stacked codes of the hierarchy's rows when
+    level 1's rows are the bounds themselves (:attr:`Solution.working_codes`), else ``None``.
 
     ``guessed()`` gives the active-set guess (stacked codes or ``None``).  It is not asked
     for when the backend keeps the working set of an earlier solve on the same Hessian
@@ -412,8 +412,11 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     else:
         weights1 = pattern.weights_ok(w1, tol.weight_ratio)
     working = None
-    if pattern.perm is not None and res.working is not None:  # level 1's rows are the bounds, permuted
-        working = np.concatenate((res.working[1][pattern.inverse], _equality_codes(lo2.size)))
+    if pattern.perm is not None and res.multipliers is not None:  # level 1's rows are the bounds, permuted
+        lam, inverse, m2 = res.multipliers, pattern.inverse, lo2.size
+
+        def working() -> np.ndarray:  # (made when asked for: the next step's guess may not need it)
+            return np.concatenate((np.sign(lam[:n][inverse]).astype(np.int8), _equality_codes(m2)))
     return x, out, [r1, None], squares.weights_ok and bool(weights1), working
 
 

@@ -85,8 +85,7 @@ class QPResult:
     #: backends that have them (interior point codes): they identify the active set better
     #: than primal gaps do, which are ~1e-6 for weakly bound constraints at tolerance 1e-9
     duals: tuple[np.ndarray, np.ndarray] | None = None
-    #: an active-set backend's final working set as activation codes ``(rows, bounds)``:
-    #: ``LOWER`` or ``UPPER`` where a row or bound is in it at that side (the sign of its
-    #: multiplier), ``INACTIVE`` elsewhere; rows with equal sides are always in it, at either
-    #: side (their codes are never read as a guess)
-    working: tuple[np.ndarray, np.ndarray] | None = None
+    #: an active-set backend's multipliers of the bounds then the rows at its final working
+    #: set: negative where a bound or row is in it at its lower side, positive at its upper
+    #: side, zero off it (rows with equal sides are always in it, at either side)
+    multipliers: np.ndarray | None = None

@@ -4,6 +4,7 @@ bounds, warm start of the working set, one workspace per slot updated in place."
 from __future__ import annotations
 
 import time
+import weakref
 from collections import OrderedDict
 import daqp
 import numpy as np
@@ -43,7 +44,7 @@ class _Workspace:
     """A ``daqp.Model`` and what was last written into it (``H`` and ``A`` as :class:`Bits`,
     so that an update passes only what changed: an unchanged ``A`` is not transformed again)."""
 
-    __slots__ = ("model", "shape", "eq", "H", "A", "settings")
+    __slots__ = ("model", "shape", "eq", "H", "A", "settings", "__weakref__")
 
     def __init__(self, model, shape, eq, H, A, settings) -> None:
         self.model, self.shape, self.eq, self.H, self.A, self.settings = model, shape, eq, H, A, settings
@@ -64,17 +65,37 @@ class DaqpBackend(Backend):
     def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
         super().__init__(tolerances)
         self._models: dict[int, OrderedDict[tuple, _Workspace]] = {}
-        self._last: dict[int, tuple | None] = {}  # per slot: the last kept Hessian (QP.kept_H) and its key
+        #: per slot, the kept Hessians (QP.kept_H) recognised before: id -> (a weak reference
+        #: to the array, the key of its numbers, a weak reference to their workspace)
+        self._kept: dict[int, dict[int, tuple]] = {}
+
+    def _find(self, slot: int, H: np.ndarray, n: int, m: int) -> tuple[tuple, _Workspace | None]:
+        """The key of ``H``'s numbers in ``slot`` (with ``m`` rows) and their workspace, or
+        ``None``: a kept Hessian recognised before by its identity (:attr:`QP.kept_H`: its
+        numbers do not change), any other by its fingerprint and then its numbers."""
+        models = self._models.get(slot)
+        known = self._kept.get(slot, {}).get(id(H))
+        if known is not None and known[0]() is H and known[1][1] == m:
+            ws = known[2]()
+            if ws is not None and models.get(known[1]) is ws:
+                return known[1], ws
+        key = (n, m, fingerprint(H))
+        ws = None if models is None else models.get(key)
+        if ws is not None and not ws.H.matches(H):
+            ws = None  # a hash collision
+        return key, ws
+
+    def _recognised(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> None:
+        """Keep kept Hessian ``H`` as recognised: ``ws`` under ``key`` holds its numbers."""
+        kept = self._kept.setdefault(slot, {})
+        if len(kept) >= 2 * HESSIANS_PER_SLOT:
+            del kept[next(iter(kept))]  # the oldest
+        kept[id(H)] = (weakref.ref(H), key, weakref.ref(ws))
 
     def has_working_set(self, slot: int, H: np.ndarray, m: int) -> bool:
-        models = self._models.get(slot)
-        if not models:
+        if not self._models.get(slot):
             return False
-        m = max(m, 1)  # (an empty A is one void row)
-        last = self._last.get(slot)
-        key = last[1] if last is not None and last[0] is H else (H.shape[0], m, fingerprint(H))
-        ws = models.get(key)
-        return ws is not None and ws.H is not None and key[1] == m and ws.H.matches(H)
+        return self._find(slot, H, H.shape[0], max(m, 1))[1] is not None  # (an empty A is one void row)
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n, m = qp.n, qp.m
@@ -108,16 +129,7 @@ class DaqpBackend(Backend):
         if models is None:
             models = self._models[slot] = OrderedDict()
         H = qp.H if qp.H.flags.c_contiguous else np.ascontiguousarray(qp.H)
-        last = self._last.get(slot)
-        if last is not None and H is last[0] and last[1][:2] == (n, m):  # the last kept H (QP.kept_H)
-            key = last[1]
-            ws = models.get(key)
-        else:
-            key = (n, m, fingerprint(H))
-            ws = models.get(key)
-            if ws is not None and not ws.H.matches(H):
-                ws = None  # a hash collision
-        self._last[slot] = (H, key) if qp.kept_H else None
+        key, ws = self._find(slot, H, n, m)
         if ws is None and len(models) >= HESSIANS_PER_SLOT:
             _, ws = models.popitem(last=False)  # the least recently used one, refactorised
             if ws.shape != (n, m):
@@ -153,6 +165,8 @@ class DaqpBackend(Backend):
         if flag < 0:
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"daqp setup failed: {exitflag_words(flag)}")
         models[key] = ws  # the most recently used
+        if qp.kept_H and H is qp.H:
+            self._recognised(slot, H, key, ws)
         x, _, exitflag, info = model.solve()
         iterations = int(info["iterations"])
         if exitflag <= 0 and warm:  # from the working set of the last solve: try once from none
@@ -163,10 +177,8 @@ class DaqpBackend(Backend):
                 iterations += int(info["iterations"])
         dt = time.perf_counter() - t0
         if exitflag > 0:
-            # the working set: DAQP's multiplier of a constraint active at its lower side is
-            # negative, at its upper side positive, zero off the working set ([bounds; rows])
-            codes = np.sign(info["lam"]).astype(np.int8)
-            return QPResult(x, Status.OPTIMAL, iterations, dt, working=(codes[n:n + qp.m], codes[:n]))
+            # (DAQP's multipliers: [bounds; rows], negative at a lower side, as QPResult's)
+            return QPResult(x, Status.OPTIMAL, iterations, dt, multipliers=info["lam"])
         models.pop(key, None)  # do not warm start from a failed working set
         status = _EXITFLAGS.get(exitflag, Status.FAILED)
         return QPResult(None, status, iterations, dt, f"daqp: {exitflag_words(exitflag)}")
