@@ -89,7 +89,9 @@ class Backend(ABC):
         """Whether this backend keeps, in ``slot``, the final working set of a solve on a
         Hessian of ``H``'s numbers with ``m`` general rows, and starts the next such solve
         given no active-set guess from there (an active-set method that keeps a workspace
-        per Hessian: a receding horizon's earlier steps on the same Hessian).  Others: never."""
+        per Hessian: a receding horizon's earlier steps on the same Hessian).  ``H`` is a kept
+        Hessian (:attr:`~humoto_cli.solvers.qp.QP.kept_H`: its numbers never change).  Others:
+        never."""
         return False
 
 

@@ -95,7 +95,11 @@ class DaqpBackend(Backend):
     def has_working_set(self, slot: int, H: np.ndarray, m: int) -> bool:
         if not self._models.get(slot):
             return False
-        return self._find(slot, H, H.shape[0], max(m, 1))[1] is not None  # (an empty A is one void row)
+        key, ws = self._find(slot, H, H.shape[0], max(m, 1))  # (an empty A is one void row)
+        if ws is None:
+            return False
+        self._recognised(slot, H, key, ws)  # (H is a kept Hessian: the solve finds it by its identity)
+        return True
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n, m = qp.n, qp.m
