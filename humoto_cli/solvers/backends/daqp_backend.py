@@ -85,6 +85,11 @@ class DaqpBackend(Backend):
             ws = None  # a hash collision
         return key, ws
 
+    def _known(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> bool:
+        """Whether kept Hessian ``H`` is recognised as the numbers of ``ws`` under ``key``."""
+        known = self._kept.get(slot, {}).get(id(H))
+        return known is not None and known[1] == key and known[0]() is H and known[2]() is ws
+
     def _recognised(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> None:
         """Keep kept Hessian ``H`` as recognised: ``ws`` under ``key`` holds its numbers."""
         kept = self._kept.setdefault(slot, {})
@@ -169,7 +174,7 @@ class DaqpBackend(Backend):
         if flag < 0:
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"daqp setup failed: {exitflag_words(flag)}")
         models[key] = ws  # the most recently used
-        if qp.kept_H and H is qp.H:
+        if qp.kept_H and H is qp.H and not self._known(slot, H, key, ws):
             self._recognised(slot, H, key, ws)
         x, _, exitflag, info = model.solve()
         iterations = int(info["iterations"])
