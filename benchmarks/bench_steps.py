@@ -19,6 +19,9 @@
    to N = 16 and the steps certified.
 7. Start-up: ``hmt --help`` and the quick start's simulate as whole processes against
    ``python -c pass`` (:mod:`bench_startup`).
+8. Hot starts of one-QP steps: the walks and Pepper with the backend starting from the
+   working set it kept for the same Hessian (what hmt does), with the shifted active set of
+   the previous answer forced as the guess at every step, and with no hot start.
 
 Last, a table of issue 13's targets with what this run measured of each.
 
@@ -37,6 +40,7 @@ import shutil
 import subprocess
 import tempfile
 import time
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 import numpy as np
@@ -46,12 +50,13 @@ import bench_horizon
 import bench_log
 import bench_startup
 from capture import RawDaqp, capture
-from closed_loop import per_step_minima
+from closed_loop import per_step_minima, step_times
 from cvxpy_walk import CvxpyWalk
 from hierarchies import SHAPES, DaqpHierarchy, whole_body
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
 from humoto_cli.solvers import Solver
+from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
 
 SCENARIOS = {  # label: (scenario, overrides)
     "wpg04/walk_forward": ("wpg04/walk_forward", []),
@@ -277,6 +282,31 @@ def start_up(repeat: int) -> None:
                      float(np.median(walls["hmt simulate wpg04/walk_forward -o x.mcap"])))
 
 
+@contextmanager
+def guess_forced():
+    """DAQP reporting no kept working set: every one-QP step takes the shifted guess."""
+    kept = DaqpBackend.has_working_set
+    DaqpBackend.has_working_set = lambda self, slot, H, m: False
+    try:
+        yield
+    finally:
+        DaqpBackend.has_working_set = kept
+
+
+def hot_starts(repeat: int) -> None:
+    print("\n## 8. Hot starts of one-QP steps (µs per step; DAQP's time and iterations inside it)\n")
+    print("| scenario | start | step | DAQP | iterations per step |\n|---|---|---|---|---|")
+    for name in ("wpg04/walk_forward", "wpg04/turn", "pepper/s_curve"):
+        starts = {"DAQP's kept working set (hmt)": ([], nullcontext), "the shifted guess at every step": ([], guess_forced),
+                  "none (hot_start: none)": (["controller.solver.hot_start=none"], nullcontext)}
+        for label, (overrides, context) in starts.items():
+            scenario = load(name, overrides)
+            with context():
+                step, backend = per_step_minima(scenario, repeat)
+                iterations = step_times(scenario, 1)["iterations"]
+            print(f"| {name} | {label} | {np.median(step) * US:.0f} | {np.median(backend) * US:.0f} | {iterations:.2f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -292,6 +322,8 @@ def main() -> None:
     with threadpool_limits(1, user_api="blas"):
         long_horizons(max(args.repeat // 2, 2))
     start_up(args.repeat)
+    with threadpool_limits(1, user_api="blas"):
+        hot_starts(args.repeat)
     TARGETS.print()
     print(f"\n({args.repeat} repeats; the whole benchmark took {time.perf_counter() - t0:.0f} s)")
 
