@@ -82,8 +82,9 @@ class Hierarchy:
     def active_set(self, chi: np.ndarray, tol: float) -> ActiveSet:
         """The activation of every row at ``chi``, with a tolerance (not exact comparisons).
 
-        A row is ``lower`` when ``r <= lower + tol*(1 + |lower|)`` (this includes violated
-        lower bounds), ``upper`` likewise, ``equality`` when ``lower == upper``.
+        A row is ``lower`` when ``r - lower <= tol*(1 + |lower|)`` (this includes violated
+        lower bounds), else ``upper`` when ``upper - r <= tol*(1 + |upper|)``, ``equality``
+        when ``lower == upper`` (:func:`level_codes`).
         """
         out: ActiveSet = {}
         for level in self.levels:
@@ -128,12 +129,13 @@ class LevelResult:
     tasks: dict[str, TaskResult]
 
 
-_ACTIVATIONS = (Activation.INACTIVE, Activation.LOWER, Activation.UPPER, Activation.EQUALITY)
 
 
 #: Activation codes of :attr:`Solution.active_codes` (and accepted in an active-set guess):
 #: the solvers' QP convention
 CODE_LOWER, CODE_INACTIVE, CODE_UPPER, CODE_EQUALITY = -1, 0, 1, 2
+_ACTIVATION_OF_CODE = {CODE_LOWER: Activation.LOWER, CODE_INACTIVE: Activation.INACTIVE,
+                       CODE_UPPER: Activation.UPPER, CODE_EQUALITY: Activation.EQUALITY}
 
 
 def level_codes(level: Level, row_values, tol: float) -> np.ndarray:
@@ -155,21 +157,11 @@ def level_codes(level: Level, row_values, tol: float) -> np.ndarray:
 
 
 def level_activations(level: Level, r: np.ndarray, tol: float, out: ActiveSet) -> None:
-    """The activation of the rows of ``level`` at row values ``r = M chi`` into ``out`` (see
-    :meth:`Hierarchy.active_set`)."""
-    _, lo, hi, _ = level.stacked
-    eq = lo == hi
-    if eq.all():  # equality rows only (tracking levels): nothing to compare
-        for e, rows in level.task_slices:
-            out[e.task.name] = [Activation.EQUALITY] * (rows.stop - rows.start)
-        return
-    with np.errstate(invalid="ignore"):
-        at_lo = np.isfinite(lo) & (r <= lo + tol * (1 + np.abs(lo)))
-        at_hi = np.isfinite(hi) & (r >= hi - tol * (1 + np.abs(hi)))
-    acts = np.where(eq, 3, np.where(at_lo, 1, np.where(at_hi, 2, 0))).tolist()
-    codes = _ACTIVATIONS.__getitem__
+    """The activation of the rows of ``level`` at row values ``r = M chi`` into ``out``: its
+    :func:`level_codes` as :class:`Activation` (see :meth:`Hierarchy.active_set`)."""
+    acts = level_codes(level, lambda: r, tol).tolist()
     for e, rows in level.task_slices:
-        out[e.task.name] = list(map(codes, acts[rows]))
+        out[e.task.name] = [_ACTIVATION_OF_CODE[a] for a in acts[rows]]
 
 
 class Solution:

@@ -6,7 +6,8 @@
 
 Two-sided rows stay two-sided (manual 2.5.2.1); bounds stay bounds (2.5.2.2).  Infinite
 bounds are ``+-inf``.  Activation codes, per general row and per bound: ``-1`` at the lower
-bound, ``+1`` at the upper bound, ``2`` equality, ``0`` inactive.
+bound, ``+1`` at the upper bound, ``2`` equality, ``0`` inactive (those of
+:attr:`~humoto_cli.core.hierarchy.Solution.active_codes`).
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.hierarchy import CODE_EQUALITY as EQUALITY
+from ..core.hierarchy import CODE_INACTIVE as INACTIVE
+from ..core.hierarchy import CODE_LOWER as LOWER
+from ..core.hierarchy import CODE_UPPER as UPPER
 from ..core.hierarchy import Status
-
-LOWER, INACTIVE, UPPER, EQUALITY = -1, 0, 1, 2
 
 
 @dataclass
