@@ -149,6 +149,23 @@ def test_a_run_loads_as_arrays(logs):
     assert np.allclose(com(run)[:, 2], 0.814) and cop(run).shape == (75, 2)
 
 
+def test_a_run_that_fell_says_so_where_it_is_shown(tmp_path):
+    """The log's last message (/hmt/run) carries the outcome: the loaded run, `hmt plot`'s
+    title and the viewer's status line at the last state say the robot fell, and when (the
+    solves were all optimal: the solver's status alone would say nothing went wrong)."""
+    out = tmp_path / "push.mcap"
+    r = hmt("simulate", "wpg04/push_recovery", "--set", "disturbances.0.push.velocity=[0, 0.5]", "-o", str(out))
+    assert r.exit_code == 3, r.stderr  # (the contract's exit code of a run that fell)
+    run = load_run(out)
+    last = run.states[-1]
+    assert run.status == "optimal" and run.outcome == "fell"
+    assert run.outcome_t == pytest.approx(last["t"]) and run.ending == f"fell at t = {last['t']:.2f} s"
+    from humoto_cli.view.plot import figure
+
+    fig = figure([run])
+    assert f"(fell at t = {last['t']:.2f} s, {run.steps} steps)" in fig._suptitle.get_text()
+
+
 # -- in the browser ----------------------------------------------------------------------------
 def _need_chromium():
     if chromium_path() is None:
@@ -184,6 +201,7 @@ def test_the_viewer_plays_a_run_in_headless_chromium(logs, tmp_path):
             slider.focus()
             slider.press("End")  # the slider to its last step
             page.get_by_text("step 74").first.wait_for(timeout=10000)  # the slider's end: the state after the last step
+            page.get_by_text("the run completed").first.wait_for(timeout=10000)  # (its outcome, from /hmt/run)
             page.wait_for_timeout(500)
             assert plot.screenshot() != before  # the plotted marker moved
             for _ in range(3):

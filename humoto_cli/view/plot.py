@@ -32,7 +32,7 @@ def figure(runs: list[Run]):
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")
-    fig.suptitle(", ".join(f"{r.name} ({r.status}, {r.steps} steps)" for r in runs), fontsize=10)
+    fig.suptitle(", ".join(f"{r.name} ({r.ending}, {r.steps} steps)" for r in runs), fontsize=10)
     return fig
 
 

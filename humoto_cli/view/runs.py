@@ -27,6 +27,17 @@ class Run:
     previews: list[bytes | None]  # the raw /hmt/preview message of each step, decoded on demand
     status: str = "optimal"
     metadata: dict = field(default_factory=dict)
+    #: how the run ended (``/hmt/run``: completed, fell, diverged, infeasible or
+    #: solver_failed) and when (s; ``None`` when the log does not say)
+    outcome: str = "completed"
+    outcome_t: float | None = None
+
+    @property
+    def ending(self) -> str:
+        """How the run ended in words: ``completed``, ``fell at t = 1.23 s``, and the last
+        solve's status when it was not ``optimal``."""
+        text = self.outcome if self.outcome_t is None or self.outcome == "completed" else f"{self.outcome} at t = {self.outcome_t:.2f} s"
+        return text if self.status == "optimal" else f"{text}, solver {self.status}"
 
     def preview(self, k: int) -> dict | None:
         """The plan of step ``k`` (None when the run logged no preview)."""
@@ -64,7 +75,7 @@ def load_run(path: str | Path) -> Run:
                 raise LogError(f"{path}: not an hmt run log (no /hmt/state channel)")
             family, models = owner.name, owner.channels()
             metadata = log.metadata
-            states, previews, status = [], {}, "optimal"
+            states, previews, ended = [], {}, {"status": "optimal"}
             state_model = models["/hmt/state"]
             for channel, message in log.messages(["/hmt/state", "/hmt/preview", "/hmt/run"]):
                 if channel.topic == "/hmt/state":
@@ -72,7 +83,7 @@ def load_run(path: str | Path) -> Run:
                 elif channel.topic == "/hmt/preview":
                     previews[round(message.log_time)] = message.data  # one per step, at the step's time
                 else:
-                    status = json.loads(message.data)["status"]
+                    ended = json.loads(message.data)
     except FileNotFoundError:
         raise LogError(f"{path}: no such file") from None
     except LogError:
@@ -84,4 +95,5 @@ def load_run(path: str | Path) -> Run:
     if not states:
         raise LogError(f"{path}: the log has no control steps")
     return Run(metadata.get("hmt", {}).get("scenario", path.stem), family, np.array([s["t"] for s in states]), states,
-               [previews.get(round(s["t"] * 1e9)) for s in states], status, metadata)
+               [previews.get(round(s["t"] * 1e9)) for s in states], ended["status"], metadata,
+               ended.get("outcome", "completed"), ended.get("t") if "outcome" in ended else None)
