@@ -269,8 +269,8 @@ _SQUARES, _PATTERNS = ByIdentity(256), ByIdentity(256)
 
 class _Squares:
     """A level of equality rows ``M x = b`` (weights ``w``) as the objective of a QP in
-    ``z = x - x0``: ``H = 2 M'WM`` (the gradient ``g = 2 M'W (M x0 - b)`` is the
-    caller's); whether ``H`` is singular to rounding
+    ``z = x - x0``: ``H = 2 M'WM`` and ``2 w`` (the gradient ``g = M' (2 w * (M x0 - b))``
+    is the caller's); whether ``H`` is singular to rounding
     (:func:`.level_qp.needs_regularisation`) and whether the rows' effective weights stay
     within :attr:`Tolerances.weight_ratio` (then the level needs no weight warning,
     whatever the answer).
@@ -281,10 +281,11 @@ class _Squares:
     rows and columns of ``H`` of the changed columns are computed anew, the others kept (the
     same numbers up to the last bit of the sums' order)."""
 
-    __slots__ = ("M", "w", "H", "singular", "weights_ok")
+    __slots__ = ("M", "w", "twice_w", "H", "singular", "weights_ok")
 
     def __init__(self, M: np.ndarray, w: np.ndarray, tol: Tolerances, near: _Squares | None = None) -> None:
         self.M, self.w = Bits(M), Bits(w)
+        self.twice_w = 2.0 * w  # (the gradient's 2 W, as 2.0 * w * r evaluates it: the same bits)
         changed = None if near is None else np.flatnonzero((near.M.array() != M).any(axis=0))
         if changed is not None and changed.size <= M.shape[1] // NEAR_SHARE:
             self.H = near.H.copy()
@@ -370,7 +371,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     if squares.singular and (backend.needs_pd or gen.size):
         return None  # (general rows: only a unique optimum makes the answer independent of the start)
     x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
-    g = M2.T @ (2.0 * w2 * (M2 @ x0 - lo2))
+    g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
     m1 = lo1.size
     codes = None if backend.has_working_set(ONE_QP_SLOT, squares.H, gen.size) else guessed()
     if gen.size:
