@@ -116,10 +116,10 @@ class DaqpBackend(Backend):
             l, u = _VOID_LOW, _VOID_HIGH
             active = None if active is None else (_VOID_CODE, active[1])
             m = 1
-        bu = np.concatenate([qp.ub, u])
-        bl = np.concatenate([qp.lb, l])
-        np.minimum(bu, _DAQP_INF, out=bu)  # (np.clip costs twice as much)
-        np.maximum(bl, -_DAQP_INF, out=bl)
+        b = np.concatenate([qp.lb, l, qp.ub, u])  # [lower; upper] of [bounds; rows], in one array
+        np.maximum(b, -_DAQP_INF, out=b)  # (np.clip costs twice as much)
+        np.minimum(b, _DAQP_INF, out=b)
+        bl, bu = b[:n + m], b[n + m:]
         eq = bl == bu
         sense = None
         if active is not None:
