@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import time
 from collections import OrderedDict
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -306,7 +307,6 @@ _EMPTY = np.zeros(0)
 _NO_ORIGINS = np.zeros(0, dtype=int)
 _NO_ROWS: dict[int, np.ndarray] = {}
 _EMPTY_CODES = np.zeros(0, dtype=np.int8)
-_EQUALITY_CODES: dict[int, np.ndarray] = {}
 #: the backend workspace slot of a one-QP hierarchy's QP (the levels' slots are 0, 1, ...)
 ONE_QP_SLOT = -1
 
@@ -421,12 +421,11 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     return x, out, [r1, None], squares.weights_ok and bool(weights1), working
 
 
+@lru_cache(maxsize=64)
 def _equality_codes(m: int) -> np.ndarray:
     """``m`` codes ``EQUALITY`` (read-only, kept per size)."""
-    codes = _EQUALITY_CODES.get(m)
-    if codes is None:
-        codes = _EQUALITY_CODES[m] = np.full(m, EQUALITY, dtype=np.int8)
-        codes.setflags(write=False)
+    codes = np.full(m, EQUALITY, dtype=np.int8)
+    codes.setflags(write=False)
     return codes
 
 
