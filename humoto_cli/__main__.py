@@ -23,9 +23,10 @@ def main() -> None:
     gc.disable()  # while typer is imported too: the command line resumes it (humoto_cli.cli)
     try:
         from .cli import run
-    except KeyboardInterrupt as exc:
+
+        run(collector_paused=collecting)
+    except KeyboardInterrupt as exc:  # (a signal before run's own handling begins)
         sys.exit(signals.exit_code(exc))
-    run(collector_paused=collecting)
 
 
 if __name__ == "__main__":

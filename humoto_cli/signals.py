@@ -9,9 +9,11 @@ code is the shell's ``128 + signal number``: 130 (SIGINT), 143 (SIGTERM), 129 (S
 A signal can land while Python runs a callback that cannot pass an exception on (an import
 lock's weakref callback, a ``__del__``, a garbage-collector callback): Python would print the
 :class:`Interrupted` as "Exception ignored" with a traceback and go on.  The unraisable hook
-that :func:`install` delivers it again instead: the handler is restored and the signal sent
-anew a millisecond later, from a timer thread (sent at once, it would be handled inside the
-hook, which cannot raise either), so that it interrupts the code that called the callback.
+that :func:`install` delivers it again instead: it arms the process's real-time timer, whose
+SIGALRM :data:`REDELIVERY_S` later raises the same :class:`Interrupted` in the code that
+called the callback (raised at once, it would be inside the hook, which cannot raise either;
+arming the timer is one system call: nothing in the hook waits, so nothing can be
+interrupted there; a timer thread's start waited, and a signal landed in that wait).
 
 Only the console script (:func:`main`) installs the handlers, before it imports the command
 line; importing the package changes nothing.
@@ -19,10 +21,9 @@ line; importing the package changes nothing.
 
 from __future__ import annotations
 
-import os
 import signal
 import sys
-import threading
+from functools import partial
 
 HANDLED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 received: int | None = None  # the signal that arrived, if any
@@ -44,19 +45,25 @@ def _raise(signum: int, _frame) -> None:
     raise Interrupted(signum)
 
 
-_installed: set[int] = set()  # the signals install() handles (it runs again in cli.run())
+#: how long after an :class:`Interrupted` that could not propagate it is raised again (s)
+REDELIVERY_S = 0.005
 
 
 def _redeliver(unraisable, _default=sys.unraisablehook) -> None:
     """``sys.unraisablehook``: an :class:`Interrupted` raised where it could not propagate
-    is raised again by its signal (see the module docstring); anything else as Python does."""
+    is raised again by SIGALRM (see the module docstring); anything else as Python does."""
     exc = unraisable.exc_value
     if not isinstance(exc, Interrupted):
         _default(unraisable)
         return
-    for sig in _installed:
-        signal.signal(sig, _raise)
-    threading.Timer(0.001, os.kill, (os.getpid(), exc.signum)).start()
+    signal.signal(signal.SIGALRM, partial(_alarm, exc.signum))
+    signal.setitimer(signal.ITIMER_REAL, REDELIVERY_S)
+
+
+def _alarm(signum: int, _alarm_signum: int, _frame) -> None:
+    """The redelivery's SIGALRM: :class:`Interrupted` of the signal that arrived (``signum``)."""
+    signal.signal(signal.SIGALRM, signal.SIG_IGN)
+    raise Interrupted(signum)
 
 
 def install() -> None:
@@ -65,7 +72,6 @@ def install() -> None:
     for sig in HANDLED:
         if signal.getsignal(sig) is not signal.SIG_IGN:
             signal.signal(sig, _raise)
-            _installed.add(sig)
     sys.unraisablehook = _redeliver
 
 
