@@ -20,7 +20,8 @@ Shortcuts, each exact or not taken (the general path above decides then):
   constraints, as WPG v.04's walk) are solved as one QP, level 2's objective over level 1's
   rows; when level 1 holds at its answer (to ``tol.rounding``), level 1 can hold, so the
   answer is the lexicographic optimum (:func:`_one_qp`, and :func:`_fast_one_qp` for bounds
-  and general inequality rows over least squares from cached pieces);
+  and general inequality rows over least squares from cached pieces, general rows that
+  changed but hold with a margin given to the backend as they were, checked at the answer);
 * **a certified candidate**: with an active-set guess (a hot start), or for a cold start with
   DAQP the active set of DAQP's hierarchical mode, the lexicographic answer of that active
   set is computed directly and certified level by level (:mod:`.hot_start`); the solve goes
@@ -110,6 +111,7 @@ class Workspace:
         self.bounds: _BoundsPattern | None = None
         self.squares: OrderedDict[tuple, _Squares] = OrderedDict()
         self.structures: dict = {}  # recent hot-start factorisations (hot_start.Structure)
+        self.rows: np.ndarray | None = None  # the general rows _fast_one_qp last gave the backend
 
     def squares_of(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> _Squares:
         """The least-squares data of rows ``M``, weights ``w`` (kept for the
@@ -285,6 +287,10 @@ _EMPTY = np.zeros(0)
 _NO_ORIGINS = np.zeros(0, dtype=int)
 _NO_ROWS: dict[int, np.ndarray] = {}
 _EMPTY_CODES = np.zeros(0, dtype=np.int8)
+#: a turned general row at least this share of its interval inside both its bounds at the
+#: start is screened by :func:`_fast_one_qp` (one active at the last answer, turned a little,
+#: is not: it would fail at the answer and cost a second QP)
+SCREEN_MARGIN = 0.01
 #: the backend workspace slot of a one-QP hierarchy's QP (the levels' slots are 0, 1, ...)
 ONE_QP_SLOT = -1
 
@@ -302,7 +308,7 @@ def one_qp_shape(hierarchy: Hierarchy, ws: Workspace) -> bool:
 
 
 def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
-                 codes, max_iterations, time_limit, guess_given: bool):
+                 codes, max_iterations, time_limit, guess_given: bool, screen: bool = True):
     """:func:`_one_qp` for its commonest cases, without the general machinery: level 1 bounds
     (several on a variable make the intersection of their intervals: Pepper's base velocity
     bounds and its first base accelerations') and (optionally) general inequality rows
@@ -319,7 +325,15 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     ``None`` whenever anything else is met (the caller then takes the general route);
     otherwise ``(x, outcome, row_values, weights_ok)``, ``x`` the point after level 1 when
     the caller's iteration or time limit stopped the QP (``outcome`` says so; bounds only),
-    ``weights_ok`` when no level can need a weight warning."""
+    ``weights_ok`` when no level can need a weight warning.
+
+    ``screen``: a general row that differs from the one the backend was last given at its
+    place (Pepper's body offset turns with the heading) but holds at ``x0`` with a margin of
+    :data:`SCREEN_MARGIN` of its interval on both sides (and is not guessed active) is given
+    as that old row without bounds, so that the backend's ``A`` (and what it made of it) is
+    kept; the QP without the row has the answer of the QP with it when the row holds there
+    (the check of level 1's rows below), else the QP is solved again with its true rows
+    (within what is left of ``time_limit``)."""
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
@@ -340,11 +354,20 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
     g = M2.T @ (2.0 * w2 * (M2 @ x0 - lo2))
     m1 = lo1.size
+    screened = False
     if gen.size:
         keep = gen[np.isfinite(lo1[gen]) | np.isfinite(hi1[gen])]
         C = M1[keep]
         c0 = C @ x0
         l, u, row_codes = lo1[keep] - c0, hi1[keep] - c0, None if codes is None else codes[:m1][keep]
+        old = ws.rows if screen else None
+        if old is not None and old.shape == C.shape:
+            margin = SCREEN_MARGIN * (u - l)  # (rows with an infinite side are not screened)
+            stale = (l < -margin) & (u > margin) & (True if row_codes is None else row_codes == 0)
+            stale &= (C != old).any(axis=1)
+            if screened := bool(stale.any()):  # (C, l and u are this call's own arrays)
+                C[stale], l[stale], u[stale] = old[stale], -np.inf, np.inf
+        ws.rows = C
     else:
         C = _NO_ROWS.get(n)
         if C is None:
@@ -372,7 +395,16 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         r1 = M1 @ x
         v1 = violation(r1, lo1, hi1)
         if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
-            return None
+            if not screened:
+                return None
+            left = None if time_limit is None else time_limit - out.backend_time_s
+            if left is not None and left <= 0.0:
+                return None
+            again = _fast_one_qp(hierarchy, backend, tol, ws, start, codes, max_iterations, left, guess_given, False)
+            if again is not None:  # the work of both QPs
+                again[1].iterations += out.iterations
+                again[1].backend_time_s += out.backend_time_s
+            return again
     out.x = x
     if gen.size:  # level 1's weights over all its rows (the general rows' numbers are not in the pattern)
         weights1 = within_ratio(row_weights(M1, w1), tol.weight_ratio)
