@@ -248,6 +248,9 @@ class Structure:
             [np.full(t.rows, g) for (t, _), g in zip(self.stacked, gains)]), 2))
         ends = np.cumsum([lv.M.shape[0] for lv in self.levels]).tolist()
         self.ranges = [(slice(e - lv.M.shape[0], e), lv) for e, lv in zip(ends, self.levels)]
+        #: :meth:`_plan` per set of leaves with new matrices (shared by the restacked copies; at
+        #: most :data:`KEPT`, in practice the one or two sets a model changes)
+        self.plans: dict[frozenset[int], list] = {}
 
     def restacked(self, leaves: list[Affine]) -> Structure:
         """This structure on leaves of the same shapes and layouts of which some matrices
@@ -256,28 +259,52 @@ class Structure:
         :class:`Affine` on the matrices, as its offset from the offsets), checked finite and
         stacked with the other tasks' rows of their level; a level none of whose tasks uses
         such a leaf keeps its rows (the same read-only object), and the rest is shared."""
-        changed = {j for j, (a, (M, _)) in enumerate(zip(leaves, self.leaves)) if a.M is not M}
         Ms = [a.M for a in leaves]
+        changed = frozenset([j for j, (M, (old, _)) in enumerate(zip(Ms, self.leaves)) if M is not old])
+        plan = self.plans.get(changed)
+        if plan is None:
+            if len(self.plans) >= KEPT:
+                self.plans.clear()
+            plan = self.plans[changed] = self._plan(changed)
         out = object.__new__(Structure)
         out.__dict__.update(self.__dict__)
         out.leaves = [(a.M, a.layout) for a in leaves]
-        out.levels = []
-        for lv, uses in zip(self.levels, self.uses):
-            if all(changed.isdisjoint(used) for used in uses):
-                out.levels.append(lv)
-                continue
+        levels = list(self.levels)
+        for k, parts in plan:
+            lv = levels[k]
             blocks = []
-            for t, (_, _, span), used in zip(lv.tasks, lv.spans, uses):
-                if changed.isdisjoint(used):
-                    blocks.append(lv.M[span])
+            for part in parts:
+                if type(part) is slice:  # rows of tasks on unchanged leaves
+                    blocks.append(lv.M[part])
                     continue
-                A, g = offset(t.op, Ms), self.gain[t.name]
+                name, op, g = part
+                A = offset(op, Ms)
                 if not np.isfinite(A).all():
-                    raise ValueError(f"task {t.name!r}: A has non-finite entries")
+                    raise ValueError(f"task {name!r}: A has non-finite entries")
                 blocks.append(A if g == 1.0 else g * A)
-            out.levels.append(lv.restacked(_frozen(np.concatenate(blocks))))
-        out.ranges = [(r, new) for (r, _), new in zip(self.ranges, out.levels)]
+            levels[k] = lv.restacked(_frozen(np.concatenate(blocks)))
+        out.levels = levels
+        out.ranges = [(r, new) for (r, _), new in zip(self.ranges, levels)]
         return out
+
+    def _plan(self, changed: frozenset[int]) -> list[tuple[int, list]]:
+        """What :meth:`restacked` makes when the leaves ``changed`` have new matrices: per
+        level whose tasks use one of them, its rows in order, each run of tasks on unchanged
+        leaves a slice of the level's rows, each task on a changed leaf ``(name, op, gain)``."""
+        plan = []
+        for k, (lv, uses) in enumerate(zip(self.levels, self.uses)):
+            if all(changed.isdisjoint(used) for used in uses):
+                continue
+            parts: list = []
+            for t, (_, _, span), used in zip(lv.tasks, lv.spans, uses):
+                if not changed.isdisjoint(used):
+                    parts.append((t.name, t.op, self.gain[t.name]))
+                elif parts and type(parts[-1]) is slice:
+                    parts[-1] = slice(parts[-1].start, span.stop)
+                else:
+                    parts.append(span)
+            plan.append((k, parts))
+        return plan
 
     def rows(self, step, leaves: list[Affine]) -> Hierarchy:
         """The hierarchy of ``step`` (whose leaves are ``leaves``): only its numbers are made,
