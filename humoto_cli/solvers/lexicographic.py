@@ -20,7 +20,8 @@ Shortcuts, each exact or not taken (the general path above decides then):
   constraints, as WPG v.04's walk) are solved as one QP, level 2's objective over level 1's
   rows; when level 1 holds at its answer (to ``tol.rounding``), level 1 can hold, so the
   answer is the lexicographic optimum (:func:`_one_qp`, and :func:`_fast_one_qp` for bounds
-  and general inequality rows over least squares from cached pieces);
+  and general inequality rows over least squares from cached pieces, general rows that
+  changed but hold with a margin given to the backend as they were, checked at the answer);
 * **a certified candidate**: with an active-set guess (a hot start), or for a cold start with
   DAQP the active set of DAQP's hierarchical mode, the lexicographic answer of that active
   set is computed directly and certified level by level (:mod:`.hot_start`); the solve goes
@@ -102,8 +103,10 @@ class Workspace:
     own workspaces: each level's Hessian (:class:`HessianCache`), the recent distinct
     least-squares levels of one-QP hierarchies (:class:`_Squares`), the pattern of their
     level 1's simple rows, and the recent factorisations of hot-start candidates
-    (:class:`.hot_start.Structure`).  Every reuse is decided by comparing numbers, never by
-    object identity (callers may write new numbers into the arrays they passed before)."""
+    (:class:`.hot_start.Structure`).  Every reuse is decided by comparing numbers (callers
+    may write new numbers into the arrays they passed before), except for arrays that are
+    read-only down to their memory, which cannot change: what is derived from those is kept
+    with them, by their identity (:mod:`.derived`)."""
 
     def __init__(self, shortcuts: bool = True) -> None:
         #: False: every level by the general path (no one-QP, no certified candidate; for
@@ -114,6 +117,7 @@ class Workspace:
         self.squares: OrderedDict[tuple, _Squares] = OrderedDict()
         self.last_squares: _Squares | None = None
         self.structures: dict = {}  # recent hot-start factorisations (hot_start.Structure)
+        self.rows: np.ndarray | None = None  # the general rows _fast_one_qp last gave the backend
 
     def squares_of(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> _Squares:
         """The least-squares data of rows ``M``, weights ``w``: for read-only arrays (a
@@ -307,6 +311,10 @@ _EMPTY = np.zeros(0)
 _NO_ORIGINS = np.zeros(0, dtype=int)
 _NO_ROWS: dict[int, np.ndarray] = {}
 _EMPTY_CODES = np.zeros(0, dtype=np.int8)
+#: a turned general row at least this share of its interval inside both its bounds at the
+#: start is screened by :func:`_fast_one_qp` (one active at the last answer, turned a little,
+#: is not: it would fail at the answer and cost a second QP)
+SCREEN_MARGIN = 0.01
 #: the backend workspace slot of a one-QP hierarchy's QP (the levels' slots are 0, 1, ...)
 ONE_QP_SLOT = -1
 
@@ -324,7 +332,8 @@ def one_qp_shape(hierarchy: Hierarchy, ws: Workspace) -> bool:
 
 
 def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
-                 guessed: Callable[[], np.ndarray | None], max_iterations, time_limit, guess_given: bool):
+                 guessed: Callable[[], np.ndarray | None], max_iterations, time_limit, guess_given: bool,
+                 screen: bool = True):
     """:func:`_one_qp` for its commonest cases, without the general machinery: level 1 bounds
     (several on a variable make the intersection of their intervals: Pepper's base velocity
     bounds and its first base accelerations') and (optionally) general inequality rows
@@ -352,7 +361,15 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     phase of the previous gait cycle); measured on the walks (``benchmarks/bench_steps.py``,
     hot-start section), DAQP takes as much time from there as from the shifted guess of the
     previous answer's active set, whose making (the shift, the bounds' codes, the senses)
-    costs more than it could save."""
+    costs more than it could save.
+
+    ``screen``: a general row that differs from the one the backend was last given at its
+    place (Pepper's body offset turns with the heading) but holds at ``x0`` with a margin of
+    :data:`SCREEN_MARGIN` of its interval on both sides (and is not guessed active) is given
+    as that old row without bounds, so that the backend's ``A`` (and what it made of it) is
+    kept; the QP without the row has the answer of the QP with it when the row holds there
+    (the check of level 1's rows below), else the QP is solved again with its true rows
+    (within what is left of ``time_limit``)."""
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
@@ -374,11 +391,20 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
     m1 = lo1.size
     codes = None if backend.has_working_set(ONE_QP_SLOT, squares.H, gen.size) else guessed()
+    screened = False
     if gen.size:
         keep = gen[np.isfinite(lo1[gen]) | np.isfinite(hi1[gen])]
         C = M1[keep]
         c0 = C @ x0
         l, u, row_codes = lo1[keep] - c0, hi1[keep] - c0, None if codes is None else codes[:m1][keep]
+        old = ws.rows if screen else None
+        if old is not None and old.shape == C.shape:
+            margin = SCREEN_MARGIN * (u - l)  # (rows with an infinite side are not screened)
+            stale = (l < -margin) & (u > margin) & (True if row_codes is None else row_codes == 0)
+            stale &= (C != old).any(axis=1)
+            if screened := bool(stale.any()):  # (C, l and u are this call's own arrays)
+                C[stale], l[stale], u[stale] = old[stale], -np.inf, np.inf
+        ws.rows = C
     else:
         C = _NO_ROWS.get(n)
         if C is None:
@@ -406,7 +432,16 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         r1 = M1 @ x
         v1 = violation(r1, lo1, hi1)
         if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
-            return None
+            if not screened:
+                return None
+            left = None if time_limit is None else time_limit - out.backend_time_s
+            if left is not None and left <= 0.0:
+                return None
+            again = _fast_one_qp(hierarchy, backend, tol, ws, start, guessed, max_iterations, left, guess_given, False)
+            if again is not None:  # the work of both QPs
+                again[1].iterations += out.iterations
+                again[1].backend_time_s += out.backend_time_s
+            return again
     out.x = x
     if gen.size:  # level 1's weights over all its rows (the general rows' numbers are not in the pattern)
         weights1 = within_ratio(row_weights(M1, w1), tol.weight_ratio)
