@@ -110,6 +110,17 @@ class Workspace:
         self.bounds: _BoundsPattern | None = None
         self.squares: OrderedDict[tuple, _Squares] = OrderedDict()
         self.structures: dict = {}  # recent hot-start factorisations (hot_start.Structure)
+        self.kept = None  # DAQP with a kept factor (kept_factor), made when first needed
+
+    def kept_factor(self, backend: Backend) -> Backend:
+        """DAQP on the least-distance form with the Hessian's factor kept and updated across
+        solves (:mod:`.backends.kept_factor_backend`), for large one-QP hierarchies with general rows
+        (:data:`KEPT_FACTOR_N`)."""
+        if self.kept is None:
+            from .backends.kept_factor_backend import KeptFactorBackend
+
+            self.kept = KeptFactorBackend(backend.tolerances)
+        return self.kept
 
     def squares_of(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> _Squares:
         """The least-squares data of rows ``M``, weights ``w`` (kept for the
@@ -281,6 +292,12 @@ class _Squares:
 #: updated from the last one's (:class:`_Squares`), else computed whole
 NEAR_SHARE = 4
 
+#: one-QP hierarchies with general rows and at least this many variables go to DAQP with a
+#: kept factor (:meth:`Workspace.kept_factor`): WPG v.04 in the DCM parametrisation (N >= 27,
+#: whose Hessian changes in its footsteps' columns at every step); below, DAQP's own
+#: factorisation costs less than keeping one
+KEPT_FACTOR_N = 64
+
 _EMPTY = np.zeros(0)
 _NO_ORIGINS = np.zeros(0, dtype=int)
 _NO_ROWS: dict[int, np.ndarray] = {}
@@ -353,8 +370,9 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         row_codes = _EMPTY_CODES
     qp = QP(squares.H, g, C, l, u, lb - x0, ub - x0, kept_H=True)
     active = None if codes is None else (row_codes, pattern.bound_codes(codes[:m1], lb, ub))
-    res = backend.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
-                        max_iter=max_iterations, time_limit=time_limit)
+    solver = ws.kept_factor(backend) if gen.size and n >= KEPT_FACTOR_N and backend.name == "daqp" else backend
+    res = solver.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
+                       max_iter=max_iterations, time_limit=time_limit)
     out = LevelOutcome(None, res.status, res.iterations, res.time_s, res.status == Status.OPTIMAL, res.message)
     if res.status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None):
         if gen.size:

@@ -1,0 +1,186 @@
+"""DAQP on the least-distance form of a QP whose Cholesky factor hmt keeps and updates itself
+(``daqp_kept_factor``): for a receding horizon whose Hessian changes only in its trailing
+rows and columns at every step (WPG v.04 in the DCM parametrisation,
+:mod:`humoto_cli.families.walking.dcm`: the footsteps' columns, last in ``[D; P]``, change
+with the footstep pattern in the horizon, the DCM's do not).
+
+DAQP itself works on the least-distance problem (LDP) of its QP: with ``H = Rᵀ R`` (``R``
+upper triangular) and ``v = R y``, ::
+
+    min 1/2 yᵀ H y + gᵀ y  s.t.  l <= C y <= u,  lb <= y <= ub
+    =   min 1/2 vᵀ v + hᵀ v  s.t.  l <= (C R⁻¹) v <= u,  lb_i <= (R⁻¹)_i v <= ub_i
+
+with ``h = R⁻ᵀ g``: the bound of variable ``i`` is the row ``i`` of ``R⁻¹``.  Given a Hessian
+not in its workspaces, DAQP factorises it and multiplies every row by ``R⁻¹``,
+``O(n³ + m n²)`` in plain loops: ~1 ms at ``n`` = 144 (N = 64), at every step.  Here the
+factor is kept per slot (:class:`Factor`) and, when the new ``H`` shares its leading
+``k x k`` block with the last one, only its trailing part is computed anew
+(``H = [[H₁₁, H₁₂], [H₂₁, H₂₂]]``, ``R₁₁`` and ``R₁₁⁻¹`` kept)::
+
+    R₁₂ = R₁₁⁻ᵀ H₁₂,   R₂₂ = chol(H₂₂ - R₁₂ᵀ R₁₂),
+    R⁻¹ = [[R₁₁⁻¹, -R₁₁⁻¹ R₁₂ R₂₂⁻¹], [0, R₂₂⁻¹]]
+
+and ``C R⁻¹ = [C₁ R₁₁⁻¹, C₁ (R⁻¹)₁₂ + C₂ R₂₂⁻¹]``, whose first block is kept while ``C₁``
+(the rows' first ``k`` columns) repeats (the leading block of the inverse of an upper
+triangular matrix is the inverse of its leading block: a smaller ``k`` only slices it).
+``R⁻¹`` is kept explicitly, as DAQP keeps its own.  The LDP (Hessian ``I``) goes to a
+:class:`.daqp_backend.DaqpBackend` of its own, which for ``H = I`` neither factorises nor
+transforms (its workspace per shape is updated in place and warm started as for any QP),
+and ``y = R⁻¹ v``.
+
+The answer is DAQP's on the same QP to rounding (the same algorithm on the same LDP; only who
+computes ``R`` differs).  DAQP stops when the rows hold to its own tolerance in ``v``, which
+``R⁻¹`` can magnify for an ill-conditioned ``H``: an answer ``y`` outside a row or bound by
+more than ``Tolerances.rounding (1 + max |y|)`` is replaced by DAQP's on the QP itself (the
+base class's workspaces), so that this backend is exact wherever DAQP is.  A Hessian that
+is not positive definite fails (as DAQP fails: ``non-convex``).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ...core.hierarchy import Status
+from ..qp import QP, QPResult
+from ..tolerances import DEFAULT_TOLERANCES
+from .daqp_backend import DaqpBackend
+
+_IDENTITY: dict[int, np.ndarray] = {}
+_FREE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _identity(n: int) -> np.ndarray:
+    """The LDP's Hessian, one object per size, never written (DAQP recognises a kept ``H``;
+    it takes only writable arrays)."""
+    eye = _IDENTITY.get(n)
+    if eye is None:
+        eye = _IDENTITY[n] = np.eye(n)
+    return eye
+
+
+def _free(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The LDP's void simple bounds (every bound is one of its rows)."""
+    out = _FREE.get(n)
+    if out is None:
+        out = _FREE[n] = (np.full(n, -np.inf), np.full(n, np.inf))
+    return out
+
+
+def shared_block(H: np.ndarray, last: np.ndarray, guess: int) -> int:
+    """The size ``k`` of a leading block ``H[:k, :k]`` equal (bit for bit) to ``last``'s:
+    ``guess`` when that block is equal (the last update's ``k``: checking it costs a
+    comparison of that block only), else the largest one within it."""
+    p = min(H.shape[0], last.shape[0], guess)
+    if np.array_equal(H[:p, :p], last[:p, :p]):
+        return p
+    rows, cols = np.nonzero(H[:p, :p] != last[:p, :p])
+    return int(np.maximum(rows, cols).min())
+
+
+class Factor:
+    """The upper Cholesky factor ``R`` of a Hessian ``H = Rᵀ R``, its inverse, and the last
+    rows transformed by it (``C₁ R₁₁⁻¹`` of their first ``k`` columns).  :meth:`update`
+    makes it the factor of a new ``H`` from the leading block that the two share.  Raises
+    ``numpy.linalg.LinAlgError`` when ``H`` is not positive definite."""
+
+    __slots__ = ("H", "R", "Rinv", "k", "C1", "X1")
+
+    def __init__(self, H: np.ndarray) -> None:
+        self.H = H.copy()
+        self.R = np.linalg.cholesky(H).T
+        self.Rinv = np.linalg.inv(self.R)
+        self.k = H.shape[0]  # the leading block kept by the last update
+        self.C1 = self.X1 = None  # the rows' first k columns and C₁ R₁₁⁻¹ (k = X1's width)
+
+    def update(self, H: np.ndarray) -> int:
+        """Make this the factor of ``H``; returns the size ``k`` of the leading block of the
+        last factor it kept (``H.shape[0]`` when ``H`` is the last Hessian or when nothing
+        was kept: then every block is new, and so is the rows' cache of :meth:`rows`)."""
+        n = H.shape[0]
+        same_size = n == self.H.shape[0]
+        if same_size and np.array_equal(H, self.H):
+            return n
+        k = shared_block(H, self.H, min(self.k, n))
+        if k == 0:
+            self.__init__(H)
+            return n
+        if same_size:  # in place: the leading blocks stay (and the zeros below the diagonal)
+            R, Rinv = self.R, self.Rinv
+            np.copyto(self.H, H)
+        else:
+            R, Rinv = np.zeros((n, n)), np.zeros((n, n))
+            R[:k, :k], Rinv[:k, :k] = self.R[:k, :k], self.Rinv[:k, :k]
+            self.H = H.copy()
+        if k < n:
+            R11inv = Rinv[:k, :k]
+            R12 = R11inv.T @ H[:k, k:]
+            R22 = np.linalg.cholesky(H[k:, k:] - R12.T @ R12).T
+            R22inv = np.linalg.inv(R22)
+            R[:k, k:], R[k:, k:] = R12, R22
+            Rinv[:k, k:], Rinv[k:, k:] = -(R11inv @ R12) @ R22inv, R22inv
+        self.R, self.Rinv, self.k = R, Rinv, k
+        if self.X1 is not None and self.X1.shape[1] > k:
+            self.C1, self.X1 = self.C1[:, :k], self.X1[:, :k]
+        return k
+
+    def rows(self, C: np.ndarray, k: int) -> np.ndarray:
+        """``C R⁻¹``, its first ``j <= k`` columns from the last call when ``C``'s are the same
+        (``k`` from :meth:`update`: ``R``'s leading ``k x k`` block is the last one's)."""
+        X1 = self.X1
+        if X1 is not None and X1.shape[0] == C.shape[0] and X1.shape[1] <= k \
+                and np.array_equal(self.C1, C[:, :X1.shape[1]]):
+            j = X1.shape[1]
+        else:
+            j, X1 = k, C[:, :k] @ self.Rinv[:k, :k]
+            self.C1, self.X1 = C[:, :k].copy(), X1
+        if j == C.shape[1]:
+            return X1
+        return np.hstack([X1, C[:, :j] @ self.Rinv[:j, j:] + C[:, j:] @ self.Rinv[j:, j:]])
+
+
+class KeptFactorBackend(DaqpBackend):
+    """DAQP on the LDP of each QP, with the factor of ``H`` kept per slot (see the module
+    docstring); DAQP on the QP itself (the base class's workspaces) when the LDP's answer is
+    not exact."""
+
+    name = "daqp_kept_factor"
+
+    def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
+        super().__init__(tolerances)
+        self._ldp = DaqpBackend(tolerances)
+        self._factors: dict[int, Factor] = {}
+
+    def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
+        t0 = time.perf_counter()
+        n = qp.n
+        factor = self._factors.pop(slot, None)
+        try:
+            if factor is None:
+                factor, k = Factor(qp.H), n
+            else:
+                k = factor.update(qp.H)
+        except np.linalg.LinAlgError:
+            return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0,
+                            "daqp_kept_factor: the Hessian is not positive definite (its Cholesky factorisation failed)")
+        self._factors[slot] = factor
+        Rinv = factor.Rinv
+        bounded = np.flatnonzero((qp.lb > -np.inf) | (qp.ub < np.inf))
+        X = factor.rows(qp.C, k)
+        if bounded.size:  # the bounds' rows e_iᵀ R⁻¹
+            X = np.vstack([Rinv[bounded], X])
+        lb, ub = _free(n)
+        ldp = QP(_identity(n), Rinv.T @ qp.g, X, np.concatenate([qp.lb[bounded], qp.l]),
+                 np.concatenate([qp.ub[bounded], qp.u]), lb, ub, kept_H=True)
+        codes = None if active is None else (np.concatenate([active[1][bounded], active[0]]), np.zeros(n, dtype=np.int8))
+        v0 = None if y0 is None or active is not None else factor.R @ y0  # (DAQP starts from a guess without codes only)
+        res = self._ldp.solve(ldp, slot=slot, y0=v0, active=codes, max_iter=max_iter, time_limit=time_limit)
+        if res.y is None:
+            return QPResult(None, res.status, res.iterations, time.perf_counter() - t0, res.message)
+        y = Rinv @ res.y
+        if qp.infeasibility(y) > self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0))):
+            again = super().solve(qp, slot=slot, y0=y0, active=active, max_iter=max_iter, time_limit=time_limit)
+            return QPResult(again.y, again.status, res.iterations + again.iterations, time.perf_counter() - t0,
+                            again.message)
+        return QPResult(y, res.status, res.iterations, time.perf_counter() - t0)

@@ -1,0 +1,142 @@
+"""DAQP with a kept Cholesky factor (:mod:`humoto_cli.solvers.backends.kept_factor_backend`):
+the factor updated from a shared leading block is the factor of the new Hessian (against a
+fresh factorisation), the backend's answers are DAQP's on the same QPs (and another solver's),
+and WPG v.04 at long horizons, which takes it (``solvers/lexicographic.py``,
+``KEPT_FACTOR_N``), solves every step as DAQP on its own does, while the shipped horizons
+never take it."""
+
+import numpy as np
+import pytest
+
+from humoto_cli.core.hierarchy import Status
+from humoto_cli.families import load_scenario
+from humoto_cli.paths import specs_dir
+from humoto_cli.sim.loop import Collect, run
+from humoto_cli.solvers import lexicographic
+from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
+from humoto_cli.solvers.backends.kept_factor_backend import Factor, KeptFactorBackend
+from humoto_cli.solvers.backends.piqp_backend import PiqpBackend
+from humoto_cli.solvers.qp import QP
+
+
+def spd(rng, n):
+    B = rng.standard_normal((n + 3, n))
+    return B.T @ B + 0.1 * np.eye(n)
+
+
+def changed_trailing(rng, H, j, n_new=None):
+    """A positive definite Hessian of ``n_new`` variables whose leading ``j x j`` block is
+    ``H``'s (bit for bit), the rest drawn anew: ``Rᵀ R`` with ``R`` the factor of ``H`` in its
+    first ``j`` columns and random columns after them."""
+    n_new = H.shape[0] if n_new is None else n_new
+    R = np.zeros((n_new, n_new))
+    R[:j, :j] = np.linalg.cholesky(H[:j, :j]).T
+    R[:, j:] = np.triu(rng.standard_normal((n_new, n_new)))[:, j:]
+    R[range(j, n_new), range(j, n_new)] = rng.uniform(1.0, 2.0, n_new - j)
+    out = R.T @ R
+    out[:j, :j] = H[:j, :j]
+    return out
+
+
+@pytest.mark.parametrize("n, j, n_new", [(12, 9, None), (20, 14, 18), (20, 14, 23), (10, 0, None), (10, 10, 12)])
+def test_an_updated_factor_is_the_factor_of_the_new_hessian(n, j, n_new):
+    rng = np.random.default_rng(n + j)
+    H = spd(rng, n)
+    f = Factor(H)
+    C = rng.standard_normal((7, n))
+    f.rows(C, n)
+    for _ in range(3):
+        H2 = changed_trailing(rng, H, j, n_new)
+        C2 = np.hstack([C[:, :min(j, n)], rng.standard_normal((7, H2.shape[0] - min(j, n)))])
+        k = f.update(H2)
+        assert k >= min(j, H2.shape[0]) or k == H2.shape[0]
+        L = np.linalg.cholesky(H2)
+        assert np.allclose(f.R, L.T, rtol=0, atol=1e-12 * np.abs(L).max())
+        assert np.allclose(f.Rinv @ f.R, np.eye(H2.shape[0]), rtol=0, atol=1e-12)
+        assert np.allclose(f.rows(C2, k), C2 @ np.linalg.inv(L.T), rtol=0, atol=1e-11)
+        H, C = H2, C2
+        n = H.shape[0]
+
+
+def test_a_hessian_that_is_not_positive_definite_fails():
+    H = np.diag([1.0, 2.0, -1.0])
+    res = KeptFactorBackend().solve(QP(H, np.ones(3), np.zeros((0, 3)), np.zeros(0), np.zeros(0),
+                                       np.full(3, -1.0), np.full(3, 1.0)))
+    assert res.status is Status.FAILED and "positive definite" in res.message
+
+
+def random_qps(seed, steps=8, n=16, m=10):
+    """A receding horizon's QPs: the Hessian's trailing columns, the gradient and the rows'
+    bounds change at every step, some rows and bounds bind, some bounds are equalities."""
+    rng = np.random.default_rng(seed)
+    H = spd(rng, n)
+    C = rng.standard_normal((m, n))
+    out = []
+    for _ in range(steps):
+        H = changed_trailing(rng, H, n - 4)
+        C = np.hstack([C[:, :n - 4], rng.standard_normal((m, 4))])
+        lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
+        lb[-4:], ub[-4:] = -0.3, 0.2
+        lb[0] = ub[0] = 0.05
+        u = rng.uniform(0.1, 1.0, m)
+        out.append(QP(H, 5 * rng.standard_normal(n), C, -u, u, lb, ub, kept_H=True))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_its_answers_are_daqps_and_piqps(seed):
+    kept, daqp, piqp = KeptFactorBackend(), DaqpBackend(), PiqpBackend()
+    for qp in random_qps(seed):
+        a, b, c = (s.solve(qp, slot=-1) for s in (kept, daqp, piqp))
+        assert a.status is b.status is c.status is Status.OPTIMAL
+        scale = 1 + np.abs(b.y).max()
+        assert np.abs(a.y - b.y).max() <= 1e-10 * scale
+        assert np.abs(a.y - c.y).max() <= 1e-6 * scale
+        assert qp.infeasibility(a.y) <= 1e-12 * scale
+
+
+def test_hot_start_codes_give_the_same_answer():
+    kept, daqp = KeptFactorBackend(), DaqpBackend()
+    qps = random_qps(11)
+    for qp, nxt in zip(qps, qps[1:]):
+        codes = qp.activation(daqp.solve(qp, slot=0).y, 1e-9)
+        a, b = kept.solve(nxt, slot=0, active=codes), daqp.solve(nxt, slot=1, active=codes)
+        assert np.abs(a.y - b.y).max() <= 1e-10 * (1 + np.abs(b.y).max())
+
+
+def walk(N, monkeypatch, kept: bool):
+    """``wpg04/walk_forward`` at horizon ``N``: the records and how many QPs the kept factor
+    solved (``kept=False``: the route closed, every QP to DAQP itself)."""
+    calls = []
+    solve = KeptFactorBackend.solve
+
+    def counted(self, qp, **kw):
+        calls.append(qp.n)
+        return solve(self, qp, **kw)
+
+    monkeypatch.setattr(KeptFactorBackend, "solve", counted)
+    monkeypatch.setattr(lexicographic, "KEPT_FACTOR_N", lexicographic.KEPT_FACTOR_N if kept else 10**9)
+    s = load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml", [f"controller.horizon.N={N}"])
+    keep = Collect()
+    run(s, [keep])
+    return keep.records, len(calls)
+
+
+@pytest.mark.parametrize("N", [40, 64])
+def test_long_horizons_take_it_and_solve_as_daqp_does(N, monkeypatch):
+    kept, calls = walk(N, monkeypatch, kept=True)
+    plain, none = walk(N, monkeypatch, kept=False)
+    assert calls == len(kept) and none == 0
+    assert len(kept) == len(plain)
+    for a, b in zip(kept, plain):
+        assert a.solution.status is b.solution.status is Status.OPTIMAL
+        assert not a.solution.warnings
+        step, sol = a.solved
+        _, ref = b.solved
+        assert np.abs(sol.chi - ref.chi).max() <= 1e-9 * (1 + np.abs(ref.chi).max())
+
+
+@pytest.mark.parametrize("N", [16, 26])
+def test_the_shipped_horizons_never_take_it(N, monkeypatch):
+    records, calls = walk(N, monkeypatch, kept=True)
+    assert calls == 0 and all(r.solution.status is Status.OPTIMAL for r in records)
