@@ -277,16 +277,17 @@ class DcmStep(WalkingStep):
 
     def public_solution(self, solution: Solution) -> Solution:
         """``solution`` (of this step's hierarchy) in the spec's variables: the same
-        objectives, violations and active set (the rows are the same), ``chi = [Z; P]``."""
+        objectives, violations and active set (the rows are the same: read from ``solution``
+        when first asked for, :class:`SpecSolution`), ``chi = [Z; P]``."""
         chi = self.to_cop(solution.chi)
         N2 = 2 * self.N
-        # the violations and the active set are read (evaluated) on the solved hierarchy
-        return Solution(chi, solution.status, solution.levels, solution.active_set,
-                        {"cop": chi[:N2], "footsteps": chi[N2:]}, method=solution.method,
-                        backend=solution.backend, time_s=solution.time_s,
-                        backend_time_s=solution.backend_time_s, iterations=solution.iterations,
-                        message=solution.message, uncertified_reason=solution.uncertified_reason,
-                        widening=solution.widening, warnings=solution.warnings)
+        out = SpecSolution(chi, solution.status, None, None, {"cop": chi[:N2], "footsteps": chi[N2:]},
+                           method=solution.method, backend=solution.backend, time_s=solution.time_s,
+                           backend_time_s=solution.backend_time_s, iterations=solution.iterations,
+                           message=solution.message, uncertified_reason=solution.uncertified_reason,
+                           widening=solution.widening, warnings=solution.warnings)
+        out.solved = solution
+        return out
 
     def spec_record(self, model: WalkingModel, solution: Solution) -> StepRecord:
         """``model``'s record of this step solved (:meth:`WalkingModel.record` asks the step):
@@ -296,6 +297,21 @@ class DcmStep(WalkingStep):
         record._plan = self.plan(solution.chi)
         record.solved = (self, solution)
         return record
+
+
+class SpecSolution(Solution):
+    """A solution in the spec's variables ``[Z; P]`` of a solution ``solved`` of the DCM
+    step's hierarchy (:meth:`DcmStep.public_solution`): the rows, hence the levels'
+    violations and objectives and the active set, are the same, and are ``solved``'s (computed
+    when first read there)."""
+
+    __slots__ = ("solved",)
+
+    levels = property(lambda self: self.solved.levels)
+    objectives = property(lambda self: self.solved.objectives)
+    active_set = property(lambda self: self.solved.active_set)
+    stacked_codes = property(lambda self: self.solved.stacked_codes)
+    active_codes = property(lambda self: self.solved.active_codes)
 
 
 def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
