@@ -19,13 +19,18 @@ beyond ``e^{2 ω N T} > 1e8``, :mod:`humoto_cli.families.walking.dcm`), and with
   the solver's variables and, for the same states, in the CoP's (the DCM runs' records carry
   the step in the spec's variables).
 
+With ``--daqp-alone``, ``auto`` also runs with the kept-factor route closed (every one-QP
+solve by DAQP itself, which factorises each new Hessian:
+:data:`humoto_cli.solvers.lexicographic.KEPT_FACTOR_N`), in the same rounds: the step before
+and after :mod:`humoto_cli.solvers.backends.kept_factor_backend`.
+
 With ``--profile``, each horizon of ``auto`` is then profiled (cProfile over ``--repeat``
 runs after a warm-up): the phases of ``benchmarks/profile_step.py`` and, inside the level QP,
 its parts (the Hessian, the reduction to the null space of level 1's pinned rows, the
-regularity check), per step, scaled to the unprofiled step as there.
+regularity check, the kept factor's update and rows), per step, scaled to the unprofiled step as there.
 
 Run (BLAS pinned, as the loop does):
-``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/bench_horizon.py [--repeat 7] [--compare] [--profile]``
+``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/bench_horizon.py [--repeat 7] [--compare] [--daqp-alone] [--profile]``
 (``--compare`` adds each parametrisation forced; the CoP's beyond N = 40 timed in one run
 after its warm-up: several minutes at N = 64, where its steps take seconds).
 """
@@ -35,6 +40,7 @@ from __future__ import annotations
 import argparse
 import cProfile
 import pstats
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -45,6 +51,7 @@ from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
 from humoto_cli.sim.conditioning import condition_numbers
 from humoto_cli.sim.loop import Collect, run
+from humoto_cli.solvers import lexicographic
 
 HORIZONS = (16, 24, 32, 48, 64)
 #: the parts of a level QP (after :data:`profile_step.PHASES`' "level QPs" row)
@@ -53,7 +60,13 @@ LEVEL_QP_PARTS = [
     ("level_hessian (2 Mzᵀ W Mz)", 3, [("solvers/level_qp.py", "level_hessian")]),
     ("Mz = M Z (null space of level 1's pinned rows)", 3, [("solvers/feasible_set.py", "reduce")]),
     ("needs_regularisation (a Cholesky of H)", 2, [("solvers/level_qp.py", "needs_regularisation")]),
+    ("DAQP with a kept factor (its DAQP on the least-distance form within)", 2,
+     [("backends/kept_factor_backend.py", "solve")]),
+    ("the factor updated (R, R⁻¹ from the shared leading block)", 3, [("backends/kept_factor_backend.py", "update")]),
+    ("the rows C R⁻¹ (their leading block kept)", 3, [("backends/kept_factor_backend.py", "rows")]),
 ]
+#: the suffix of a parametrisation run with the kept-factor route closed (``--daqp-alone``)
+DAQP_ALONE = " (DAQP alone)"
 
 
 def weight_span(hierarchy) -> float:
@@ -64,8 +77,20 @@ def weight_span(hierarchy) -> float:
 
 
 def load(N: int, parametrisation: str):
-    overrides = [f"controller.horizon.N={N}", f"controller.model.parametrisation={parametrisation}"]
+    overrides = [f"controller.horizon.N={N}", f"controller.model.parametrisation={parametrisation.removesuffix(DAQP_ALONE)}"]
     return load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml", overrides)
+
+
+@contextmanager
+def route(parametrisation: str):
+    """For a configuration asked ``... (DAQP alone)``: the kept-factor route closed meanwhile."""
+    saved = lexicographic.KEPT_FACTOR_N
+    if parametrisation.endswith(DAQP_ALONE):
+        lexicographic.KEPT_FACTOR_N = 10**9
+    try:
+        yield
+    finally:
+        lexicographic.KEPT_FACTOR_N = saved
 
 
 def once(s) -> tuple[list[tuple[float, float]], list]:
@@ -103,10 +128,12 @@ def measure(configs: list[tuple[int, str]], repeat: int) -> list[dict]:
     runs: dict = {c: [] for c in configs}
     records: dict = {}
     for c in configs:
-        _, records[c] = once(scenarios[c])
+        with route(c[1]):
+            _, records[c] = once(scenarios[c])
     for _ in range(repeat):
         for c in configs:
-            times, records[c] = once(scenarios[c])
+            with route(c[1]):
+                times, records[c] = once(scenarios[c])
             runs[c].append(times)
     return [summary(*c, scenarios[c], runs[c], records[c]) for c in configs]
 
@@ -152,24 +179,29 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--compare", action="store_true", help="also each parametrisation forced (the CoP's once)")
+    ap.add_argument("--daqp-alone", action="store_true", help="also auto with the kept-factor route closed")
     ap.add_argument("--profile", action="store_true", help="then each horizon of auto profiled, phase by phase")
     ap.add_argument("--horizons", type=lambda v: tuple(int(x) for x in v.split(",")), default=HORIZONS)
     args = ap.parse_args()
     print(f"## wpg04/walk_forward at long horizons (per step the minimum over {args.repeat} runs, then the median)\n")
     configs = [(N, "auto") for N in args.horizons]
+    if args.daqp_alone:
+        configs += [(N, "auto" + DAQP_ALONE) for N in args.horizons]
     if args.compare:
         configs += [(N, "dcm") for N in args.horizons] + [(N, "cop") for N in args.horizons if N <= 40]
     rows = measure(configs, args.repeat)
     if args.compare:  # the CoP beyond N = 40: seconds per step, timed once after its warm-up
         rows += measure([(N, "cop") for N in args.horizons if N > 40], 1)
     table(rows)
+    for asked in ("auto", "auto" + DAQP_ALONE) if args.daqp_alone else ("auto",):
+        auto = [r for r in rows if r["asked"] == asked]
+        first, last = auto[0], auto[-1]
+        growth = (last["median"] / first["median"]) / (last["N"] / first["N"])
+        certified, steps = sum(r["certified"] for r in auto), sum(r["steps"] for r in auto)
+        print(f"\n{asked}: N = {last['N']} costs {last['median'] / first['median']:.2f}x the step of N = {first['N']} "
+              f"({growth:.2f} of linear growth); {certified}/{steps} steps certified, "
+              f"{sum(r['afresh'] for r in auto)} solved afresh")
     auto = [r for r in rows if r["asked"] == "auto"]
-    first, last = auto[0], auto[-1]
-    growth = (last["median"] / first["median"]) / (last["N"] / first["N"])
-    certified, steps = sum(r["certified"] for r in auto), sum(r["steps"] for r in auto)
-    print(f"\nauto: N = {last['N']} costs {last['median'] / first['median']:.2f}x the step of N = {first['N']} "
-          f"({growth:.2f} of linear growth); {certified}/{steps} steps certified, "
-          f"{sum(r['afresh'] for r in auto)} solved afresh")
     if args.profile:
         for r in auto:
             profile(r["N"], args.repeat, r["median"])

@@ -95,6 +95,20 @@ def test_its_answers_are_daqps_and_piqps(seed):
         assert qp.infeasibility(a.y) <= 1e-12 * scale
 
 
+def test_a_repeated_hessian_goes_to_daqp_itself(monkeypatch):
+    """A Hessian seen before (a repeating gait) is DAQP's own: its workspace keeps the
+    factorisation; the answers stay DAQP's."""
+    kept, daqp = KeptFactorBackend(), DaqpBackend()
+    qps = random_qps(3, steps=4)
+    ldp = []
+    solve = kept._ldp.solve
+    monkeypatch.setattr(kept._ldp, "solve", lambda *a, **kw: ldp.append(1) or solve(*a, **kw))
+    for qp in qps + qps:
+        a, b = kept.solve(qp, slot=2), daqp.solve(qp, slot=2)
+        assert np.abs(a.y - b.y).max() <= 1e-10 * (1 + np.abs(b.y).max())
+    assert len(ldp) == len(qps)
+
+
 def test_hot_start_codes_give_the_same_answer():
     kept, daqp = KeptFactorBackend(), DaqpBackend()
     qps = random_qps(11)

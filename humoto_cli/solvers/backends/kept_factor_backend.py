@@ -39,13 +39,15 @@ is not positive definite fails (as DAQP fails: ``non-convex``).
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 
 import numpy as np
 
 from ...core.hierarchy import Status
 from ..qp import QP, QPResult
 from ..tolerances import DEFAULT_TOLERANCES
-from .daqp_backend import DaqpBackend
+from .base import Bits, fingerprint
+from .daqp_backend import HESSIANS_PER_SLOT, DaqpBackend
 
 _IDENTITY: dict[int, np.ndarray] = {}
 _FREE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -141,9 +143,12 @@ class Factor:
 
 
 class KeptFactorBackend(DaqpBackend):
-    """DAQP on the LDP of each QP, with the factor of ``H`` kept per slot (see the module
-    docstring); DAQP on the QP itself (the base class's workspaces) when the LDP's answer is
-    not exact."""
+    """DAQP on the LDP of each QP whose Hessian is new to the slot, with the factor of ``H``
+    kept per slot (see the module docstring).  A Hessian seen among the slot's last
+    :data:`HESSIANS_PER_SLOT` (a gait that repeats its footstep patterns) goes to DAQP on the
+    QP itself, the base class, whose workspace per Hessian then keeps DAQP's own factor and
+    transformed rows (cheaper than the LDP's rows, transformed at every call); so does a QP
+    whose LDP answer is not exact."""
 
     name = "daqp_kept_factor"
 
@@ -151,8 +156,26 @@ class KeptFactorBackend(DaqpBackend):
         super().__init__(tolerances)
         self._ldp = DaqpBackend(tolerances)
         self._factors: dict[int, Factor] = {}
+        self._seen: dict[int, OrderedDict[tuple, Bits]] = {}  # per slot: the recent Hessians
+
+    def _repeats(self, H: np.ndarray, slot: int) -> bool:
+        """Whether ``H`` is among the slot's recent Hessians (and else makes it the latest)."""
+        seen = self._seen.get(slot)
+        if seen is None:
+            seen = self._seen[slot] = OrderedDict()
+        key = (H.shape[0], fingerprint(H))
+        kept = seen.get(key)
+        if kept is not None and kept.matches(H):
+            seen.move_to_end(key)
+            return True
+        seen[key] = Bits(H)
+        if len(seen) > HESSIANS_PER_SLOT:
+            seen.popitem(last=False)
+        return False
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
+        if self._repeats(qp.H, slot):
+            return super().solve(qp, slot=slot, y0=y0, active=active, max_iter=max_iter, time_limit=time_limit)
         t0 = time.perf_counter()
         n = qp.n
         factor = self._factors.pop(slot, None)
