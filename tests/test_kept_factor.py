@@ -48,7 +48,7 @@ def test_an_updated_factor_is_the_factor_of_the_new_hessian(n, j, n_new):
     for _ in range(3):
         H2 = changed_trailing(rng, H, j, n_new)
         C2 = np.hstack([C[:, :min(j, n)], rng.standard_normal((7, H2.shape[0] - min(j, n)))])
-        k = f.update(H2)
+        k = f.update(H2, f.shared(H2, 1))
         assert k >= min(j, H2.shape[0]) or k == H2.shape[0]
         L = np.linalg.cholesky(H2)
         assert np.allclose(f.R, L.T, rtol=0, atol=1e-12 * np.abs(L).max())
@@ -96,8 +96,8 @@ def test_its_answers_are_daqps_and_piqps(seed):
 
 
 def test_a_repeated_hessian_goes_to_daqp_itself(monkeypatch):
-    """A Hessian seen before (a repeating gait) is DAQP's own: its workspace keeps the
-    factorisation; the answers stay DAQP's."""
+    """The slot's first QP and a Hessian seen before (a repeating gait) are DAQP's own: its
+    workspace keeps the factorisation; the answers stay DAQP's."""
     kept, daqp = KeptFactorBackend(), DaqpBackend()
     qps = random_qps(3, steps=4)
     ldp = []
@@ -106,7 +106,7 @@ def test_a_repeated_hessian_goes_to_daqp_itself(monkeypatch):
     for qp in qps + qps:
         a, b = kept.solve(qp, slot=2), daqp.solve(qp, slot=2)
         assert np.abs(a.y - b.y).max() <= 1e-10 * (1 + np.abs(b.y).max())
-    assert len(ldp) == len(qps)
+    assert len(ldp) == len(qps) - 1
 
 
 def test_hot_start_codes_give_the_same_answer():
@@ -119,28 +119,35 @@ def test_hot_start_codes_give_the_same_answer():
 
 
 def walk(N, monkeypatch, kept: bool):
-    """``wpg04/walk_forward`` at horizon ``N``: the records and how many QPs the kept factor
-    solved (``kept=False``: the route closed, every QP to DAQP itself)."""
-    calls = []
-    solve = KeptFactorBackend.solve
+    """``wpg04/walk_forward`` at horizon ``N``: the records, how many QPs went to the kept
+    factor's backend and how many of them it solved on the least-distance form with an
+    updated factor (``kept=False``: the route closed, every QP to DAQP itself)."""
+    calls, updates = [], []
+    solve, update = KeptFactorBackend.solve, Factor.update
 
     def counted(self, qp, **kw):
         calls.append(qp.n)
         return solve(self, qp, **kw)
 
+    def updated(self, H, k):
+        updates.append(k)
+        return update(self, H, k)
+
     monkeypatch.setattr(KeptFactorBackend, "solve", counted)
+    monkeypatch.setattr(Factor, "update", updated)
     monkeypatch.setattr(lexicographic, "KEPT_FACTOR_N", lexicographic.KEPT_FACTOR_N if kept else 10**9)
     s = load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml", [f"controller.horizon.N={N}"])
     keep = Collect()
     run(s, [keep])
-    return keep.records, len(calls)
+    return keep.records, len(calls), len(updates)
 
 
 @pytest.mark.parametrize("N", [40, 64])
 def test_long_horizons_take_it_and_solve_as_daqp_does(N, monkeypatch):
-    kept, calls = walk(N, monkeypatch, kept=True)
-    plain, none = walk(N, monkeypatch, kept=False)
-    assert calls == len(kept) and none == 0
+    kept, calls, updates = walk(N, monkeypatch, kept=True)
+    plain, none, _ = walk(N, monkeypatch, kept=False)
+    # the first QP and the Hessians that repeat (N = 40: the gait's patterns) are DAQP's own
+    assert calls == len(kept) and none == 0 and 2 * updates >= len(kept) - 1
     assert len(kept) == len(plain)
     for a, b in zip(kept, plain):
         assert a.solution.status is b.solution.status is Status.OPTIMAL
@@ -152,5 +159,5 @@ def test_long_horizons_take_it_and_solve_as_daqp_does(N, monkeypatch):
 
 @pytest.mark.parametrize("N", [16, 26])
 def test_the_shipped_horizons_never_take_it(N, monkeypatch):
-    records, calls = walk(N, monkeypatch, kept=True)
+    records, calls, _ = walk(N, monkeypatch, kept=True)
     assert calls == 0 and all(r.solution.status is Status.OPTIMAL for r in records)

@@ -46,7 +46,7 @@ import numpy as np
 from ...core.hierarchy import Status
 from ..qp import QP, QPResult
 from ..tolerances import DEFAULT_TOLERANCES
-from .base import Bits, fingerprint
+from .base import fingerprint
 from .daqp_backend import HESSIANS_PER_SLOT, DaqpBackend
 
 _IDENTITY: dict[int, np.ndarray] = {}
@@ -84,7 +84,8 @@ def shared_block(H: np.ndarray, last: np.ndarray, guess: int) -> int:
 class Factor:
     """The upper Cholesky factor ``R`` of a Hessian ``H = Rᵀ R``, its inverse, and the last
     rows transformed by it (``C₁ R₁₁⁻¹`` of their first ``k`` columns).  :meth:`update`
-    makes it the factor of a new ``H`` from the leading block that the two share.  Raises
+    makes it the factor of a new ``H`` from the leading block that the two share
+    (:meth:`shared`).  Raises
     ``numpy.linalg.LinAlgError`` when ``H`` is not positive definite."""
 
     __slots__ = ("H", "R", "Rinv", "k", "C1", "X1")
@@ -96,15 +97,26 @@ class Factor:
         self.k = H.shape[0]  # the leading block kept by the last update
         self.C1 = self.X1 = None  # the rows' first k columns and C₁ R₁₁⁻¹ (k = X1's width)
 
-    def update(self, H: np.ndarray) -> int:
-        """Make this the factor of ``H``; returns the size ``k`` of the leading block of the
-        last factor it kept (``H.shape[0]`` when ``H`` is the last Hessian or when nothing
-        was kept: then every block is new, and so is the rows' cache of :meth:`rows`)."""
+    def shared(self, H: np.ndarray, least: int) -> int:
+        """The size of the leading block that ``H`` shares with this factor's Hessian
+        (``H.shape[0]`` when ``H`` is that Hessian), 0 when it is less than ``least`` (then
+        only a block of that size is compared)."""
+        n = H.shape[0]
+        if n == self.H.shape[0] and np.array_equal(H, self.H):
+            return n
+        if least > min(n, self.H.shape[0]) or not np.array_equal(H[:least, :least], self.H[:least, :least]):
+            return 0
+        return shared_block(H, self.H, min(self.k, n))
+
+    def update(self, H: np.ndarray, k: int) -> int:
+        """Make this the factor of ``H``, which shares its leading ``k x k`` block with this
+        factor's Hessian (:meth:`shared`); returns the size of the leading block kept for
+        :meth:`rows` (``H.shape[0]`` when nothing was kept: every block is new, and so is
+        the rows' cache)."""
         n = H.shape[0]
         same_size = n == self.H.shape[0]
-        if same_size and np.array_equal(H, self.H):
+        if k == n and same_size:
             return n
-        k = shared_block(H, self.H, min(self.k, n))
         if k == 0:
             self.__init__(H)
             return n
@@ -144,11 +156,12 @@ class Factor:
 
 class KeptFactorBackend(DaqpBackend):
     """DAQP on the LDP of each QP whose Hessian is new to the slot, with the factor of ``H``
-    kept per slot (see the module docstring).  A Hessian seen among the slot's last
-    :data:`HESSIANS_PER_SLOT` (a gait that repeats its footstep patterns) goes to DAQP on the
-    QP itself, the base class, whose workspace per Hessian then keeps DAQP's own factor and
-    transformed rows (cheaper than the LDP's rows, transformed at every call); so does a QP
-    whose LDP answer is not exact."""
+    kept per slot (see the module docstring).  To DAQP on the QP itself (the base class,
+    whose workspace per Hessian keeps DAQP's own factor and transformed rows) go: the slot's
+    first QP (whose factor is then kept), a Hessian seen among the slot's last :data:`HESSIANS_PER_SLOT` (a gait that repeats its footstep
+    patterns: DAQP's workspace is then cheaper than the LDP's rows, transformed at every
+    call), one that shares less than half of its leading block with the kept factor's (its
+    update would cost about DAQP's factorisation), and a QP whose LDP answer is not exact."""
 
     name = "daqp_kept_factor"
 
@@ -156,34 +169,40 @@ class KeptFactorBackend(DaqpBackend):
         super().__init__(tolerances)
         self._ldp = DaqpBackend(tolerances)
         self._factors: dict[int, Factor] = {}
-        self._seen: dict[int, OrderedDict[tuple, Bits]] = {}  # per slot: the recent Hessians
+        self._seen: dict[int, OrderedDict[tuple, None]] = {}  # per slot: the recent Hessians' keys
 
     def _repeats(self, H: np.ndarray, slot: int) -> bool:
-        """Whether ``H`` is among the slot's recent Hessians (and else makes it the latest)."""
+        """Whether ``H`` is among the slot's recent Hessians (and else makes it the latest),
+        by its :func:`.base.fingerprint` alone: a collision sends the QP to DAQP itself,
+        which compares the numbers (exact either way)."""
         seen = self._seen.get(slot)
         if seen is None:
             seen = self._seen[slot] = OrderedDict()
         key = (H.shape[0], fingerprint(H))
-        kept = seen.get(key)
-        if kept is not None and kept.matches(H):
+        if key in seen:
             seen.move_to_end(key)
             return True
-        seen[key] = Bits(H)
+        seen[key] = None
         if len(seen) > HESSIANS_PER_SLOT:
             seen.popitem(last=False)
         return False
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
-        if self._repeats(qp.H, slot):
+        n = qp.n
+        factor = self._factors.get(slot)
+        repeated = self._repeats(qp.H, slot)
+        if factor is None:  # the slot's first QP: DAQP's, and the factor kept for the next ones
+            try:
+                self._factors[slot] = Factor(qp.H)
+            except np.linalg.LinAlgError:
+                pass
+        k = 0 if repeated or factor is None else factor.shared(qp.H, (n + 1) // 2)
+        if 2 * k < n:  # DAQP's own factor: kept in its workspace, made anew, or no costlier than an update
             return super().solve(qp, slot=slot, y0=y0, active=active, max_iter=max_iter, time_limit=time_limit)
         t0 = time.perf_counter()
-        n = qp.n
-        factor = self._factors.pop(slot, None)
+        self._factors.pop(slot)
         try:
-            if factor is None:
-                factor, k = Factor(qp.H), n
-            else:
-                k = factor.update(qp.H)
+            k = factor.update(qp.H, k)
         except np.linalg.LinAlgError:
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0,
                             "daqp_kept_factor: the Hessian is not positive definite (its Cholesky factorisation failed)")
