@@ -70,17 +70,6 @@ def _free(n: int) -> tuple[np.ndarray, np.ndarray]:
     return out
 
 
-def shared_block(H: np.ndarray, last: np.ndarray, guess: int) -> int:
-    """The size ``k`` of a leading block ``H[:k, :k]`` equal (bit for bit) to ``last``'s:
-    ``guess`` when that block is equal (the last update's ``k``: checking it costs a
-    comparison of that block only), else the largest one within it."""
-    p = min(H.shape[0], last.shape[0], guess)
-    if np.array_equal(H[:p, :p], last[:p, :p]):
-        return p
-    rows, cols = np.nonzero(H[:p, :p] != last[:p, :p])
-    return int(np.maximum(rows, cols).min())
-
-
 class Factor:
     """The upper Cholesky factor ``R`` of a Hessian ``H = Rᵀ R``, its inverse, and the last
     rows transformed by it (``C₁ R₁₁⁻¹`` of their first ``k`` columns).  :meth:`update`
@@ -98,15 +87,20 @@ class Factor:
         self.C1 = self.X1 = None  # the rows' first k columns and C₁ R₁₁⁻¹ (k = X1's width)
 
     def shared(self, H: np.ndarray, least: int) -> int:
-        """The size of the leading block that ``H`` shares with this factor's Hessian
-        (``H.shape[0]`` when ``H`` is that Hessian), 0 when it is less than ``least`` (then
-        only a block of that size is compared)."""
-        n = H.shape[0]
-        if n == self.H.shape[0] and np.array_equal(H, self.H):
+        """The size ``k`` of a leading block ``H[:k, :k]`` equal (bit for bit) to this factor's
+        Hessian's: ``H.shape[0]`` when ``H`` is that Hessian, else the last update's ``k``
+        when that block is equal (one comparison of it), else the largest one within it;
+        0 when it is less than ``least`` (then only that block is compared)."""
+        n, last = H.shape[0], self.H
+        if n == last.shape[0] and np.array_equal(H, last):
             return n
-        if least > min(n, self.H.shape[0]) or not np.array_equal(H[:least, :least], self.H[:least, :least]):
+        p = min(self.k, n, last.shape[0])
+        if p >= least and np.array_equal(H[:p, :p], last[:p, :p]):
+            return p
+        if least > p or not np.array_equal(H[:least, :least], last[:least, :least]):
             return 0
-        return shared_block(H, self.H, min(self.k, n))
+        rows, cols = np.nonzero(H[:p, :p] != last[:p, :p])
+        return int(np.maximum(rows, cols).min())
 
     def update(self, H: np.ndarray, k: int) -> int:
         """Make this the factor of ``H``, which shares its leading ``k x k`` block with this
