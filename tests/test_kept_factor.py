@@ -161,3 +161,31 @@ def test_long_horizons_take_it_and_solve_as_daqp_does(N, monkeypatch):
 def test_the_shipped_horizons_never_take_it(N, monkeypatch):
     records, calls, _ = walk(N, monkeypatch, kept=True)
     assert calls == 0 and all(r.solution.status is Status.OPTIMAL for r in records)
+
+
+def test_an_inexact_least_distance_answer_goes_to_daqp_itself(monkeypatch):
+    """An ill-conditioned Hessian (a regularised null space: pivots of 1.7e-5 beside 1.7,
+    from the random hierarchies of ``test_qp_method``): DAQP's tolerance on the LDP's rows,
+    magnified by ``R⁻¹``, leaves the rows violated by ~1e-6; that answer is replaced by DAQP's
+    on the QP itself."""
+    from test_qp_method import two_level
+
+    from humoto_cli.solvers import Solver
+
+    seen = []
+    solve = DaqpBackend.solve
+    monkeypatch.setattr(DaqpBackend, "solve", lambda self, qp, **kw: seen.append(qp) or solve(self, qp, **kw))
+    Solver("qp", "daqp").solve(two_level(14, feasible=True))
+    qp = next(q for q in seen if q.n == 12)
+    first = QP(qp.H.copy(), qp.g, qp.C, qp.l, qp.u, qp.lb, qp.ub)
+    first.H[9:, 9:] += np.eye(3)  # the slot's first QP: its Hessian shares the leading 9 x 9 block
+    kept = KeptFactorBackend()
+    direct, updates = [], []
+    update = Factor.update
+    monkeypatch.setattr(Factor, "update", lambda self, H, k: updates.append(k) or update(self, H, k))
+    monkeypatch.setattr(DaqpBackend, "solve", lambda self, qp, **kw: (self is kept and direct.append(1)) or solve(self, qp, **kw))
+    kept.solve(first)
+    assert len(direct) == 1
+    a, b = kept.solve(qp), DaqpBackend().solve(qp)
+    assert updates == [9] and len(direct) == 2  # the LDP's answer, then DAQP's
+    assert a.status is Status.OPTIMAL and np.array_equal(a.y, b.y)
