@@ -10,7 +10,9 @@ beyond ``e^{2 ω N T} > 1e8``, :mod:`humoto_cli.families.walking.dcm`), and with
   round, so that a busy machine slows all alike), then the median over the steps, and its
   ratio to N = 16 of the same parametrisation; the same for the backend's calls within it
   (DAQP: its setup, i.e. the factorisation of a Hessian not seen in the last
-  ``HESSIANS_PER_SLOT`` solves, and its solve);
+  ``HESSIANS_PER_SLOT`` solves, and its solve; in the DCM beyond ``KEPT_FACTOR_N`` variables,
+  DAQP with the factor kept by :mod:`humoto_cli.solvers.backends.kept_factor_backend`: its
+  update, the rows transformed, DAQP on the least-distance form);
 * how the solves ended: steps certified (``optimal``) / all, steps with warnings (weights
   beyond double precision, retries "solved afresh"), backend iterations per step;
 * the conditioning of the objective level at every step of the run: the span of its

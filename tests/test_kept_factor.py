@@ -189,3 +189,27 @@ def test_an_inexact_least_distance_answer_goes_to_daqp_itself(monkeypatch):
     a, b = kept.solve(qp), DaqpBackend().solve(qp)
     assert updates == [9] and len(direct) == 2  # the LDP's answer, then DAQP's
     assert a.status is Status.OPTIMAL and np.array_equal(a.y, b.y)
+
+
+_LEXICOGRAPHIC = {}
+
+
+@pytest.mark.parametrize("seed", range(0, 300, 5))
+def test_random_hierarchies_match_the_reference(seed):
+    """The property test of every backend (``test_lexicographic_random``) on a sample of its
+    hierarchies, one solver for all as there (workspaces reused across problems)."""
+    from random_hierarchies import random_hierarchy
+    from reference import lexicographic_mismatch
+    from reference_cache import reference_b
+
+    from humoto_cli.solvers import Solver
+
+    if not _LEXICOGRAPHIC:
+        _LEXICOGRAPHIC.update(kept=Solver("lexicographic", KeptFactorBackend()), daqp=Solver("lexicographic", "daqp"))
+    h = random_hierarchy(seed)
+    s, d = _LEXICOGRAPHIC["kept"].solve(h), _LEXICOGRAPHIC["daqp"].solve(h)
+    assert s.status is Status.OPTIMAL, s.message
+    assert lexicographic_mismatch(s.objectives, d.objectives) is None
+    ref = reference_b(seed)
+    if ref is not None:
+        assert lexicographic_mismatch(s.objectives, list(ref)) is None

@@ -110,7 +110,7 @@ class Workspace:
         self.bounds: _BoundsPattern | None = None
         self.squares: OrderedDict[tuple, _Squares] = OrderedDict()
         self.structures: dict = {}  # recent hot-start factorisations (hot_start.Structure)
-        self.kept = None  # DAQP with a kept factor (kept_factor), made when first needed
+        self.kept = None  # DAQP with a kept factor (backends/kept_factor_backend.py), made when first needed
 
     def kept_factor(self, backend: Backend) -> Backend:
         """DAQP on the least-distance form with the Hessian's factor kept and updated across

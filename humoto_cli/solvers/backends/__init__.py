@@ -21,7 +21,6 @@ _BACKENDS = {
     "piqp": ("piqp_backend", "PiqpBackend"),
     "quadprog": ("quadprog_backend", "QuadprogBackend"),
     "clarabel": ("clarabel_backend", "ClarabelBackend"),
-    "daqp_kept_factor": ("kept_factor_backend", "KeptFactorBackend"),
 }
 _LIBRARIES = {"cvxpy": ("cvxpy_backend", "CvxpyBackend"), "qpsolvers": ("qpsolvers_backend", "QpsolversBackend")}
 

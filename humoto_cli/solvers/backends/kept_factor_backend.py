@@ -1,8 +1,11 @@
-"""DAQP on the least-distance form of a QP whose Cholesky factor hmt keeps and updates itself
-(``daqp_kept_factor``): for a receding horizon whose Hessian changes only in its trailing
-rows and columns at every step (WPG v.04 in the DCM parametrisation,
-:mod:`humoto_cli.families.walking.dcm`: the footsteps' columns, last in ``[D; P]``, change
-with the footstep pattern in the horizon, the DCM's do not).
+"""DAQP on the least-distance form of a QP whose Cholesky factor hmt keeps and updates itself:
+for a receding horizon whose Hessian changes only in its trailing rows and columns at every
+step (WPG v.04 in the DCM parametrisation, :mod:`humoto_cli.families.walking.dcm`: the
+footsteps' columns, last in ``[D; P]``, change with the footstep pattern in the horizon, the
+DCM's do not).  The lexicographic method's one-QP shortcut hands it the large one-QP
+hierarchies with general rows when the backend is DAQP
+(:meth:`humoto_cli.solvers.lexicographic.Workspace.kept_factor`); it is not a backend name of
+its own (answers are DAQP's).
 
 DAQP itself works on the least-distance problem (LDP) of its QP: with ``H = Rᵀ R`` (``R``
 upper triangular) and ``v = R y``, ::
