@@ -118,6 +118,17 @@ class Workspace:
         self.last_squares: _Squares | None = None
         self.structures: dict = {}  # recent hot-start factorisations (hot_start.Structure)
         self.rows: np.ndarray | None = None  # the general rows _fast_one_qp last gave the backend
+        self.kept = None  # DAQP with a kept factor (backends/kept_factor_backend.py), made when first needed
+
+    def kept_factor(self, backend: Backend) -> Backend:
+        """DAQP on the least-distance form with the Hessian's factor kept and updated across
+        solves (:mod:`.backends.kept_factor_backend`), for large one-QP hierarchies with general rows
+        (:data:`KEPT_FACTOR_N`)."""
+        if self.kept is None:
+            from .backends.kept_factor_backend import KeptFactorBackend
+
+            self.kept = KeptFactorBackend(backend.tolerances)
+        return self.kept
 
     def squares_of(self, M: np.ndarray, w: np.ndarray, tol: Tolerances) -> _Squares:
         """The least-squares data of rows ``M``, weights ``w``: for read-only arrays (a
@@ -307,6 +318,12 @@ class _Squares:
 #: updated from the last one's (:class:`_Squares`), else computed whole
 NEAR_SHARE = 4
 
+#: one-QP hierarchies with general rows and at least this many variables go to DAQP with a
+#: kept factor (:meth:`Workspace.kept_factor`): WPG v.04 in the DCM parametrisation (N >= 27,
+#: whose Hessian changes in its footsteps' columns at every step); below, DAQP's own
+#: factorisation costs less than keeping one
+KEPT_FACTOR_N = 64
+
 _EMPTY = np.zeros(0)
 _NO_ORIGINS = np.zeros(0, dtype=int)
 _NO_ROWS: dict[int, np.ndarray] = {}
@@ -390,7 +407,8 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
     g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
     m1 = lo1.size
-    codes = None if backend.has_working_set(ONE_QP_SLOT, squares.H, gen.size) else guessed()
+    solver = ws.kept_factor(backend) if gen.size and n >= KEPT_FACTOR_N and backend.name == "daqp" else backend
+    codes = None if solver.has_working_set(ONE_QP_SLOT, squares.H, gen.size) else guessed()
     screened = False
     if gen.size:
         keep = gen[np.isfinite(lo1[gen]) | np.isfinite(hi1[gen])]
@@ -413,8 +431,8 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         row_codes = _EMPTY_CODES
     qp = QP(squares.H, g, C, l, u, lb - x0, ub - x0, kept_H=True)
     active = None if codes is None else (row_codes, pattern.bound_codes(codes[:m1], lb, ub))
-    res = backend.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
-                        max_iter=max_iterations, time_limit=time_limit)
+    res = solver.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
+                       max_iter=max_iterations, time_limit=time_limit)
     out = LevelOutcome(None, res.status, res.iterations, res.time_s, res.status == Status.OPTIMAL, res.message)
     if res.status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None):
         if gen.size:
