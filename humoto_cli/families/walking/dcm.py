@@ -312,6 +312,7 @@ class SpecSolution(Solution):
     active_set = property(lambda self: self.solved.active_set)
     stacked_codes = property(lambda self: self.solved.stacked_codes)
     active_codes = property(lambda self: self.solved.active_codes)
+    working_codes = property(lambda self: self.solved.working_codes)
 
 
 def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
