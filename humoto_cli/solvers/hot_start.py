@@ -8,7 +8,12 @@ levels above — one factorisation per level (Cholesky of the normal equations o
 reduced rows have full rank, SVD otherwise; dense LAPACK) — and the rest of each level is left
 free.  The factorisations depend on the matrices and the active set only (:class:`Structure`):
 a solver keeps the recent ones, and a hot start whose rows and active set repeat only
-re-solves the right-hand sides.
+re-solves the right-hand sides.  When the guess has the shape (leading simple working rows,
+fewer working rows above the last level than free columns, a last level of full column
+rank), the same point is one KKT solve instead, with nothing kept (:mod:`.kkt_start`): the
+receding horizon changes the matrices at every step, and this costs less than a new
+factorisation per level; the level-by-level construction takes over when it is not
+certified.
 
 That *candidate* is then verified against the real problem, level by level, with the same
 definitions as the QP path (:mod:`.lexicographic`, :mod:`.feasible_set`): at the candidate
@@ -34,14 +39,10 @@ import numpy as np
 
 from ..core.task import violation
 from .backends.base import Bits, fingerprint
+from .kkt_start import FULL_RANK, Direct, classify, signs_hold, stationarity_tolerance, targets
 from .level_qp import LevelRows
 from .qp import LOWER, UPPER
 from .tolerances import Tolerances, row_weights, within_ratio
-
-
-#: The reduced rows of a level are factorised by Cholesky (normal equations) or QR when the
-#: pivots stay above this (relative to the largest), by SVD otherwise.
-_QR_RANK = 1e-6
 
 
 #: recent structures kept for reuse (:class:`Candidate`'s ``cache``)
@@ -219,7 +220,7 @@ class Structure:
                 L = None
             if L is not None:
                 diag = np.diagonal(L)
-                if diag.size and diag.min() > _QR_RANK * max(scale, float(diag.max())):
+                if diag.size and diag.min() > FULL_RANK * max(scale, float(diag.max())):
                     if last:  # no null space left, no multipliers needed: the normal equations
                         f.G, f.DBt, f.D = G, DB.T, D
                         return np.zeros((n, 0)), 0
@@ -231,7 +232,7 @@ class Structure:
         else:  # fewer rows: full row rank?
             Q, R = np.linalg.qr(DB.T, mode="complete")
             diag = np.abs(np.diagonal(R))
-            if diag.size and diag.min() > _QR_RANK * max(scale, float(diag.max())):
+            if diag.size and diag.min() > FULL_RANK * max(scale, float(diag.max())):
                 P = np.linalg.solve(R[:m], Q[:, :m].T)  # R^-1 Q1'
                 N = Q[:, m:]
         if P is None:
@@ -271,13 +272,25 @@ def working_rows(rows: LevelRows, codes: np.ndarray):
 
 
 class Candidate:
-    """The candidate answer of an active-set guess (see the module docstring).  ``cache``:
-    a dict of recent :class:`Structure` objects to reuse (and extend), least recent first."""
+    """The candidate answer of an active-set guess (see the module docstring): by one KKT
+    solve when the guess allows it (:class:`.kkt_start.Direct`), else, or when that is not
+    certified, level by level.  ``cache``: a dict of recent :class:`Structure` objects to
+    reuse (and extend), least recent first."""
 
     def __init__(self, levels: list[LevelRows], x0: np.ndarray, codes: np.ndarray, tol: Tolerances,
-                 cache: list | None = None) -> None:
+                 cache: dict | None = None) -> None:
         self.levels, self.tol = levels, tol
-        works = [working_rows(rows, codes) for rows in levels]
+        self._x0, self._cache = x0, cache
+        self._works = [working_rows(rows, codes) for rows in levels]
+        self.direct = Direct.build(levels, x0, self._works, tol)
+        if self.direct is not None:
+            self.x, self.structure = self.direct.x, self.direct
+        else:
+            self._by_levels()
+
+    def _by_levels(self) -> None:
+        """The candidate level by level, from a kept :class:`Structure` when one matches."""
+        levels, works, tol, cache = self.levels, self._works, self.tol, self._cache
         structure = key = None
         if cache is not None:
             key = tuple((rows.M.shape, fingerprint(rows.M), fingerprint(rows.w),
@@ -296,14 +309,11 @@ class Candidate:
         self.structure = structure
         self.factors = structure.factors
         self.offsets, self.m_work, self.ME = structure.offsets, structure.m_work, structure.ME
-        n = x0.size
-        x = np.array(x0, dtype=float)
+        x = np.array(self._x0, dtype=float)
         for rows, f in zip(levels, self.factors):
             if f is None:
                 continue
-            E = f.E
-            b = np.where(f.side == UPPER, rows.hi[E], rows.lo[E])
-            resid = b - f.ME @ x
+            resid = targets(rows, f.E, f.side) - f.ME @ x
             if f.simple:
                 x[f.cols] += resid / f.gains
             elif f.P is None or f.P.shape[0]:
@@ -337,25 +347,23 @@ class Candidate:
             nu[self.offsets[j]:self.offsets[j] + f.E.size] = part
 
     def _classify(self, values, viols) -> None:
-        """Masks over the stacked working rows: ``free`` for pinned rows (equalities, rows
-        violated beyond ``tol.pin``), ``at_lo``/``at_hi`` for retained rows at the bound
-        they were guessed at, ``inside`` for the other retained rows."""
-        tol, idx, side = self.tol, self.structure.work_index, self.structure.work_side
+        """The masks of :func:`.kkt_start.classify` over the stacked working rows."""
+        idx = self.structure.work_index
         r, v = np.concatenate(values)[idx], np.concatenate(viols)[idx]
         lo = np.concatenate([rows.lo for rows in self.levels])[idx]
         hi = np.concatenate([rows.hi for rows in self.levels])[idx]
-        free = (side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
-        # (r - lo and hi - r are +inf, never NaN, at an infinite bound: a row held at a bound
-        # has that bound finite, the side masks keep those)
-        at_lo = ~free & (side == LOWER) & (r - lo <= tol.rounding * (1.0 + np.abs(lo)))
-        at_hi = ~free & (side == UPPER) & (hi - r <= tol.rounding * (1.0 + np.abs(hi)))
-        self.free, self.at_lo, self.at_hi = free, at_lo, at_hi
-        self.inside = (~free & ~at_lo & ~at_hi).astype(float)
-        self.wrong_sign = at_lo.astype(float) - at_hi  # nu * this > 0: the wrong sign
+        self.free, self.at_lo, self.at_hi, self.inside, self.wrong_sign = \
+            classify(r, v, lo, hi, self.structure.work_side, self.tol)
 
     def certify(self) -> tuple[int, list[np.ndarray]]:
         """``(k, values)``: the number of leading levels that are certified optimal at the
         candidate, and each level's row values ``M x``."""
+        if self.direct is not None:
+            values = self.direct.certify()
+            if values is not None:
+                return len(self.levels), values
+            self.direct = None  # not certified: level by level
+            self._by_levels()
         x = self.x
         values = [rows.M @ x for rows in self.levels]
         viols = [violation(r, rows.lo, rows.hi) for r, rows in zip(values, self.levels)]
@@ -366,11 +374,9 @@ class Candidate:
             if not v.any():
                 continue  # every row holds: the level's optimum (zero) is attained
             grad = rows.M.T @ (2.0 * rows.w * v)
-            absM = self.structure.abs_M(k)
-            mags = absM.T @ (2.0 * rows.w * (absM @ abs_x + np.abs(values[k] - v)))
             # the grad + M_E' nu = 0 test (the polish's): rounding scaled by the gradient's
             # terms (|H| |y| + |g| of the level QP) and sqrt(n), not by the multipliers
-            stat_tol = self.tol.rounding * (1.0 + float(mags.max(initial=0.0))) * np.sqrt(max(x.size, 1))
+            stat_tol = stationarity_tolerance(rows.M, rows.w, v, values[k], abs_x, self.tol, self.structure.abs_M(k))
             p = self.offsets[k]
             nu = np.zeros(p)
             g = grad.copy()
@@ -386,15 +392,9 @@ class Candidate:
         return len(self.levels), values
 
     def _signs_hold(self, nu: np.ndarray, p: int) -> bool:
-        """Multipliers ``nu`` of the first ``p`` working rows: any for pinned rows, of the
-        right sign at the bound a retained row touches (``<= 0`` at a lower bound, ``>= 0``
-        at an upper one, as in the polish), zero strictly inside; to ``tol.rounding (1 +
-        max |nu|)``."""
-        if p == 0:
-            return True
-        a = np.abs(nu)
-        dual_tol = self.tol.rounding * (1.0 + float(a.max()))
-        return float((nu * self.wrong_sign[:p]).max()) <= dual_tol and float((a * self.inside[:p]).max()) <= dual_tol
+        """:func:`.kkt_start.signs_hold` for the multipliers ``nu`` of the first ``p``
+        working rows."""
+        return signs_hold(nu, self.wrong_sign[:p], self.inside[:p], self.tol)
 
     def _null_block(self, j: int) -> np.ndarray:
         """Multipliers that change nothing, one per column (over the stacked working rows),

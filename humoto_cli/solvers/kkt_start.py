@@ -1,0 +1,229 @@
+"""A hot-start candidate in one KKT solve, when the guessed active set allows it.
+
+The lexicographic answer of a guessed active set (:mod:`.hot_start`) is found level by level
+through null spaces.  When the guess has this shape, it is the answer of one
+equality-constrained least-squares problem instead:
+
+* the leading levels' working rows are simple (one non-zero each, on distinct columns): they
+  fix those columns, ``x_c = b / g``;
+* the working rows of the other levels above the last (``A x = b_A``, over the free columns
+  ``F``) are fewer than ``|F|``;
+* the last level's working rows ``B`` (weights ``W``, targets ``b``) have
+  ``H = B_F' W B_F`` positive definite (Cholesky pivots above :data:`FULL_RANK` times the
+  largest, as :class:`.hot_start.Structure` tests its normal equations).
+
+Then, when ``A_F`` has full row rank, the levels above the last hold their working rows
+exactly and the last one is the unique minimiser of ``|W^1/2 (B x - b)|^2`` over them:
+``[H A_F'; A_F 0] [dz; mu] = [B_F' W r; b_A - A x]`` (``r = b - B x``, ``x_F += dz``), one LU
+solve with no kept factorisation, whatever changed in the matrices since the last step.  That
+is the point the level-by-level construction gives (the same unique optimum, to rounding).
+Rank is not assumed: the certificate decides.
+
+The certificate (:meth:`Direct.certify`) is that of :class:`.hot_start.Candidate` with other
+multipliers: a level above the last passes with zero multipliers (its gradient within the
+stationarity tolerance: its working rows hold), the last one with ``2 mu`` for ``A`` and, for
+the fixed columns, what the gradient leaves there; the signs of retained rows at a bound as
+there.  A candidate it does not certify is left to the level-by-level construction.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..core.task import violation
+from .level_qp import LevelRows
+from .qp import LOWER, UPPER
+from .tolerances import Tolerances, row_weights, within_ratio
+
+#: Normal equations count as full rank when their Cholesky pivots stay above this (relative
+#: to the largest, or to the largest weighted row norm); QR and SVD take over below.
+FULL_RANK = 1e-6
+
+
+def targets(rows: LevelRows, E: np.ndarray, side: np.ndarray) -> np.ndarray:
+    """The values working rows ``E`` are held at: their upper bound where ``side`` is
+    :data:`UPPER`, else their lower one (equality rows: ``lo == hi``; all the rows: ``lo``
+    itself, not a copy)."""
+    if not side.any():
+        return rows.lo if E.size == rows.lo.size else rows.lo[E]
+    return np.where(side == UPPER, rows.hi[E], rows.lo[E])
+
+
+def held_rows(rows: LevelRows, E: np.ndarray) -> np.ndarray:
+    """``M[E]`` (``M`` itself, not a copy, when ``E`` is every row: :func:`.hot_start.working_rows`
+    gives them in order)."""
+    return rows.M if E.size == rows.M.shape[0] else rows.M[E]
+
+
+def classify(r: np.ndarray, v: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: np.ndarray, tol: Tolerances):
+    """Masks over working rows with values ``r``, violations ``v``, bounds ``lo``/``hi`` and
+    the ``side`` they are held at: ``free`` for pinned rows (equalities, rows violated beyond
+    ``tol.pin``), ``at_lo``/``at_hi`` for retained rows at the bound they were guessed at;
+    with ``inside`` (the other retained rows, as floats) and ``wrong_sign`` (``nu *
+    wrong_sign > 0``: the wrong sign)."""
+    free = (side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
+    # (r - lo and hi - r are +inf, never NaN, at an infinite bound: a row held at a bound
+    # has that bound finite, the side masks keep those)
+    at_lo = ~free & (side == LOWER) & (r - lo <= tol.rounding * (1.0 + np.abs(lo)))
+    at_hi = ~free & (side == UPPER) & (hi - r <= tol.rounding * (1.0 + np.abs(hi)))
+    inside = (~free & ~at_lo & ~at_hi).astype(float)
+    return free, at_lo, at_hi, inside, at_lo.astype(float) - at_hi
+
+
+def signs_hold(nu: np.ndarray, wrong_sign: np.ndarray, inside: np.ndarray, tol: Tolerances) -> bool:
+    """Multipliers ``nu`` of working rows: any for pinned rows, of the right sign at the
+    bound a retained row touches (``<= 0`` at a lower bound, ``>= 0`` at an upper one, as in
+    the polish), zero strictly inside; to ``tol.rounding (1 + max |nu|)``."""
+    if nu.size == 0:
+        return True
+    a = np.abs(nu)
+    dual_tol = tol.rounding * (1.0 + float(a.max()))
+    return float((nu * wrong_sign).max()) <= dual_tol and float((a * inside).max()) <= dual_tol
+
+
+def stationarity_tolerance(M: np.ndarray, w: np.ndarray, v: np.ndarray, r: np.ndarray, abs_x: np.ndarray,
+                           tol: Tolerances, absM: np.ndarray | None = None) -> float:
+    """What the gradient ``M' 2 w v`` of a level (rows ``M``, values ``r``, violations ``v``)
+    plus multiplier terms may leave: ``tol.rounding`` scaled by the magnitude of its terms
+    (``|H| |y| + |g|`` of the level QP) and ``sqrt(n)`` (the polish's test)."""
+    if absM is None:
+        absM = np.abs(M)
+    mags = absM.T @ (2.0 * w * (absM @ abs_x + np.abs(r - v)))
+    return tol.rounding * (1.0 + float(mags.max(initial=0.0))) * np.sqrt(max(abs_x.size, 1))
+
+
+def _within(residual: float, floor: float, rows: LevelRows, v, r, abs_x, tol: Tolerances) -> bool:
+    """Whether a stationarity ``residual`` of level ``rows`` is within
+    :func:`stationarity_tolerance` (which is at least ``floor``: below it, not computed)."""
+    return residual <= floor or residual <= stationarity_tolerance(rows.M, rows.w, v, r, abs_x, tol)
+
+
+class Direct:
+    """The candidate of one KKT solve (see the module docstring): ``x``, or ``None`` from
+    :meth:`build` when the guess does not have the shape."""
+
+    __slots__ = ("levels", "tol", "x", "held", "fixed", "MA", "nuA", "last_weights")
+
+    @classmethod
+    def build(cls, levels: list[LevelRows], x0: np.ndarray, works: list, tol: Tolerances) -> Direct | None:
+        n = x0.size
+        # fixed columns and the rows of A: fewer than the free columns when fewer than n in all
+        if len(levels) < 2 or works[-1] is None or sum(w[0].size for w in works[:-1] if w is not None) >= n:
+            return None
+        x = np.array(x0, dtype=float)
+        free = np.ones(n, dtype=bool)
+        fixed = []  # (cols, gains) of the leading simple levels
+        held, general, bA = [], [], []  # held: (level, E, side) of every working row above the last
+        for j in range(len(levels) - 1):
+            work = works[j]
+            if work is None:
+                continue
+            E, side = work
+            rows = levels[j]
+            ME, b = held_rows(rows, E), targets(rows, E, side)
+            held.append((j, E, side))
+            if not general:
+                nz = ME != 0
+                if (np.count_nonzero(nz, axis=1) == 1).all():
+                    pos = np.argmax(nz, axis=1)
+                    if free[pos].all() and len(set(pos.tolist())) == pos.size:
+                        gains = ME.sum(axis=1)  # (the one non-zero of each row, exactly)
+                        x[pos] = b / gains
+                        free[pos] = False
+                        fixed.append((pos, gains))
+                        continue
+            general.append(ME)
+            bA.append(b)
+        F = np.flatnonzero(free)
+        d = F.size
+        MA = np.vstack(general) if len(general) > 1 else (general[0] if general else None)
+        mA = 0 if MA is None else MA.shape[0]
+        if d == 0 or mA >= d:
+            return None
+        last = levels[-1]
+        E, side = works[-1]
+        ME, w = held_rows(last, E), (last.w if E.size == last.w.size else last.w[E])
+        B = ME[:, F]
+        H = (B.T * w) @ B
+        weights = row_weights(ME, w)
+        scale = max(1.0, float(np.sqrt(weights.max(initial=0.0))))
+        try:
+            L = np.linalg.cholesky(H)
+        except np.linalg.LinAlgError:
+            return None
+        pivots = np.diagonal(L)
+        if not pivots.min() > FULL_RANK * max(scale, float(pivots.max())):
+            return None
+        g = B.T @ (w * (targets(last, E, side) - ME @ x))
+        self = cls()
+        if MA is None:
+            x[F] += np.linalg.solve(H, g)
+            self.nuA = np.zeros(0)
+        else:
+            K = np.zeros((d + mA, d + mA))
+            K[:d, :d] = H
+            A = MA[:, F]
+            K[:d, d:] = A.T
+            K[d:, :d] = A
+            rhs = np.concatenate([g, (np.concatenate(bA) if len(bA) > 1 else bA[0]) - MA @ x])
+            try:
+                sol = np.linalg.solve(K, rhs)
+            except np.linalg.LinAlgError:
+                return None
+            if not np.isfinite(sol).all():
+                return None
+            x[F] += sol[:d]
+            self.nuA = 2.0 * sol[d:]  # the multipliers of the certificate's gradient M' 2 w v
+        self.levels, self.tol, self.x, self.held, self.fixed, self.MA = levels, tol, x, held, fixed, MA
+        self.last_weights = weights if E.size == last.w.size else None  # every row of the last level's
+        return self
+
+    def weights_ok(self, ratio: float) -> bool:
+        """Whether every level's effective row weights ``w |M_i|^2`` span at most ``ratio``."""
+        last = self.last_weights
+        return all(within_ratio(row_weights(rows.M, rows.w) if k < len(self.levels) - 1 or last is None else last, ratio)
+                   for k, rows in enumerate(self.levels))
+
+    def certify(self) -> list[np.ndarray] | None:
+        """Each level's row values ``M x`` when every level is certified optimal at ``x``,
+        else ``None``."""
+        x, tol, levels = self.x, self.tol, self.levels
+        values = [rows.M @ x for rows in levels]
+        viols = [violation(r, rows.lo, rows.hi) for r, rows in zip(values, levels)]
+        abs_x = np.abs(x)
+        floor = tol.rounding * math.sqrt(max(x.size, 1))  # the least stationarity tolerance
+        last = len(levels) - 1
+        for k, rows in enumerate(levels):
+            v = viols[k]
+            if not v.any():
+                continue  # every row holds: the level's optimum (zero) is attained
+            grad = rows.M.T @ (2.0 * rows.w * v)
+            if k < last:
+                # zero multipliers: the working rows hold, the gradient is rounding
+                if not _within(float(np.abs(grad).max()), floor, rows, v, values[k], abs_x, tol):
+                    return None
+                continue
+            G = grad if self.MA is None else grad + self.MA.T @ self.nuA
+            nu = []
+            for cols, gains in self.fixed:
+                nu.append(-G[cols] / gains)
+                G[cols] = 0.0
+            if not _within(float(np.abs(G).max()), floor, rows, v, values[k], abs_x, tol):
+                return None
+            nu.append(self.nuA)
+            if not self._signs_hold(np.concatenate(nu), values, viols):
+                return None
+        return values
+
+    def _signs_hold(self, nu: np.ndarray, values, viols) -> bool:
+        """:func:`signs_hold` over the working rows above the last (the fixed columns' rows
+        first, then ``A``'s, as ``nu``)."""
+        levels, sides = self.levels, [side for _, _, side in self.held]
+        if not any(side.any() for side in sides):
+            return True  # equality rows only: any multipliers
+        parts = [(values[j][E], viols[j][E], levels[j].lo[E], levels[j].hi[E], side) for j, E, side in self.held]
+        r, v, lo, hi, side = (np.concatenate(p) for p in zip(*parts))
+        _, _, _, inside, wrong_sign = classify(r, v, lo, hi, side, self.tol)
+        return signs_hold(nu, wrong_sign, inside, self.tol)

@@ -1,0 +1,130 @@
+"""The hot-start candidate in one KKT solve (humoto_cli/solvers/kkt_start.py) against
+independent truth: the closed form of the equality-constrained least squares it stands for
+(an SVD null space, numpy's lstsq), the level-by-level candidate, and the general path
+(every level by its own QP); and the cases where it must step aside."""
+
+import numpy as np
+import pytest
+
+from humoto_cli import Hierarchy, Task
+from humoto_cli.core.hierarchy import Status
+from humoto_cli.solvers import DEFAULT_TOLERANCES, Solver
+from humoto_cli.solvers.hot_start import Candidate
+from humoto_cli.solvers.kkt_start import Direct
+from humoto_cli.solvers.lexicographic import Workspace, _all_rows
+from humoto_cli.solvers.level_qp import guess_codes
+
+
+def general(h: Hierarchy):
+    s = Solver("lexicographic", "daqp")
+    s.workspace = Workspace(shortcuts=False)
+    return s.solve(h)
+
+
+def terminal_like(seed: int, n: int = 24, m_mid: int = 2, m_last: int = 60, lo: float = -0.3, hi: float = 0.3,
+                  mid_targets=None) -> Hierarchy:
+    """WPG v.04's Hierarchy03 shape: bounds (some end active), a few equality rows (the
+    terminal constraint), then least squares with more rows than variables."""
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((m_mid, n))
+    c = rng.standard_normal(m_mid) if mid_targets is None else mid_targets
+    B = rng.standard_normal((m_last, n))
+    b = 3.0 * rng.standard_normal(m_last)
+    half = m_last // 2  # two tasks of other weights
+    return Hierarchy.build({"x": n}, [[Task.bounds("box", n, range(n), lo, hi)], [Task.equality("terminal", A, c)],
+                                      [(Task.equality("track", B[:half], b[:half]), 1.0),
+                                       (Task.equality("smooth", B[half:], b[half:]), 0.05)]])
+
+
+def candidate(h: Hierarchy, x0, active) -> Candidate:
+    return Candidate(_all_rows(h), np.asarray(x0, dtype=float), guess_codes(h, active), DEFAULT_TOLERANCES, {})
+
+
+def closed_form(h: Hierarchy, fixed: dict[int, float]) -> np.ndarray:
+    """``min |B x - b|`` subject to ``A x = c`` and the ``fixed`` variables, by an SVD null
+    space of ``A`` over the free variables and lstsq."""
+    (M2, c, _, _), (M3, b, _, w3) = h.levels[1].stacked, h.levels[2].stacked
+    n = h.n
+    x = np.zeros(n)
+    cols = np.array(sorted(fixed), dtype=int)
+    x[cols] = [fixed[j] for j in cols]
+    free = np.setdiff1d(np.arange(n), cols)
+    A, B = M2[:, free], M3[:, free] * np.sqrt(w3)[:, None]
+    c, b = c - M2 @ x, (b - M3 @ x) * np.sqrt(w3)
+    x_p = np.linalg.lstsq(A, c, rcond=None)[0]
+    _, s, Vt = np.linalg.svd(A)
+    N = Vt[np.sum(s > 1e-12 * s[0]):].T
+    z = np.linalg.lstsq(B @ N, b - B @ x_p, rcond=None)[0]
+    x[free] = x_p + N @ z
+    return x
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_kkt_candidate_is_the_closed_form_and_the_general_path(seed):
+    h = terminal_like(seed)
+    cold = general(h)
+    assert cold.status == Status.OPTIMAL
+    active = cold.active_set["box"]
+    fixed = {j: (-0.3 if a.value == "lower" else 0.3) for j, a in enumerate(active) if a.value != "inactive"}
+    assert fixed, "some bounds are active (else the test shows less)"
+    cand = candidate(h, np.zeros(h.n), cold.active_set)
+    assert cand.direct is not None  # the one-solve shape
+    k, _ = cand.certify()
+    assert k == 3 and cand.direct is not None  # certified by the one solve itself
+    np.testing.assert_allclose(cand.x, closed_form(h, fixed), atol=1e-10)
+    np.testing.assert_allclose(cand.x, cold.chi, atol=1e-9)
+    levelwise = candidate(h, np.zeros(h.n), cold.active_set)
+    levelwise.direct = None
+    levelwise._by_levels()
+    assert levelwise.certify()[0] == 3
+    np.testing.assert_allclose(cand.x, levelwise.x, atol=1e-12)
+    hot = Solver().solve(h, guess=cold.chi, active_set_guess=cold.active_set)
+    assert hot.status == Status.OPTIMAL and hot.iterations == 0
+    np.testing.assert_allclose(hot.chi, cold.chi, atol=1e-9)
+
+
+def test_a_last_level_of_too_few_rows_is_solved_level_by_level():
+    """Fewer least-squares rows than free variables: the last level does not fix the answer
+    (its least-norm step does), the one solve steps aside."""
+    h = terminal_like(1, m_last=10, lo=-10.0, hi=10.0)
+    cold = general(h)
+    cand = candidate(h, np.zeros(h.n), cold.active_set)
+    assert cand.direct is None
+    hot = Solver().solve(h, guess=cold.chi, active_set_guess=cold.active_set)
+    assert hot.status == Status.OPTIMAL
+    np.testing.assert_allclose(hot.chi, cold.chi, atol=1e-9)
+
+
+def test_conflicting_rows_above_the_last_fall_back_to_the_levels():
+    """Two equal rows with other targets: they cannot both hold, the KKT matrix is singular;
+    the answer is the level-by-level one (the rows' least-squares compromise)."""
+    rng = np.random.default_rng(4)
+    n = 12
+    a = rng.standard_normal(n)
+    B = rng.standard_normal((30, n))
+    h = Hierarchy.build({"x": n}, [[Task.bounds("box", n, range(n), -10, 10)],
+                                   [Task.equality("twice", np.vstack([a, a]), np.array([1.0, 2.0]))],
+                                   [Task.equality("track", B, rng.standard_normal(30))]])
+    cold = general(h)
+    assert cold.status == Status.OPTIMAL
+    cand = candidate(h, np.zeros(n), cold.active_set)
+    k, _ = cand.certify()
+    assert cand.direct is None  # built, not certified, or not built: level by level
+    hot = Solver().solve(h, guess=cold.chi, active_set_guess=cold.active_set)
+    assert hot.status == Status.OPTIMAL
+    np.testing.assert_allclose(a @ hot.chi, 1.5, atol=1e-9)
+    np.testing.assert_allclose(hot.chi, cold.chi, atol=1e-8)
+
+
+def test_a_wrong_guess_is_not_certified_by_the_one_solve():
+    """Every bound guessed at its upper side: the one solve's point breaks the bounds' signs
+    or rows; the solve goes on and ends at the general path's answer."""
+    h = terminal_like(2)
+    cold = general(h)
+    wrong = {"box": ["upper"] * h.n}
+    assert Direct.build(_all_rows(h), np.zeros(h.n), [None] * 3, DEFAULT_TOLERANCES) is None  # nothing held at the last level
+    cand = candidate(h, np.zeros(h.n), wrong)
+    assert cand.certify()[0] < 3
+    hot = Solver().solve(h, guess=cold.chi, active_set_guess=wrong)
+    assert hot.status == Status.OPTIMAL
+    np.testing.assert_allclose(hot.chi, cold.chi, atol=1e-9)
