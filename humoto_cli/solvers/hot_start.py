@@ -254,13 +254,29 @@ class Structure:
         return Znew, Znew.shape[1]
 
 
+_EVERY_ROW: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def every_row(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(E, side)`` of a level whose ``m`` rows are all equalities (shared read-only
+    arrays, one pair per size: a few sizes in a run)."""
+    pair = _EVERY_ROW.get(m)
+    if pair is None:
+        if len(_EVERY_ROW) >= 64:
+            _EVERY_ROW.clear()
+        E, side = np.arange(m), np.zeros(m, dtype=np.int8)
+        E.flags.writeable = side.flags.writeable = False
+        pair = _EVERY_ROW[m] = (E, side)
+    return pair
+
+
 def working_rows(rows: LevelRows, codes: np.ndarray):
     """``(E, side)``: the rows of a level held as equalities for an active-set guess
     (equality rows, side 0, and inequality rows guessed at a finite bound), or ``None``."""
     lo, hi = rows.lo, rows.hi
     eq = lo == hi
     if eq.all():
-        return np.arange(lo.size), np.zeros(lo.size, dtype=np.int8)
+        return every_row(lo.size)
     c = codes[rows.origins] if codes.size else np.zeros(lo.size, dtype=np.int8)
     at_lo = (c == LOWER) & ~eq & np.isfinite(lo)
     at_hi = (c == UPPER) & ~eq & np.isfinite(hi) & ~at_lo

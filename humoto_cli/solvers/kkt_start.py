@@ -104,7 +104,7 @@ class Direct:
     """The candidate of one KKT solve (see the module docstring): ``x``, or ``None`` from
     :meth:`build` when the guess does not have the shape."""
 
-    __slots__ = ("levels", "tol", "x", "held", "fixed", "MA", "nuA", "last_weights")
+    __slots__ = ("levels", "tol", "x", "held", "fixed", "MA", "nuA", "last_weights", "equalities")
 
     @classmethod
     def build(cls, levels: list[LevelRows], x0: np.ndarray, works: list, tol: Tolerances) -> Direct | None:
@@ -178,6 +178,8 @@ class Direct:
             self.nuA = 2.0 * sol[d:]  # the multipliers of the certificate's gradient M' 2 w v
         self.levels, self.tol, self.x, self.held, self.fixed, self.MA = levels, tol, x, held, fixed, MA
         self.last_weights = weights if E.size == last.w.size else None  # every row of the last level's
+        # the levels of equality rows only (every row held, at no bound side): v = r - lo
+        self.equalities = [w is not None and w[0].size == rows.lo.size and not w[1].any() for w, rows in zip(works, levels)]
         return self
 
     def weights_ok(self, ratio: float) -> bool:
@@ -191,7 +193,8 @@ class Direct:
         else ``None``."""
         x, tol, levels = self.x, self.tol, self.levels
         values = [rows.M @ x for rows in levels]
-        viols = [violation(r, rows.lo, rows.hi) for r, rows in zip(values, levels)]
+        equalities = self.equalities
+        viols = [r - rows.lo if eq else violation(r, rows.lo, rows.hi) for r, rows, eq in zip(values, levels, equalities)]
         abs_x = np.abs(x)
         floor = tol.rounding * math.sqrt(max(x.size, 1))  # the least stationarity tolerance
         last = len(levels) - 1
@@ -219,11 +222,15 @@ class Direct:
 
     def _signs_hold(self, nu: np.ndarray, values, viols) -> bool:
         """:func:`signs_hold` over the working rows above the last (the fixed columns' rows
-        first, then ``A``'s, as ``nu``)."""
-        levels, sides = self.levels, [side for _, _, side in self.held]
-        if not any(side.any() for side in sides):
-            return True  # equality rows only: any multipliers
-        parts = [(values[j][E], viols[j][E], levels[j].lo[E], levels[j].hi[E], side) for j, E, side in self.held]
-        r, v, lo, hi, side = (np.concatenate(p) for p in zip(*parts))
+        first, then ``A``'s, as ``nu``), for the levels that hold rows at a bound (the
+        multipliers of equality rows are free)."""
+        levels, parts, at = self.levels, [], 0
+        for j, E, side in self.held:
+            if side.any():
+                parts.append((values[j][E], viols[j][E], levels[j].lo[E], levels[j].hi[E], side, nu[at:at + E.size]))
+            at += E.size
+        if not parts:
+            return True
+        r, v, lo, hi, side, nu = (np.concatenate(p) if len(parts) > 1 else p[0] for p in zip(*parts))
         _, _, _, inside, wrong_sign = classify(r, v, lo, hi, side, self.tol)
         return signs_hold(nu, wrong_sign, inside, self.tol)

@@ -125,5 +125,10 @@ def row_weights(M: np.ndarray, w: np.ndarray) -> np.ndarray:
 def within_ratio(weights: np.ndarray, ratio: float) -> bool:
     """Whether the positive ``weights`` span at most ``ratio`` (see
     :attr:`Tolerances.weight_ratio`)."""
+    if not weights.size:
+        return True
+    low = weights.min()
+    if low > 0:  # (the common case: no zero rows, no mask)
+        return bool(weights.max() <= ratio * low)
     positive = weights[weights > 0]
     return bool(not positive.size or positive.max() <= ratio * positive.min())
