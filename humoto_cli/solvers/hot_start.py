@@ -326,10 +326,13 @@ class Candidate:
         self.factors = structure.factors
         self.offsets, self.m_work, self.ME = structure.offsets, structure.m_work, structure.ME
         x = np.array(self._x0, dtype=float)
+        held = []  # the targets of the stacked working rows
         for rows, f in zip(levels, self.factors):
             if f is None:
                 continue
-            resid = targets(rows, f.E, f.side) - f.ME @ x
+            b = targets(rows, f.E, f.side)
+            held.append(b)
+            resid = b - f.ME @ x
             if f.simple:
                 x[f.cols] += resid / f.gains
             elif f.P is None or f.P.shape[0]:
@@ -342,6 +345,7 @@ class Candidate:
                 else:
                     x += Z @ z
         self.x = x
+        self.b_work = np.concatenate(held) if held else np.zeros(0)
 
     # -- the certificate ------------------------------------------------------------------
     def _back_substitute(self, G: np.ndarray, below: int, nu: np.ndarray) -> None:
@@ -366,10 +370,8 @@ class Candidate:
         """The masks of :func:`.kkt_start.classify` over the stacked working rows."""
         idx = self.structure.work_index
         r, v = np.concatenate(values)[idx], np.concatenate(viols)[idx]
-        lo = np.concatenate([rows.lo for rows in self.levels])[idx]
-        hi = np.concatenate([rows.hi for rows in self.levels])[idx]
         self.free, self.at_lo, self.at_hi, self.inside, self.wrong_sign = \
-            classify(r, v, lo, hi, self.structure.work_side, self.tol)
+            classify(r, v, self.b_work, self.structure.work_side, self.tol)
 
     def certify(self) -> tuple[int, list[np.ndarray]]:
         """``(k, values)``: the number of leading levels that are certified optimal at the

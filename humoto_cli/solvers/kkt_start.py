@@ -57,29 +57,32 @@ def held_rows(rows: LevelRows, E: np.ndarray) -> np.ndarray:
     return rows.M if E.size == rows.M.shape[0] else rows.M[E]
 
 
-def classify(r: np.ndarray, v: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: np.ndarray, tol: Tolerances):
-    """Masks over working rows with values ``r``, violations ``v``, bounds ``lo``/``hi`` and
-    the ``side`` they are held at: ``free`` for pinned rows (equalities, rows violated beyond
-    ``tol.pin``), ``at_lo``/``at_hi`` for retained rows at the bound they were guessed at;
+def classify(r: np.ndarray, v: np.ndarray, b: np.ndarray, side: np.ndarray, tol: Tolerances):
+    """Masks over working rows with values ``r``, violations ``v``, held at ``b`` (the
+    bound of their ``side``, :func:`targets`): ``free`` for pinned rows (equalities, rows
+    violated beyond ``tol.pin``), ``at_lo``/``at_hi`` for retained rows at the bound they
+    were guessed at (``r - lo``, or ``hi - r``, at most ``tol.rounding (1 + |bound|)``);
     with ``inside`` (the other retained rows, as floats) and ``wrong_sign`` (``nu *
     wrong_sign > 0``: the wrong sign)."""
     free = (side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
-    # (r - lo and hi - r are +inf, never NaN, at an infinite bound: a row held at a bound
-    # has that bound finite, the side masks keep those)
-    at_lo = ~free & (side == LOWER) & (r - lo <= tol.rounding * (1.0 + np.abs(lo)))
-    at_hi = ~free & (side == UPPER) & (hi - r <= tol.rounding * (1.0 + np.abs(hi)))
-    inside = (~free & ~at_lo & ~at_hi).astype(float)
+    up = side == UPPER
+    d = r - b  # (finite: a row held at a bound has that bound finite)
+    at = (np.where(up, -d, d) <= tol.rounding * (1.0 + np.abs(b))) & ~free
+    at_lo, at_hi = at & ~up, at & up  # (at excludes the free rows, those of side 0 among them)
+    inside = (~free & ~at).astype(float)
     return free, at_lo, at_hi, inside, at_lo.astype(float) - at_hi
 
 
-def signs_hold(nu: np.ndarray, wrong_sign: np.ndarray, inside: np.ndarray, tol: Tolerances) -> bool:
+def signs_hold(nu: np.ndarray, wrong_sign: np.ndarray, inside: np.ndarray, tol: Tolerances,
+               largest: float | None = None) -> bool:
     """Multipliers ``nu`` of working rows: any for pinned rows, of the right sign at the
     bound a retained row touches (``<= 0`` at a lower bound, ``>= 0`` at an upper one, as in
-    the polish), zero strictly inside; to ``tol.rounding (1 + max |nu|)``."""
+    the polish), zero strictly inside; to ``tol.rounding (1 + max |nu|)`` (``largest``: that
+    maximum when ``nu`` is part of the multipliers)."""
     if nu.size == 0:
         return True
     a = np.abs(nu)
-    dual_tol = tol.rounding * (1.0 + float(a.max()))
+    dual_tol = tol.rounding * (1.0 + (float(a.max()) if largest is None else largest))
     return float((nu * wrong_sign).max()) <= dual_tol and float((a * inside).max()) <= dual_tol
 
 
@@ -115,7 +118,7 @@ class Direct:
         x = np.array(x0, dtype=float)
         free = np.ones(n, dtype=bool)
         fixed = []  # (cols, gains) of the leading simple levels
-        held, general, bA = [], [], []  # held: (level, E, side) of every working row above the last
+        held, general, bA = [], [], []  # held: (level, E, side, targets) of every working row above the last
         for j in range(len(levels) - 1):
             work = works[j]
             if work is None:
@@ -123,7 +126,7 @@ class Direct:
             E, side = work
             rows = levels[j]
             ME, b = held_rows(rows, E), targets(rows, E, side)
-            held.append((j, E, side))
+            held.append((j, E, side, b))
             if not general:
                 nz = ME != 0
                 if (np.count_nonzero(nz, axis=1) == 1).all():
@@ -224,13 +227,13 @@ class Direct:
         """:func:`signs_hold` over the working rows above the last (the fixed columns' rows
         first, then ``A``'s, as ``nu``), for the levels that hold rows at a bound (the
         multipliers of equality rows are free)."""
-        levels, parts, at = self.levels, [], 0
-        for j, E, side in self.held:
+        parts, at = [], 0
+        for j, E, side, b in self.held:
             if side.any():
-                parts.append((values[j][E], viols[j][E], levels[j].lo[E], levels[j].hi[E], side, nu[at:at + E.size]))
+                parts.append((values[j][E], viols[j][E], b, side, nu[at:at + E.size]))
             at += E.size
         if not parts:
             return True
-        r, v, lo, hi, side, nu = (np.concatenate(p) if len(parts) > 1 else p[0] for p in zip(*parts))
-        _, _, _, inside, wrong_sign = classify(r, v, lo, hi, side, self.tol)
-        return signs_hold(nu, wrong_sign, inside, self.tol)
+        r, v, b, side, part = (np.concatenate(p) if len(parts) > 1 else p[0] for p in zip(*parts))
+        _, _, _, inside, wrong_sign = classify(r, v, b, side, self.tol)
+        return signs_hold(part, wrong_sign, inside, self.tol, float(np.abs(nu).max()))
