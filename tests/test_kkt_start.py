@@ -128,3 +128,43 @@ def test_a_wrong_guess_is_not_certified_by_the_one_solve():
     hot = Solver().solve(h, guess=cold.chi, active_set_guess=wrong)
     assert hot.status == Status.OPTIMAL
     np.testing.assert_allclose(hot.chi, cold.chi, atol=1e-9)
+
+
+def test_a_bound_guessed_at_its_other_side_is_final_for_the_one_solve():
+    """One active bound guessed at its other side: the one solve's multipliers show it at the
+    last level (the answer and its multipliers are unique: the level-by-level certificate
+    stops there too), and the solve goes on to the general path's answer."""
+    h = terminal_like(3)
+    cold = general(h)
+    guess = {"box": list(cold.active_set["box"]), "terminal": cold.active_set["terminal"], "track": cold.active_set["track"],
+             "smooth": cold.active_set["smooth"]}
+    j = next(i for i, a in enumerate(guess["box"]) if a.value != "inactive")
+    guess["box"][j] = "upper" if guess["box"][j].value == "lower" else "lower"
+    cand = candidate(h, np.zeros(h.n), guess)
+    assert cand.direct is not None
+    k, _ = cand.certify()
+    assert cand.direct is not None and k < 3  # final: not handed to the level-by-level construction
+    levelwise = candidate(h, np.zeros(h.n), guess)
+    levelwise.direct = None
+    levelwise._by_levels()
+    assert levelwise.certify()[0] == k
+    hot = Solver().solve(h, guess=cold.chi, active_set_guess=guess)
+    assert hot.status == Status.OPTIMAL
+    np.testing.assert_allclose(hot.chi, cold.chi, atol=1e-9)
+
+
+def test_matrices_that_repeat_keep_the_level_by_level_factorisations():
+    """A time-invariant MPC (the same matrices, new targets): the first solve takes the one KKT
+    solve, the next ones the kept factorisations (their re-solve costs less), every answer
+    the general path's."""
+    solver = Solver()
+    previous = None
+    for shift in (0.0, 0.01, 0.02, 0.03):
+        h = terminal_like(5, mid_targets=np.array([0.2 + shift, -0.1]))
+        truth = general(h)
+        kw = {} if previous is None else dict(guess=previous.chi, active_set_guess=previous.active_set)
+        hot = solver.solve(h, **kw)
+        assert hot.status == Status.OPTIMAL
+        np.testing.assert_allclose(hot.chi, truth.chi, atol=1e-9)
+        previous = hot
+    assert any(not isinstance(k, str) for k in solver.workspace.structures)  # a kept Structure

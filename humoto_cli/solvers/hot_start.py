@@ -48,6 +48,9 @@ from .tolerances import Tolerances, row_weights, within_ratio
 #: recent structures kept for reuse (:class:`Candidate`'s ``cache``)
 STRUCTURES_KEPT = 16
 
+#: where a :class:`Candidate`'s ``cache`` keeps the fingerprints of the last solve's matrices
+LAST_MATRICES = "last matrices"
+
 
 class _Factor:
     """What level ``j`` of the candidate left for the multipliers of the levels below: its
@@ -289,29 +292,57 @@ def working_rows(rows: LevelRows, codes: np.ndarray):
 
 class Candidate:
     """The candidate answer of an active-set guess (see the module docstring): by one KKT
-    solve when the guess allows it (:class:`.kkt_start.Direct`), else, or when that is not
-    certified, level by level.  ``cache``: a dict of recent :class:`Structure` objects to
-    reuse (and extend), least recent first."""
+    solve when the guess allows it (:class:`.kkt_start.Direct`) and the level matrices are
+    not those of the last solve, else, or when that is not certified, level by level.
+    ``cache``: what a solver keeps between candidates, a dict of recent :class:`Structure`
+    objects to reuse (and extend), least recent first, and under :data:`LAST_MATRICES` the
+    fingerprints of the last solve's level matrices (matrices that repeat make the kept
+    factorisations pay: then the candidate is built level by level)."""
 
     def __init__(self, levels: list[LevelRows], x0: np.ndarray, codes: np.ndarray, tol: Tolerances,
                  cache: dict | None = None) -> None:
         self.levels, self.tol = levels, tol
         self._x0, self._cache = x0, cache
         self._works = [working_rows(rows, codes) for rows in levels]
-        self.direct = Direct.build(levels, x0, self._works, tol)
+        self._prints = None
+        self.direct = None
+        if cache is None or not self._matrices_repeat(cache):
+            self.direct = Direct.build(levels, x0, self._works, tol)
         if self.direct is not None:
             self.x, self.structure = self.direct.x, self.direct
         else:
             self._by_levels()
+
+    def _matrices_repeat(self, cache: dict) -> bool:
+        """Whether every level's matrix and weights are those of the last solve (by their
+        fingerprints, from the last level up: in a receding horizon the last level changes
+        first), recording this solve's (``None`` for those not computed: they count as
+        changed next time, and then all are computed)."""
+        levels = self.levels
+        last = cache.pop(LAST_MATRICES, None)
+        known = last is not None and len(last) == len(levels) and None not in last
+        prints: list = [None] * len(levels)
+        repeat = known
+        for j in range(len(levels) - 1, -1, -1):
+            rows = levels[j]
+            prints[j] = (rows.M.shape, fingerprint(rows.M), fingerprint(rows.w))
+            if repeat and prints[j] != last[j]:
+                repeat = False
+                if known:
+                    break
+        cache[LAST_MATRICES] = prints
+        if repeat:
+            self._prints = prints
+        return repeat
 
     def _by_levels(self) -> None:
         """The candidate level by level, from a kept :class:`Structure` when one matches."""
         levels, works, tol, cache = self.levels, self._works, self.tol, self._cache
         structure = key = None
         if cache is not None:
-            key = tuple((rows.M.shape, fingerprint(rows.M), fingerprint(rows.w),
-                         None if work is None else (work[0].tobytes(), work[1].tobytes()))
-                        for rows, work in zip(levels, works))
+            prints = self._prints or [(rows.M.shape, fingerprint(rows.M), fingerprint(rows.w)) for rows in levels]
+            key = tuple(p + (None if work is None else (work[0].tobytes(), work[1].tobytes()),)
+                        for p, work in zip(prints, works))
             structure = cache.get(key)
             if structure is not None and not structure.matches(levels, works):
                 structure = None  # a fingerprint collision
@@ -320,8 +351,8 @@ class Candidate:
         if cache is not None:
             cache.pop(key, None)
             cache[key] = structure
-            while len(cache) > STRUCTURES_KEPT:
-                del cache[next(iter(cache))]
+            while len(cache) > STRUCTURES_KEPT + (LAST_MATRICES in cache):
+                del cache[next(k for k in cache if k != LAST_MATRICES)]
         self.structure = structure
         self.factors = structure.factors
         self.offsets, self.m_work, self.ME = structure.offsets, structure.m_work, structure.ME
@@ -377,10 +408,10 @@ class Candidate:
         """``(k, values)``: the number of leading levels that are certified optimal at the
         candidate, and each level's row values ``M x``."""
         if self.direct is not None:
-            values = self.direct.certify()
-            if values is not None:
-                return len(self.levels), values
-            self.direct = None  # not certified: level by level
+            k, values, final = self.direct.certify()
+            if k == len(self.levels) or final:
+                return k, values
+            self.direct = None  # not certified, the levels might be: level by level
             self._by_levels()
         x = self.x
         values = [rows.M @ x for rows in self.levels]

@@ -107,7 +107,7 @@ class Direct:
     """The candidate of one KKT solve (see the module docstring): ``x``, or ``None`` from
     :meth:`build` when the guess does not have the shape."""
 
-    __slots__ = ("levels", "tol", "x", "held", "fixed", "MA", "nuA", "last_weights", "equalities")
+    __slots__ = ("levels", "tol", "x", "held", "fixed", "MA", "nuA", "last_weights", "equalities", "free")
 
     @classmethod
     def build(cls, levels: list[LevelRows], x0: np.ndarray, works: list, tol: Tolerances) -> Direct | None:
@@ -179,7 +179,7 @@ class Direct:
                 return None
             x[F] += sol[:d]
             self.nuA = 2.0 * sol[d:]  # the multipliers of the certificate's gradient M' 2 w v
-        self.levels, self.tol, self.x, self.held, self.fixed, self.MA = levels, tol, x, held, fixed, MA
+        self.levels, self.tol, self.x, self.held, self.fixed, self.MA, self.free = levels, tol, x, held, fixed, MA, F
         self.last_weights = weights if E.size == last.w.size else None  # every row of the last level's
         # the levels of equality rows only (every row held, at no bound side): v = r - lo
         self.equalities = [w is not None and w[0].size == rows.lo.size and not w[1].any() for w, rows in zip(works, levels)]
@@ -191,9 +191,12 @@ class Direct:
         return all(within_ratio(row_weights(rows.M, rows.w) if k < len(self.levels) - 1 or last is None else last, ratio)
                    for k, rows in enumerate(self.levels))
 
-    def certify(self) -> list[np.ndarray] | None:
-        """Each level's row values ``M x`` when every level is certified optimal at ``x``,
-        else ``None``."""
+    def certify(self) -> tuple[int, list[np.ndarray], bool]:
+        """``(k, values, final)``: the number of leading levels certified optimal at ``x``,
+        each level's row values ``M x``, and whether the level-by-level certificate would
+        stop at the same level (the answer is the unique one and so are the multipliers of
+        level ``k``: it has no working rows above it, or it is the last level, with ``A``
+        of full row rank; else it might find other multipliers)."""
         x, tol, levels = self.x, self.tol, self.levels
         values = [rows.M @ x for rows in levels]
         equalities = self.equalities
@@ -209,19 +212,31 @@ class Direct:
             if k < last:
                 # zero multipliers: the working rows hold, the gradient is rounding
                 if not _within(float(np.abs(grad).max()), floor, rows, v, values[k], abs_x, tol):
-                    return None
+                    return k, values, (not self.held or self.held[0][0] >= k) and self._unique()
                 continue
             G = grad if self.MA is None else grad + self.MA.T @ self.nuA
             nu = []
             for cols, gains in self.fixed:
                 nu.append(-G[cols] / gains)
                 G[cols] = 0.0
-            if not _within(float(np.abs(G).max()), floor, rows, v, values[k], abs_x, tol):
-                return None
             nu.append(self.nuA)
-            if not self._signs_hold(np.concatenate(nu), values, viols):
-                return None
-        return values
+            if not _within(float(np.abs(G).max()), floor, rows, v, values[k], abs_x, tol) or \
+                    not self._signs_hold(np.concatenate(nu), values, viols):
+                return k, values, self._unique()
+        return len(levels), values, True
+
+    def _unique(self) -> bool:
+        """Whether ``A`` over the free columns has full row rank (the Cholesky pivots of
+        ``A_F A_F'`` above :data:`FULL_RANK` times the largest): with ``H`` positive
+        definite, the KKT matrix is regular, the answer and the multipliers unique."""
+        if self.MA is None:
+            return True
+        A = self.MA[:, self.free]
+        try:
+            pivots = np.diagonal(np.linalg.cholesky(A @ A.T))
+        except np.linalg.LinAlgError:
+            return False
+        return bool(pivots.min() > FULL_RANK * pivots.max())
 
     def _signs_hold(self, nu: np.ndarray, values, viols) -> bool:
         """:func:`signs_hold` over the working rows above the last (the fixed columns' rows
