@@ -10,7 +10,7 @@ from humoto_cli import Hierarchy, Task
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.solvers import DEFAULT_TOLERANCES, Solver
 from humoto_cli.solvers.hot_start import Candidate
-from humoto_cli.solvers.kkt_start import Direct
+from humoto_cli.solvers.kkt_start import Direct, classify, held_signs_hold, signs_hold
 from humoto_cli.solvers.lexicographic import Workspace, _all_rows
 from humoto_cli.solvers.level_qp import guess_codes
 
@@ -168,3 +168,40 @@ def test_matrices_that_repeat_keep_the_level_by_level_factorisations():
         np.testing.assert_allclose(hot.chi, truth.chi, atol=1e-9)
         previous = hot
     assert any(not isinstance(k, str) for k in solver.workspace.structures)  # a kept Structure
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_sign_test_of_rows_at_their_bounds_is_the_classified_one(seed):
+    """held_signs_hold's short form (every row within rounding of its bound) against the
+    masks of classify: the same verdict, rows at and off their bounds, right and wrong signs."""
+    rng = np.random.default_rng(seed)
+    m = 6
+    side = rng.choice([-1, 1], m).astype(np.int8)
+    b = rng.uniform(-2, 2, m)
+    off = rng.random() < 0.5
+    r = b + np.where(rng.random(m) < 0.5, 0.0, rng.choice([0.3e-12, 1e-3, -1e-3], m) * off) * (1 + np.abs(b))
+    v = np.where(side < 0, np.minimum(r - b, 0.0), np.maximum(r - b, 0.0))
+    nu = side * rng.uniform(0, 1, m) * np.where(rng.random(m) < 0.2, -1.0, 1.0)
+    tol = DEFAULT_TOLERANCES
+    largest = float(np.abs(nu).max())
+    _, _, _, inside, wrong_sign = classify(r, v, b, side, tol)
+    assert held_signs_hold(r, v, b, side, nu, tol, largest) == signs_hold(nu, wrong_sign, inside, tol, largest)
+
+
+def test_inequality_rows_above_the_last_held_at_their_bounds():
+    """Level 2 of two-sided rows that the tracking level pushes onto their bounds: held there
+    by the one solve, their multipliers' signs certified; the answer is the general path's."""
+    rng = np.random.default_rng(7)
+    n = 16
+    A, B = rng.standard_normal((3, n)), rng.standard_normal((40, n))
+    b = 4.0 * rng.standard_normal(40)
+    free_optimum = np.linalg.lstsq(B, b, rcond=None)[0]
+    centre = A @ free_optimum - 2.0 * np.sign(A @ free_optimum)  # the free optimum is outside the rows
+    h = Hierarchy.build({"x": n}, [[Task.bounds("box", n, range(n), -50, 50)], [Task("rows", A, centre - 0.5, centre + 0.5)],
+                                   [Task.equality("track", B, b)]])
+    cold = general(h)
+    assert cold.status == Status.OPTIMAL
+    assert {a.value for a in cold.active_set["rows"]} & {"lower", "upper"}
+    cand = candidate(h, np.zeros(n), cold.active_set)
+    assert cand.direct is not None and cand.certify()[0] == 3 and cand.direct is not None
+    np.testing.assert_allclose(cand.x, cold.chi, atol=1e-9)

@@ -86,6 +86,21 @@ def signs_hold(nu: np.ndarray, wrong_sign: np.ndarray, inside: np.ndarray, tol: 
     return float((nu * wrong_sign).max()) <= dual_tol and float((a * inside).max()) <= dual_tol
 
 
+def held_signs_hold(r: np.ndarray, v: np.ndarray, b: np.ndarray, side: np.ndarray, nu: np.ndarray, tol: Tolerances,
+                    largest: float) -> bool:
+    """:func:`signs_hold` of the multipliers ``nu`` of working rows (as :func:`classify`
+    takes them; ``largest``: the largest ``|nu|`` of all the multipliers).  Rows within
+    ``tol.rounding (1 + |b|)`` of the bound ``b`` they are held at (a fixed column's: by
+    construction) are at it and, with ``tol.pin >= 2 tol.rounding``, not pinned (their
+    violation is at most that): when every row is such, the test reduces to the sides'
+    signs, ``side nu >= -tol.rounding (1 + largest)``."""
+    if tol.pin >= 2.0 * tol.rounding and tol.rounding <= 0.5 and side.all() and \
+            bool((np.abs(r - b) <= tol.rounding * (1.0 + np.abs(b))).all()):
+        return float((nu * side).min()) >= -tol.rounding * (1.0 + largest)  # (wrong_sign = -side, nothing inside)
+    _, _, _, inside, wrong_sign = classify(r, v, b, side, tol)
+    return signs_hold(nu, wrong_sign, inside, tol, largest)
+
+
 def stationarity_tolerance(M: np.ndarray, w: np.ndarray, v: np.ndarray, r: np.ndarray, abs_x: np.ndarray,
                            tol: Tolerances, absM: np.ndarray | None = None) -> float:
     """What the gradient ``M' 2 w v`` of a level (rows ``M``, values ``r``, violations ``v``)
@@ -127,12 +142,11 @@ class Direct:
             rows = levels[j]
             ME, b = held_rows(rows, E), targets(rows, E, side)
             held.append((j, E, side, b))
-            if not general:
-                nz = ME != 0
-                if (np.count_nonzero(nz, axis=1) == 1).all():
-                    pos = np.argmax(nz, axis=1)
-                    if free[pos].all() and len(set(pos.tolist())) == pos.size:
-                        gains = ME.sum(axis=1)  # (the one non-zero of each row, exactly)
+            if not general and np.count_nonzero(ME) == E.size:
+                gains = ME.sum(axis=1)  # (of a row of one non-zero: that one, exactly)
+                if gains.all():  # no row without a non-zero: one in each
+                    pos = np.argmax(ME != 0, axis=1)
+                    if (not fixed or free[pos].all()) and len(set(pos.tolist())) == pos.size:
                         x[pos] = b / gains
                         free[pos] = False
                         fixed.append((pos, gains))
@@ -175,7 +189,7 @@ class Direct:
                 sol = np.linalg.solve(K, rhs)
             except np.linalg.LinAlgError:
                 return None
-            if not np.isfinite(sol).all():
+            if not math.isfinite(sol.sum()):  # (a NaN or an infinity, or numbers that overflow)
                 return None
             x[F] += sol[:d]
             self.nuA = 2.0 * sol[d:]  # the multipliers of the certificate's gradient M' 2 w v
@@ -239,8 +253,8 @@ class Direct:
         return bool(pivots.min() > FULL_RANK * pivots.max())
 
     def _signs_hold(self, nu: np.ndarray, values, viols) -> bool:
-        """:func:`signs_hold` over the working rows above the last (the fixed columns' rows
-        first, then ``A``'s, as ``nu``), for the levels that hold rows at a bound (the
+        """:func:`held_signs_hold` over the working rows above the last (the fixed columns'
+        rows first, then ``A``'s, as ``nu``), for the levels that hold rows at a bound (the
         multipliers of equality rows are free)."""
         parts, at = [], 0
         for j, E, side, b in self.held:
@@ -250,5 +264,4 @@ class Direct:
         if not parts:
             return True
         r, v, b, side, part = (np.concatenate(p) if len(parts) > 1 else p[0] for p in zip(*parts))
-        _, _, _, inside, wrong_sign = classify(r, v, b, side, self.tol)
-        return signs_hold(part, wrong_sign, inside, self.tol, float(np.abs(nu).max()))
+        return held_signs_hold(r, v, b, side, part, self.tol, float(np.abs(nu).max()))
