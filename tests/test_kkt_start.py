@@ -9,10 +9,10 @@ import pytest
 from humoto_cli import Hierarchy, Task
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.solvers import DEFAULT_TOLERANCES, Solver
-from humoto_cli.solvers.hot_start import Candidate
+from humoto_cli.solvers.hot_start import Candidate, working_rows
 from humoto_cli.solvers.kkt_start import Direct, classify, held_signs_hold, signs_hold
 from humoto_cli.solvers.lexicographic import Workspace, _all_rows
-from humoto_cli.solvers.level_qp import guess_codes
+from humoto_cli.solvers.level_qp import LevelRows, guess_codes
 
 
 def general(h: Hierarchy):
@@ -205,3 +205,34 @@ def test_inequality_rows_above_the_last_held_at_their_bounds():
     cand = candidate(h, np.zeros(n), cold.active_set)
     assert cand.direct is not None and cand.certify()[0] == 3 and cand.direct is not None
     np.testing.assert_allclose(cand.x, cold.chi, atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_working_rows_are_the_rows_held_by_their_definition(seed):
+    """hot_start.working_rows against a row-by-row reading of its definition: equality rows
+    (side 0) and inequality rows guessed at a finite bound (that side)."""
+    rng = np.random.default_rng(seed)
+    m = int(rng.integers(1, 12))
+    lo = np.where(rng.random(m) < 0.2, -np.inf, rng.uniform(-1, 0, m))
+    hi = np.where(rng.random(m) < 0.2, np.inf, rng.uniform(0, 1, m))
+    eq = rng.random(m) < (0.0 if seed % 3 == 0 else 1.0 if seed % 7 == 0 else 0.3)
+    lo, hi = np.where(eq, 0.5, lo), np.where(eq, 0.5, hi)
+    origins = np.arange(3, 3 + m)
+    codes = rng.integers(-1, 3, m + 5).astype(np.int8) if seed % 5 else np.zeros(0, dtype=np.int8)
+    rows = LevelRows(np.eye(m), lo, hi, np.ones(m), origins)
+    expected = []
+    for i in range(m):
+        c = codes[origins[i]] if codes.size else 0
+        if lo[i] == hi[i]:
+            expected.append((i, 0))
+        elif c == -1 and np.isfinite(lo[i]):
+            expected.append((i, -1))
+        elif c == 1 and np.isfinite(hi[i]):
+            expected.append((i, 1))
+    got = working_rows(rows, codes)
+    if not expected:
+        assert got is None
+    else:
+        E, side = got
+        assert side.dtype == np.int8
+        assert list(zip(E.tolist(), side.tolist())) == expected

@@ -275,19 +275,32 @@ def every_row(m: int) -> tuple[np.ndarray, np.ndarray]:
 
 def working_rows(rows: LevelRows, codes: np.ndarray):
     """``(E, side)``: the rows of a level held as equalities for an active-set guess
-    (equality rows, side 0, and inequality rows guessed at a finite bound), or ``None``."""
+    (equality rows, side 0, and inequality rows guessed at a finite bound, side
+    :data:`LOWER`/:data:`UPPER`), or ``None``."""
     lo, hi = rows.lo, rows.hi
     eq = lo == hi
     if eq.all():
         return every_row(lo.size)
-    c = codes[rows.origins] if codes.size else np.zeros(lo.size, dtype=np.int8)
-    at_lo = (c == LOWER) & ~eq & np.isfinite(lo)
-    at_hi = (c == UPPER) & ~eq & np.isfinite(hi) & ~at_lo
-    work = eq | at_lo | at_hi
-    if not work.any():
+    if not codes.size:
+        return (np.flatnonzero(eq), np.zeros(int(np.count_nonzero(eq)), dtype=np.int8)) if eq.any() else None
+    c = codes[rows.origins]
+    guessed = np.abs(c) == 1  # LOWER or UPPER
+    some_eq = bool(eq.any())
+    E = np.flatnonzero(guessed | eq) if some_eq else np.flatnonzero(guessed)
+    if not E.size:
         return None
-    E = np.flatnonzero(work)
-    return E, np.where(at_lo[E], LOWER, np.where(at_hi[E], UPPER, 0)).astype(np.int8)
+    side = c[E]
+    if some_eq:
+        eqE = eq[E]
+        side = np.where(eqE, 0, side).astype(np.int8)
+    keep = np.isfinite(np.where(side == LOWER, lo[E], hi[E]))  # (an equality row's bound: itself)
+    if some_eq:
+        keep |= eqE
+    if not keep.all():
+        E, side = E[keep], side[keep]
+        if not E.size:
+            return None
+    return E, side.astype(np.int8, copy=False)
 
 
 class Candidate:
