@@ -8,12 +8,12 @@ levels above — one factorisation per level (Cholesky of the normal equations o
 reduced rows have full rank, SVD otherwise; dense LAPACK) — and the rest of each level is left
 free.  The factorisations depend on the matrices and the active set only (:class:`Structure`):
 a solver keeps the recent ones, and a hot start whose rows and active set repeat only
-re-solves the right-hand sides.  When the guess has the shape (leading simple working rows,
-fewer working rows above the last level than free columns, a last level of full column
-rank), the same point is one KKT solve instead, with nothing kept (:mod:`.kkt_start`): the
-receding horizon changes the matrices at every step, and this costs less than a new
-factorisation per level; the level-by-level construction takes over when it is not
-certified.
+re-solves the right-hand sides.  When the level matrices are not those of the last solve
+(a receding horizon that moves its columns at every step) and the guess has the shape
+(leading simple working rows, fewer working rows above the last level than free columns, a
+last level of full column rank), the same point is one KKT solve instead, with nothing kept
+(:mod:`.kkt_start`): less than a new factorisation per level; the level-by-level
+construction takes over where its certificate is not final.
 
 That *candidate* is then verified against the real problem, level by level, with the same
 definitions as the QP path (:mod:`.lexicographic`, :mod:`.feasible_set`): at the candidate

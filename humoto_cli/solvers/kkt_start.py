@@ -1,8 +1,10 @@
 """A hot-start candidate in one KKT solve, when the guessed active set allows it.
 
 The lexicographic answer of a guessed active set (:mod:`.hot_start`) is found level by level
-through null spaces.  When the guess has this shape, it is the answer of one
-equality-constrained least-squares problem instead:
+through null spaces, one factorisation per level, kept for the next solve.  In a receding
+horizon whose matrices change at every step (WPG v.04's terminal constraint on its own
+level: the preview moves the footstep columns) none is reused, and when the guess has this
+shape the same point is the answer of one equality-constrained least-squares problem:
 
 * the leading levels' working rows are simple (one non-zero each, on distinct columns): they
   fix those columns, ``x_c = b / g``;
@@ -10,20 +12,24 @@ equality-constrained least-squares problem instead:
   ``F``) are fewer than ``|F|``;
 * the last level's working rows ``B`` (weights ``W``, targets ``b``) have
   ``H = B_F' W B_F`` positive definite (Cholesky pivots above :data:`FULL_RANK` times the
-  largest, as :class:`.hot_start.Structure` tests its normal equations).
+  largest, or than the largest weighted row norm, as :class:`.hot_start.Structure` tests its
+  normal equations).
 
 Then, when ``A_F`` has full row rank, the levels above the last hold their working rows
 exactly and the last one is the unique minimiser of ``|W^1/2 (B x - b)|^2`` over them:
-``[H A_F'; A_F 0] [dz; mu] = [B_F' W r; b_A - A x]`` (``r = b - B x``, ``x_F += dz``), one LU
-solve with no kept factorisation, whatever changed in the matrices since the last step.  That
-is the point the level-by-level construction gives (the same unique optimum, to rounding).
-Rank is not assumed: the certificate decides.
+``[H A_F'; A_F 0] [dz; mu] = [B_F' W r; b_A - A x]`` (``r = b - B x``, ``x_F += dz``), one
+Cholesky (the test) and one LU solve, nothing kept.  That is the point the level-by-level
+construction gives (the same unique optimum, to rounding).  Rank is not assumed: the
+certificate decides.
 
 The certificate (:meth:`Direct.certify`) is that of :class:`.hot_start.Candidate` with other
 multipliers: a level above the last passes with zero multipliers (its gradient within the
 stationarity tolerance: its working rows hold), the last one with ``2 mu`` for ``A`` and, for
 the fixed columns, what the gradient leaves there; the signs of retained rows at a bound as
-there.  A candidate it does not certify is left to the level-by-level construction.
+there.  Where those multipliers are the only ones (a level with no working rows above it,
+or the last level with ``A_F`` of full row rank: the KKT matrix is then regular), a level
+that fails fails level by level too and the solve goes on from it; elsewhere the
+level-by-level construction decides.
 """
 
 from __future__ import annotations
