@@ -169,7 +169,8 @@ class Direct:
         E, side = works[-1]
         ME, w = held_rows(last, E), (last.w if E.size == last.w.size else last.w[E])
         B = ME[:, F]
-        H = (B.T * w) @ B
+        WB = B * w[:, None]
+        H = WB.T @ B
         weights = row_weights(ME, w)
         scale = max(1.0, float(np.sqrt(weights.max(initial=0.0))))
         try:
@@ -179,7 +180,7 @@ class Direct:
         pivots = np.diagonal(L)
         if not pivots.min() > FULL_RANK * max(scale, float(pivots.max())):
             return None
-        g = B.T @ (w * (targets(last, E, side) - ME @ x))
+        g = WB.T @ (targets(last, E, side) - ME @ x)
         self = cls()
         if MA is None:
             x[F] += np.linalg.solve(H, g)
