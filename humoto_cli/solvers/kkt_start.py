@@ -115,7 +115,7 @@ def stationarity_tolerance(M: np.ndarray, w: np.ndarray, v: np.ndarray, r: np.nd
     if absM is None:
         absM = np.abs(M)
     mags = absM.T @ (2.0 * w * (absM @ abs_x + np.abs(r - v)))
-    return tol.rounding * (1.0 + float(mags.max(initial=0.0))) * np.sqrt(max(abs_x.size, 1))
+    return tol.rounding * (1.0 + float(mags.max(initial=0.0))) * math.sqrt(max(abs_x.size, 1))
 
 
 def _within(residual: float, floor: float, rows: LevelRows, v, r, abs_x, tol: Tolerances) -> bool:
@@ -132,6 +132,10 @@ class Direct:
 
     @classmethod
     def build(cls, levels: list[LevelRows], x0: np.ndarray, works: list, tol: Tolerances) -> Direct | None:
+        """The candidate of the working rows ``works`` (:func:`.hot_start.working_rows` of
+        each level) from ``x0`` (the free columns' start: only the answer's least-norm
+        choice would depend on it, and there is none), or ``None`` when the guess does not
+        have the shape, ``H`` fails its rank test or the solve fails."""
         n = x0.size
         # fixed columns and the rows of A: fewer than the free columns when fewer than n in all
         if len(levels) < 2 or works[-1] is None or sum(w[0].size for w in works[:-1] if w is not None) >= n:
