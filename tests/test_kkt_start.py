@@ -236,3 +236,28 @@ def test_working_rows_are_the_rows_held_by_their_definition(seed):
         E, side = got
         assert side.dtype == np.int8
         assert list(zip(E.tolist(), side.tolist())) == expected
+
+
+def test_the_signed_multipliers_of_last_time_are_tried_first():
+    """_SmallestFeasible: a level that asks again with bounds its last answer still holds gets
+    that answer first (no QP); with bounds it breaks, the smallest feasible point (DAQP),
+    checked against the bounds and against a smaller-norm point found by projection."""
+    from humoto_cli.solvers.hot_start import _SmallestFeasible
+
+    rng = np.random.default_rng(2)
+    A = rng.standard_normal((6, 4))
+    lo, hi = np.full(6, 0.1), np.full(6, 5.0)
+    lo[3:], hi[3:] = -np.inf, np.inf
+    model = _SmallestFeasible(A)
+    first = next(model.solve(lo, hi, 1e-12, level=2))
+    assert first is not None and np.all(A @ first >= lo - 1e-9) and np.all(A @ first <= hi + 1e-9)
+    again = model.solve(lo, hi, 1e-12, level=2)
+    assert next(again) is first  # the last answer, no QP
+    other = next(model.solve(lo, hi, 1e-12, level=3))  # another level: its own QP
+    np.testing.assert_allclose(other, first, atol=1e-9)
+    moved = lo + 1.0
+    t = next(model.solve(moved, hi + 1.0, 1e-12, level=2))
+    assert t is not first and np.all(A @ t >= moved - 1e-9)
+    # the smallest: no feasible point of smaller norm along the segment to the origin
+    for s in (0.9, 0.99):
+        assert np.any(A @ (s * t) < moved - 1e-9)

@@ -445,12 +445,10 @@ class Candidate:
             self._back_substitute(g, k, nu)
             if float(np.abs(g).max(initial=0.0)) > stat_tol:
                 return k, values
-            if not self._signs_hold(nu, p):
-                nu = self._signed_multipliers(nu, k)
-                if nu is None:
-                    return k, values
-                if float(np.abs(grad + self.ME[:p].T @ nu).max(initial=0.0)) > stat_tol or not self._signs_hold(nu, p):
-                    return k, values
+            if not self._signs_hold(nu, p) and not any(
+                    other is not None and float(np.abs(grad + self.ME[:p].T @ other).max(initial=0.0)) <= stat_tol
+                    and self._signs_hold(other, p) for other in self._signed_multipliers(nu, k)):
+                return k, values
         return len(self.levels), values
 
     def _signs_hold(self, nu: np.ndarray, p: int) -> bool:
@@ -472,19 +470,21 @@ class Candidate:
             self.structure.null[j] = block
         return block
 
-    def _signed_multipliers(self, nu: np.ndarray, k: int) -> np.ndarray | None:
+    def _signed_multipliers(self, nu: np.ndarray, k: int):
         """Other multipliers with the same stationarity residual, when the working rows are
         dependent (the least-squares ones are then one choice among many): ``nu`` plus a
-        combination of the null multipliers of the levels above ``k``, the smallest that
-        gives every retained row its sign (a small QP, DAQP).  ``None`` when there is none."""
+        combination of the null multipliers of the levels above ``k`` that gives every
+        retained row its sign (:class:`_SmallestFeasible`), in turn: the combination found
+        for this level last time when it still does, then the smallest (``None`` when there
+        is none).  Nothing when the rows above are independent."""
         blocks = [self._null_block(j) for j in range(k) if self.factors[j] is not None and self.factors[j].has_left_null()]
         if not blocks:
-            return None
+            return
         p = self.offsets[k]
         Np = np.hstack(blocks)[:p] if len(blocks) > 1 else blocks[0][:p]
         fixed = ~self.free[:p]
         if not fixed.any():
-            return None
+            return
         margin = 0.25 * self.tol.rounding * (1.0 + float(np.abs(nu).max()))
         lo = np.where(self.at_lo[:p], -np.inf, -margin)[fixed] - nu[fixed]
         hi = np.where(self.at_hi[:p], np.inf, margin)[fixed] - nu[fixed]
@@ -493,20 +493,38 @@ class Candidate:
         model = models.get(key)
         if model is None:
             model = models[key] = _SmallestFeasible(Np[fixed])
-        t = model.solve(lo, hi, margin)
-        return None if t is None else nu + Np @ t
+        for t in model.solve(lo, hi, margin, k):
+            yield None if t is None else nu + Np @ t
 
 
 class _SmallestFeasible:
-    """The smallest ``t`` with ``lo <= A t <= hi`` (DAQP; ``H = I``), for one ``A`` and
-    bounds that change: the factorisation is kept."""
+    """A ``t`` with ``lo <= A t <= hi`` (to ``tol``, DAQP's primal tolerance), for one ``A``
+    and bounds that change, asked for by several levels (``level``): the last one found for
+    that level when it still holds the bounds (any such ``t`` serves the certificate, which
+    checks the multipliers it makes: a hot start that repeats, or moves little, finds them
+    again without a QP), else the smallest (DAQP; ``H = I``; the factorisation is kept)."""
 
     def __init__(self, A: np.ndarray) -> None:
         self.A = np.ascontiguousarray(A)
         self.model = None
         self.tol = None
+        self.last: dict[int, np.ndarray] = {}  # level -> its last t (a level of the hierarchy each)
 
-    def solve(self, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray | None:
+    def solve(self, lo: np.ndarray, hi: np.ndarray, tol: float, level: int):
+        """The candidates in turn (a generator; ``None``: DAQP found none)."""
+        t = self.last.get(level)
+        if t is not None:
+            r = self.A @ t
+            if (r >= lo - tol).all() and (r <= hi + tol).all():
+                yield t
+        t = self._smallest(lo, hi, tol)
+        if t is None:
+            self.last.pop(level, None)
+        else:
+            self.last[level] = t
+        yield t
+
+    def _smallest(self, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray | None:
         from ctypes import c_int
 
         import daqp
