@@ -11,9 +11,9 @@ shape the same point is the answer of one equality-constrained least-squares pro
 * the working rows of the other levels above the last (``A x = b_A``, over the free columns
   ``F``) are fewer than ``|F|``;
 * the last level's working rows ``B`` (weights ``W``, targets ``b``) have
-  ``H = B_F' W B_F`` positive definite (Cholesky pivots above :data:`FULL_RANK` times the
-  largest, or than the largest weighted row norm, as :class:`.hot_start.Structure` tests its
-  normal equations).
+  ``H = B_F' W B_F`` positive definite and well conditioned (Cholesky pivots above
+  :data:`CONDITIONED` times the largest and :data:`FULL_RANK` times the largest weighted row
+  norm).
 
 Then, when ``A_F`` has full row rank, the levels above the last hold their working rows
 exactly and the last one is the unique minimiser of ``|W^1/2 (B x - b)|^2`` over them:
@@ -46,6 +46,12 @@ from .tolerances import Tolerances, row_weights, within_ratio
 #: Normal equations count as full rank when their Cholesky pivots stay above this (relative
 #: to the largest, or to the largest weighted row norm); QR and SVD take over below.
 FULL_RANK = 1e-6
+
+#: The one solve is for a well-conditioned ``H`` only: Cholesky pivots above this times the
+#: largest (a condition number below about 1e6).  Its answer then matches the level-by-level
+#: one to rounding; worse-conditioned ones go level by level, whose reduced Hessian
+#: ``Z' H Z`` is conditioned no worse (WPG v.04's terminal level: ``H`` of condition 3e3).
+CONDITIONED = 1e-3
 
 
 def targets(rows: LevelRows, E: np.ndarray, side: np.ndarray) -> np.ndarray:
@@ -182,7 +188,8 @@ class Direct:
         except np.linalg.LinAlgError:
             return None
         pivots = np.diagonal(L)
-        if not pivots.min() > FULL_RANK * max(scale, float(pivots.max())):
+        low, high = float(pivots.min()), float(pivots.max())
+        if not (low > FULL_RANK * scale and low > CONDITIONED * high):
             return None
         g = WB.T @ (targets(last, E, side) - ME @ x)
         self = cls()
