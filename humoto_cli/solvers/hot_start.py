@@ -35,6 +35,8 @@ did not (:func:`.lexicographic.solve_lexicographic`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..core.task import violation
@@ -211,7 +213,7 @@ class Structure:
         D = np.sqrt(w)
         DB = B * D[:, None]
         m, d = DB.shape
-        scale = max(1.0, float(np.max(np.linalg.norm(f.ME, axis=1) * D)))
+        scale = max(1.0, math.sqrt(float(row_weights(f.ME, w).max(initial=0.0))))  # the largest |D_i M_i|
         P = N = left = None
         if m >= d:  # as many rows as free directions or more: full column rank?
             # the normal equations by Cholesky (backward stable for them: what the
