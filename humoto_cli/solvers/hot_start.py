@@ -8,7 +8,12 @@ levels above — one factorisation per level (Cholesky of the normal equations o
 reduced rows have full rank, SVD otherwise; dense LAPACK) — and the rest of each level is left
 free.  The factorisations depend on the matrices and the active set only (:class:`Structure`):
 a solver keeps the recent ones, and a hot start whose rows and active set repeat only
-re-solves the right-hand sides.
+re-solves the right-hand sides.  When the level matrices are not those of the last solve
+(a receding horizon that moves its columns at every step) and the guess has the shape
+(leading simple working rows, fewer working rows above the last level than free columns, a
+last level of full column rank), the same point is one KKT solve instead, with nothing kept
+(:mod:`.kkt_start`): less than a new factorisation per level; the level-by-level
+construction takes over where its certificate is not final.
 
 That *candidate* is then verified against the real problem, level by level, with the same
 definitions as the QP path (:mod:`.lexicographic`, :mod:`.feasible_set`): at the candidate
@@ -30,22 +35,23 @@ did not (:func:`.lexicographic.solve_lexicographic`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..core.task import violation
 from .backends.base import Bits, fingerprint
+from .kkt_start import FULL_RANK, Direct, classify, signs_hold, stationarity_tolerance, targets
 from .level_qp import LevelRows
 from .qp import LOWER, UPPER
 from .tolerances import Tolerances, row_weights, within_ratio
 
 
-#: The reduced rows of a level are factorised by Cholesky (normal equations) or QR when the
-#: pivots stay above this (relative to the largest), by SVD otherwise.
-_QR_RANK = 1e-6
-
-
 #: recent structures kept for reuse (:class:`Candidate`'s ``cache``)
 STRUCTURES_KEPT = 16
+
+#: where a :class:`Candidate`'s ``cache`` keeps the fingerprints of the last solve's matrices
+LAST_MATRICES = "last matrices"
 
 
 class _Factor:
@@ -207,7 +213,7 @@ class Structure:
         D = np.sqrt(w)
         DB = B * D[:, None]
         m, d = DB.shape
-        scale = max(1.0, float(np.max(np.linalg.norm(f.ME, axis=1) * D)))
+        scale = max(1.0, math.sqrt(float(row_weights(f.ME, w).max(initial=0.0))))  # the largest |D_i M_i|
         P = N = left = None
         if m >= d:  # as many rows as free directions or more: full column rank?
             # the normal equations by Cholesky (backward stable for them: what the
@@ -219,7 +225,7 @@ class Structure:
                 L = None
             if L is not None:
                 diag = np.diagonal(L)
-                if diag.size and diag.min() > _QR_RANK * max(scale, float(diag.max())):
+                if diag.size and diag.min() > FULL_RANK * max(scale, float(diag.max())):
                     if last:  # no null space left, no multipliers needed: the normal equations
                         f.G, f.DBt, f.D = G, DB.T, D
                         return np.zeros((n, 0)), 0
@@ -231,7 +237,7 @@ class Structure:
         else:  # fewer rows: full row rank?
             Q, R = np.linalg.qr(DB.T, mode="complete")
             diag = np.abs(np.diagonal(R))
-            if diag.size and diag.min() > _QR_RANK * max(scale, float(diag.max())):
+            if diag.size and diag.min() > FULL_RANK * max(scale, float(diag.max())):
                 P = np.linalg.solve(R[:m], Q[:, :m].T)  # R^-1 Q1'
                 N = Q[:, m:]
         if P is None:
@@ -253,36 +259,105 @@ class Structure:
         return Znew, Znew.shape[1]
 
 
+_EVERY_ROW: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def every_row(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(E, side)`` of a level whose ``m`` rows are all equalities (shared read-only
+    arrays, one pair per size: a few sizes in a run)."""
+    pair = _EVERY_ROW.get(m)
+    if pair is None:
+        if len(_EVERY_ROW) >= 64:
+            _EVERY_ROW.clear()
+        E, side = np.arange(m), np.zeros(m, dtype=np.int8)
+        E.flags.writeable = side.flags.writeable = False
+        pair = _EVERY_ROW[m] = (E, side)
+    return pair
+
+
 def working_rows(rows: LevelRows, codes: np.ndarray):
     """``(E, side)``: the rows of a level held as equalities for an active-set guess
-    (equality rows, side 0, and inequality rows guessed at a finite bound), or ``None``."""
+    (equality rows, side 0, and inequality rows guessed at a finite bound, side
+    :data:`LOWER`/:data:`UPPER`), or ``None``."""
     lo, hi = rows.lo, rows.hi
     eq = lo == hi
     if eq.all():
-        return np.arange(lo.size), np.zeros(lo.size, dtype=np.int8)
-    c = codes[rows.origins] if codes.size else np.zeros(lo.size, dtype=np.int8)
-    at_lo = (c == LOWER) & ~eq & np.isfinite(lo)
-    at_hi = (c == UPPER) & ~eq & np.isfinite(hi) & ~at_lo
-    work = eq | at_lo | at_hi
-    if not work.any():
+        return every_row(lo.size)
+    if not codes.size:
+        return (np.flatnonzero(eq), np.zeros(int(np.count_nonzero(eq)), dtype=np.int8)) if eq.any() else None
+    c = codes[rows.origins]
+    guessed = np.abs(c) == 1  # LOWER or UPPER
+    some_eq = bool(eq.any())
+    E = np.flatnonzero(guessed | eq) if some_eq else np.flatnonzero(guessed)
+    if not E.size:
         return None
-    E = np.flatnonzero(work)
-    return E, np.where(at_lo[E], LOWER, np.where(at_hi[E], UPPER, 0)).astype(np.int8)
+    side = c[E]
+    if some_eq:
+        eqE = eq[E]
+        side = np.where(eqE, 0, side).astype(np.int8)
+    keep = np.isfinite(np.where(side == LOWER, lo[E], hi[E]))  # (an equality row's bound: itself)
+    if some_eq:
+        keep |= eqE
+    if not keep.all():
+        E, side = E[keep], side[keep]
+        if not E.size:
+            return None
+    return E, side.astype(np.int8, copy=False)
 
 
 class Candidate:
-    """The candidate answer of an active-set guess (see the module docstring).  ``cache``:
-    a dict of recent :class:`Structure` objects to reuse (and extend), least recent first."""
+    """The candidate answer of an active-set guess (see the module docstring): by one KKT
+    solve when the guess allows it (:class:`.kkt_start.Direct`) and the level matrices are
+    not those of the last solve, else, or when that is not certified, level by level.
+    ``cache``: what a solver keeps between candidates, a dict of recent :class:`Structure`
+    objects to reuse (and extend), least recent first, and under :data:`LAST_MATRICES` the
+    fingerprints of the last solve's level matrices (matrices that repeat make the kept
+    factorisations pay: then the candidate is built level by level)."""
 
     def __init__(self, levels: list[LevelRows], x0: np.ndarray, codes: np.ndarray, tol: Tolerances,
-                 cache: list | None = None) -> None:
+                 cache: dict | None = None) -> None:
         self.levels, self.tol = levels, tol
-        works = [working_rows(rows, codes) for rows in levels]
+        self._x0, self._cache = x0, cache
+        self._works = [working_rows(rows, codes) for rows in levels]
+        self._prints = None
+        self.direct = None
+        if cache is None or not self._matrices_repeat(cache):
+            self.direct = Direct.build(levels, x0, self._works, tol)
+        if self.direct is not None:
+            self.x, self.structure = self.direct.x, self.direct
+        else:
+            self._by_levels()
+
+    def _matrices_repeat(self, cache: dict) -> bool:
+        """Whether every level's matrix and weights are those of the last solve (by their
+        fingerprints, from the last level up: in a receding horizon the last level changes
+        first), recording this solve's (``None`` for those not computed: they count as
+        changed next time, and then all are computed)."""
+        levels = self.levels
+        last = cache.pop(LAST_MATRICES, None)
+        known = last is not None and len(last) == len(levels) and None not in last
+        prints: list = [None] * len(levels)
+        repeat = known
+        for j in range(len(levels) - 1, -1, -1):
+            rows = levels[j]
+            prints[j] = (rows.M.shape, fingerprint(rows.M), fingerprint(rows.w))
+            if repeat and prints[j] != last[j]:
+                repeat = False
+                if known:
+                    break
+        cache[LAST_MATRICES] = prints
+        if repeat:
+            self._prints = prints
+        return repeat
+
+    def _by_levels(self) -> None:
+        """The candidate level by level, from a kept :class:`Structure` when one matches."""
+        levels, works, tol, cache = self.levels, self._works, self.tol, self._cache
         structure = key = None
         if cache is not None:
-            key = tuple((rows.M.shape, fingerprint(rows.M), fingerprint(rows.w),
-                         None if work is None else (work[0].tobytes(), work[1].tobytes()))
-                        for rows, work in zip(levels, works))
+            prints = self._prints or [(rows.M.shape, fingerprint(rows.M), fingerprint(rows.w)) for rows in levels]
+            key = tuple(p + (None if work is None else (work[0].tobytes(), work[1].tobytes()),)
+                        for p, work in zip(prints, works))
             structure = cache.get(key)
             if structure is not None and not structure.matches(levels, works):
                 structure = None  # a fingerprint collision
@@ -291,18 +366,18 @@ class Candidate:
         if cache is not None:
             cache.pop(key, None)
             cache[key] = structure
-            while len(cache) > STRUCTURES_KEPT:
-                del cache[next(iter(cache))]
+            while len(cache) > STRUCTURES_KEPT + (LAST_MATRICES in cache):
+                del cache[next(k for k in cache if k != LAST_MATRICES)]
         self.structure = structure
         self.factors = structure.factors
         self.offsets, self.m_work, self.ME = structure.offsets, structure.m_work, structure.ME
-        n = x0.size
-        x = np.array(x0, dtype=float)
+        x = np.array(self._x0, dtype=float)
+        held = []  # the targets of the stacked working rows
         for rows, f in zip(levels, self.factors):
             if f is None:
                 continue
-            E = f.E
-            b = np.where(f.side == UPPER, rows.hi[E], rows.lo[E])
+            b = targets(rows, f.E, f.side)
+            held.append(b)
             resid = b - f.ME @ x
             if f.simple:
                 x[f.cols] += resid / f.gains
@@ -316,6 +391,7 @@ class Candidate:
                 else:
                     x += Z @ z
         self.x = x
+        self.b_work = np.concatenate(held) if held else np.zeros(0)
 
     # -- the certificate ------------------------------------------------------------------
     def _back_substitute(self, G: np.ndarray, below: int, nu: np.ndarray) -> None:
@@ -337,25 +413,21 @@ class Candidate:
             nu[self.offsets[j]:self.offsets[j] + f.E.size] = part
 
     def _classify(self, values, viols) -> None:
-        """Masks over the stacked working rows: ``free`` for pinned rows (equalities, rows
-        violated beyond ``tol.pin``), ``at_lo``/``at_hi`` for retained rows at the bound
-        they were guessed at, ``inside`` for the other retained rows."""
-        tol, idx, side = self.tol, self.structure.work_index, self.structure.work_side
+        """The masks of :func:`.kkt_start.classify` over the stacked working rows."""
+        idx = self.structure.work_index
         r, v = np.concatenate(values)[idx], np.concatenate(viols)[idx]
-        lo = np.concatenate([rows.lo for rows in self.levels])[idx]
-        hi = np.concatenate([rows.hi for rows in self.levels])[idx]
-        free = (side == 0) | (np.abs(v) > tol.pin * (1.0 + np.abs(r)))
-        # (r - lo and hi - r are +inf, never NaN, at an infinite bound: a row held at a bound
-        # has that bound finite, the side masks keep those)
-        at_lo = ~free & (side == LOWER) & (r - lo <= tol.rounding * (1.0 + np.abs(lo)))
-        at_hi = ~free & (side == UPPER) & (hi - r <= tol.rounding * (1.0 + np.abs(hi)))
-        self.free, self.at_lo, self.at_hi = free, at_lo, at_hi
-        self.inside = (~free & ~at_lo & ~at_hi).astype(float)
-        self.wrong_sign = at_lo.astype(float) - at_hi  # nu * this > 0: the wrong sign
+        self.free, self.at_lo, self.at_hi, self.inside, self.wrong_sign = \
+            classify(r, v, self.b_work, self.structure.work_side, self.tol)
 
     def certify(self) -> tuple[int, list[np.ndarray]]:
         """``(k, values)``: the number of leading levels that are certified optimal at the
         candidate, and each level's row values ``M x``."""
+        if self.direct is not None:
+            k, values, final = self.direct.certify()
+            if k == len(self.levels) or final:
+                return k, values
+            self.direct = None  # not certified, the levels might be: level by level
+            self._by_levels()
         x = self.x
         values = [rows.M @ x for rows in self.levels]
         viols = [violation(r, rows.lo, rows.hi) for r, rows in zip(values, self.levels)]
@@ -366,35 +438,25 @@ class Candidate:
             if not v.any():
                 continue  # every row holds: the level's optimum (zero) is attained
             grad = rows.M.T @ (2.0 * rows.w * v)
-            absM = self.structure.abs_M(k)
-            mags = absM.T @ (2.0 * rows.w * (absM @ abs_x + np.abs(values[k] - v)))
             # the grad + M_E' nu = 0 test (the polish's): rounding scaled by the gradient's
             # terms (|H| |y| + |g| of the level QP) and sqrt(n), not by the multipliers
-            stat_tol = self.tol.rounding * (1.0 + float(mags.max(initial=0.0))) * np.sqrt(max(x.size, 1))
+            stat_tol = stationarity_tolerance(rows.M, rows.w, v, values[k], abs_x, self.tol, self.structure.abs_M(k))
             p = self.offsets[k]
             nu = np.zeros(p)
             g = grad.copy()
             self._back_substitute(g, k, nu)
             if float(np.abs(g).max(initial=0.0)) > stat_tol:
                 return k, values
-            if not self._signs_hold(nu, p):
-                nu = self._signed_multipliers(nu, k)
-                if nu is None:
-                    return k, values
-                if float(np.abs(grad + self.ME[:p].T @ nu).max(initial=0.0)) > stat_tol or not self._signs_hold(nu, p):
-                    return k, values
+            if not self._signs_hold(nu, p) and not any(
+                    other is not None and float(np.abs(grad + self.ME[:p].T @ other).max(initial=0.0)) <= stat_tol
+                    and self._signs_hold(other, p) for other in self._signed_multipliers(nu, k)):
+                return k, values
         return len(self.levels), values
 
     def _signs_hold(self, nu: np.ndarray, p: int) -> bool:
-        """Multipliers ``nu`` of the first ``p`` working rows: any for pinned rows, of the
-        right sign at the bound a retained row touches (``<= 0`` at a lower bound, ``>= 0``
-        at an upper one, as in the polish), zero strictly inside; to ``tol.rounding (1 +
-        max |nu|)``."""
-        if p == 0:
-            return True
-        a = np.abs(nu)
-        dual_tol = self.tol.rounding * (1.0 + float(a.max()))
-        return float((nu * self.wrong_sign[:p]).max()) <= dual_tol and float((a * self.inside[:p]).max()) <= dual_tol
+        """:func:`.kkt_start.signs_hold` for the multipliers ``nu`` of the first ``p``
+        working rows."""
+        return signs_hold(nu, self.wrong_sign[:p], self.inside[:p], self.tol)
 
     def _null_block(self, j: int) -> np.ndarray:
         """Multipliers that change nothing, one per column (over the stacked working rows),
@@ -410,19 +472,21 @@ class Candidate:
             self.structure.null[j] = block
         return block
 
-    def _signed_multipliers(self, nu: np.ndarray, k: int) -> np.ndarray | None:
+    def _signed_multipliers(self, nu: np.ndarray, k: int):
         """Other multipliers with the same stationarity residual, when the working rows are
         dependent (the least-squares ones are then one choice among many): ``nu`` plus a
-        combination of the null multipliers of the levels above ``k``, the smallest that
-        gives every retained row its sign (a small QP, DAQP).  ``None`` when there is none."""
+        combination of the null multipliers of the levels above ``k`` that gives every
+        retained row its sign (:class:`_SmallestFeasible`), in turn: the combination found
+        for this level last time when it still does, then the smallest (``None`` when there
+        is none).  Nothing when the rows above are independent."""
         blocks = [self._null_block(j) for j in range(k) if self.factors[j] is not None and self.factors[j].has_left_null()]
         if not blocks:
-            return None
+            return
         p = self.offsets[k]
         Np = np.hstack(blocks)[:p] if len(blocks) > 1 else blocks[0][:p]
         fixed = ~self.free[:p]
         if not fixed.any():
-            return None
+            return
         margin = 0.25 * self.tol.rounding * (1.0 + float(np.abs(nu).max()))
         lo = np.where(self.at_lo[:p], -np.inf, -margin)[fixed] - nu[fixed]
         hi = np.where(self.at_hi[:p], np.inf, margin)[fixed] - nu[fixed]
@@ -431,20 +495,38 @@ class Candidate:
         model = models.get(key)
         if model is None:
             model = models[key] = _SmallestFeasible(Np[fixed])
-        t = model.solve(lo, hi, margin)
-        return None if t is None else nu + Np @ t
+        for t in model.solve(lo, hi, margin, k):
+            yield None if t is None else nu + Np @ t
 
 
 class _SmallestFeasible:
-    """The smallest ``t`` with ``lo <= A t <= hi`` (DAQP; ``H = I``), for one ``A`` and
-    bounds that change: the factorisation is kept."""
+    """A ``t`` with ``lo <= A t <= hi`` (to ``tol``, DAQP's primal tolerance), for one ``A``
+    and bounds that change, asked for by several levels (``level``): the last one found for
+    that level when it still holds the bounds (any such ``t`` serves the certificate, which
+    checks the multipliers it makes: a hot start that repeats, or moves little, finds them
+    again without a QP), else the smallest (DAQP; ``H = I``; the factorisation is kept)."""
 
     def __init__(self, A: np.ndarray) -> None:
         self.A = np.ascontiguousarray(A)
         self.model = None
         self.tol = None
+        self.last: dict[int, np.ndarray] = {}  # level -> its last t (a level of the hierarchy each)
 
-    def solve(self, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray | None:
+    def solve(self, lo: np.ndarray, hi: np.ndarray, tol: float, level: int):
+        """The candidates in turn (a generator; ``None``: DAQP found none)."""
+        t = self.last.get(level)
+        if t is not None:
+            r = self.A @ t
+            if (r >= lo - tol).all() and (r <= hi + tol).all():
+                yield t
+        t = self._smallest(lo, hi, tol)
+        if t is None:
+            self.last.pop(level, None)
+        else:
+            self.last[level] = t
+        yield t
+
+    def _smallest(self, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray | None:
         from ctypes import c_int
 
         import daqp
