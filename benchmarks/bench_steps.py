@@ -284,27 +284,30 @@ def start_up(repeat: int) -> None:
 
 @contextmanager
 def guess_forced():
-    """DAQP reporting no kept working set: every one-QP step takes the shifted guess."""
-    kept = DaqpBackend.has_working_set
-    DaqpBackend.has_working_set = lambda self, slot, H, m: False
+    """DAQP taken for a backend that keeps no working sets: every one-QP step asks for the
+    shifted guess and hands it to DAQP."""
+    kept = DaqpBackend.keeps_working_sets, DaqpBackend.has_working_set
+    DaqpBackend.keeps_working_sets, DaqpBackend.has_working_set = False, lambda self, slot, H, m: False
     try:
         yield
     finally:
-        DaqpBackend.has_working_set = kept
+        DaqpBackend.keeps_working_sets, DaqpBackend.has_working_set = kept
 
 
 def hot_starts(repeat: int) -> None:
     print("\n## 8. Hot starts of one-QP steps (µs per step; DAQP's time and iterations inside it)\n")
     print("| scenario | start | step | DAQP | iterations per step |\n|---|---|---|---|---|")
-    for name in ("wpg04/walk_forward", "wpg04/turn", "pepper/s_curve"):
+    for name, base in (("wpg04/walk_forward", []), ("wpg04/turn", []), ("pepper/s_curve", []),
+                       ("wpg04/walk_forward", ["controller.horizon.N=64"])):
         starts = {"DAQP's kept working set (hmt)": ([], nullcontext), "the shifted guess at every step": ([], guess_forced),
                   "none (hot_start: none)": (["controller.solver.hot_start=none"], nullcontext)}
         for label, (overrides, context) in starts.items():
-            scenario = load(name, overrides)
+            scenario = load(name, base + overrides)
+            name_shown = name + (f" ({', '.join(base)})" if base else "")
             with context():
                 step, backend = per_step_minima(scenario, repeat)
                 iterations = step_times(scenario, 1)["iterations"]
-            print(f"| {name} | {label} | {np.median(step) * US:.0f} | {np.median(backend) * US:.0f} | {iterations:.2f} |")
+            print(f"| {name_shown} | {label} | {np.median(step) * US:.0f} | {np.median(backend) * US:.0f} | {iterations:.2f} |")
 
 
 def main() -> None:

@@ -44,9 +44,10 @@ class Solver:
         """Solve ``hierarchy``: ``guess`` a solution guess (chi), ``active_set_guess`` as
         returned in :attr:`Solution.active_set` or :attr:`Solution.active_codes`, or the codes of
         all the stacked rows (:attr:`Solution.stacked_codes`), or a function of no arguments
-        returning one of these (called only when the solve uses the guess: a two-level
-        hierarchy solved as one QP by a backend that kept the working set of an earlier solve
-        on the same Hessian, DAQP, starts from there instead), ``time_limit`` in seconds."""
+        returning one of these: a guess offered, called only when the solve uses it (a two-level
+        hierarchy solved as one QP by a backend that keeps its working sets, DAQP, starts from
+        the one kept for the same Hessian instead, as it does when a given guess finds one),
+        ``time_limit`` in seconds."""
         return METHODS[self.method](hierarchy, self.backend, guess=guess, active_set_guess=active_set_guess,
                                     max_iterations=max_iterations, time_limit=time_limit, tol=self.tolerances,
                                     workspace=self.workspace)

@@ -353,7 +353,7 @@ def one_qp_shape(hierarchy: Hierarchy, ws: Workspace) -> bool:
 
 def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Workspace, start: np.ndarray,
                  guessed: Callable[[], np.ndarray | None], max_iterations, time_limit, guess_given: bool,
-                 screen: bool = True):
+                 screen: bool = True, offered: bool = False):
     """:func:`_one_qp` for its commonest cases, without the general machinery: level 1 bounds
     (several on a variable make the intersection of their intervals: Pepper's base velocity
     bounds and its first base accelerations') and (optionally) general inequality rows
@@ -374,14 +374,16 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     giving the backend's final working set as stacked codes of the hierarchy's rows when
     level 1's rows are the bounds themselves (:attr:`Solution.working_codes`), else ``None``.
 
-    ``guessed()`` gives the active-set guess (stacked codes or ``None``).  It is not asked
-    for when the backend keeps the working set of an earlier solve on the same Hessian
-    (:meth:`.Backend.has_working_set`, DAQP): the QP starts from there.  In a receding
-    horizon that is an earlier step of the same structure (the previous step, or the same
-    phase of the previous gait cycle); measured on the walks (``benchmarks/bench_steps.py``,
-    hot-start section), DAQP takes as much time from there as from the shifted guess of the
-    previous answer's active set, whose making (the shift, the bounds' codes, the senses)
-    costs more than it could save.
+    ``guessed()`` gives the active-set guess (stacked codes or ``None``).  A guess only
+    ``offered`` (a function the caller passed: the receding-horizon loop's shifted active
+    set) is not asked for from a backend that keeps its working sets
+    (:attr:`.Backend.keeps_working_sets`, DAQP): the QP starts from the working set kept for
+    the same Hessian (an earlier step of the same structure), or from none for a new one.
+    Measured (``benchmarks/bench_steps.py``, section 8, and the long horizons), DAQP takes as
+    long from there as from the shifted guess on the walks and Pepper, less at N = 64, and
+    making the guess costs ~15 µs a step (~100 µs at N = 64).  A guess given (codes or an
+    active set) is taken unless the backend keeps the working set of an earlier solve on the
+    same Hessian (:meth:`.Backend.has_working_set`).
 
     ``screen``: a general row that differs from the one the backend was last given at its
     place (Pepper's body offset turns with the heading) but holds at ``x0`` with a margin of
@@ -411,7 +413,10 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
     m1 = lo1.size
     solver = ws.kept_factor(backend) if gen.size and n >= KEPT_FACTOR_N and backend.name == "daqp" else backend
-    codes = None if solver.has_working_set(ONE_QP_SLOT, squares.H, gen.size) else guessed()
+    if offered and solver.keeps_working_sets:
+        codes = None
+    else:
+        codes = None if solver.has_working_set(ONE_QP_SLOT, squares.H, gen.size) else guessed()
     screened = False
     if gen.size:
         keep = gen[np.isfinite(lo1[gen]) | np.isfinite(hi1[gen])]
@@ -458,7 +463,8 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
             left = None if time_limit is None else time_limit - out.backend_time_s
             if left is not None and left <= 0.0:
                 return None
-            again = _fast_one_qp(hierarchy, backend, tol, ws, start, guessed, max_iterations, left, guess_given, False)
+            again = _fast_one_qp(hierarchy, backend, tol, ws, start, guessed, max_iterations, left, guess_given, False,
+                                 offered)
             if again is not None:  # the work of both QPs
                 again[1].iterations += out.iterations
                 again[1].backend_time_s += out.backend_time_s
@@ -557,8 +563,8 @@ def solve_lexicographic(
     prefix = None  # M x of the levels a candidate certified, when the solve goes on from it
     if ws.shortcuts and (time_limit is None or remaining() > 0):
         limit = remaining() if backend.supports_time_limit else None
-        fast = _fast_one_qp(hierarchy, backend, tol, ws, start, asked, max_iterations, limit, guess is not None) \
-            if len(levels) == 2 else None
+        fast = _fast_one_qp(hierarchy, backend, tol, ws, start, asked, max_iterations, limit, guess is not None,
+                            offered=lazy) if len(levels) == 2 else None
         if fast is not None:
             x, out, values, weights_ok, working = fast
             status, message = Status.OPTIMAL, ""

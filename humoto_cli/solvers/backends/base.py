@@ -66,6 +66,9 @@ class Backend(ABC):
     exact: bool = False
     needs_pd: bool = False
     supports_time_limit: bool = False
+    #: an active-set method that keeps a workspace per Hessian with its final working set, and
+    #: starts a solve given no active-set guess from there (:meth:`has_working_set`)
+    keeps_working_sets: bool = False
 
     def __init__(self, tolerances: Tolerances = DEFAULT_TOLERANCES) -> None:
         self.tolerances = tolerances

@@ -61,6 +61,7 @@ class DaqpBackend(Backend):
     exact = True
     needs_pd = True
     supports_time_limit = True
+    keeps_working_sets = True
 
     def __init__(self, tolerances=DEFAULT_TOLERANCES) -> None:
         super().__init__(tolerances)
