@@ -116,7 +116,7 @@ class Workspace:
         self.bounds: _BoundsPattern | None = None
         self.squares: OrderedDict[tuple, _Squares] = OrderedDict()
         self.last_squares: _Squares | None = None
-        self.structures: dict = {}  # recent hot-start factorisations (hot_start.Structure)
+        self.structures: dict = {}  # the hot start's recent factorisations and last matrices (.hot_start)
         self.rows: np.ndarray | None = None  # the general rows _fast_one_qp last gave the backend
         self.kept = None  # DAQP with a kept factor (backends/kept_factor_backend.py), made when first needed
 
