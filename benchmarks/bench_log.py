@@ -15,7 +15,10 @@ log per step": opening the log (schemas, metadata, attachments; its minimum), ev
 called alone on every record.  (Both sinks take the JSON Schemas generated once per process:
 before, the first run of a process paid ~12 ms for them, every later run ~4 ms.)  Last, the closed loop itself (``humoto_cli.sim.loop.run`` with
 the summary sink, as ``hmt simulate`` runs it): without a log, with the log now, with the log
-before (minima over the repeats, taken in turn).
+before (minima over the repeats, taken in turn); and the sink's phases inside that loop
+(:class:`PhasedSink`: where a step's log goes when the control step between two has evicted
+its code and data; ``Solution.objectives`` apart, which the state message is the first to
+ask for).
 Run: ``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/bench_log.py [scenario ...]``.
 """
 
@@ -42,7 +45,7 @@ from humoto_cli.families import load_scenario  # noqa: E402
 from humoto_cli.log.mcap_log import json_bytes  # noqa: E402
 from humoto_cli.paths import specs_dir  # noqa: E402
 from humoto_cli.sim.loop import Collect, run  # noqa: E402
-from humoto_cli.sim.run import McapSink, Summary  # noqa: E402
+from humoto_cli.sim.run import BATCH, McapSink, Summary  # noqa: E402
 
 
 def per_step(function, items, repeat: int) -> float:
@@ -127,6 +130,7 @@ def bench(name: str, repeat: int) -> None:
         new = whole(lambda path: McapSink(scenario, path), records, last, outcome, repeat, tmp)
         old = whole(lambda path: log_reference.ReferenceLog(scenario, path), records, last, outcome, repeat, tmp)
         loops = loop_times(scenario, repeat, tmp)
+        phases = loop_phases(scenario, repeat, tmp)
     n = len(records)
     print(f"\n{name}: {n} steps, {repeat} repeats (µs per step; each step's minimum over the repeats, phases: their median, "
           f"the sink: their mean)\n")
@@ -144,6 +148,12 @@ def bench(name: str, repeat: int) -> None:
     print(f"| **the MCAP sink, per step, inside the loop** | {in_before * 1e6:.1f} | {in_now * 1e6:.1f} | {in_before / in_now:.1f}x |")
     print(f"\nthe {n}-step loop (ms): without a log {bare * 1e3:.1f}, with the log {now_ * 1e3:.1f} "
           f"(+{(now_ - bare) / n * 1e6:.0f} µs per step), with the log before {before_ * 1e3:.1f} (+{(before_ - bare) / n * 1e6:.0f} µs per step)")
+    print("\nthe MCAP sink's phases inside the loop (µs per step, the mean of the per-step minima; "
+          "the batch's phases over the steps of the full batches):\n")
+    print("| phase | µs |\n|---|---|")
+    for label, value in phases.items():
+        print(f"| {label} | {value * 1e6:.1f} |")
+    print(f"| **sum** | {sum(phases.values()) * 1e6:.1f} |")
 
 
 class Timed:
@@ -178,6 +188,74 @@ def loop_times(scenario, repeat: int, tmp: Path) -> tuple[float, float, float, f
                 if log is not None:
                     steps[i] = np.minimum(steps[i], log.times) if steps[i] is not None else np.array(log.times)
     return (*best, float(np.mean(steps[1])), float(np.mean(steps[2])))
+
+
+class PhasedSink(McapSink):
+    """The MCAP sink with its phases timed inside the loop, per step (s): the solution's
+    objectives (lazy: the state message is the first to ask for them), the rest of the state
+    message, the preview message, and, when the step's batch is written, its scene, JSON and
+    MCAP writes, the chunks finished among them (compression) apart."""
+
+    PHASES = ("objectives (Solution.objectives)", "state message (the rest)", "preview message", "Foxglove /tf + /scene",
+              "JSON (state + preview)", "MCAP writes (chunks apart)", "finishing chunks (zstd, CRC, records)")
+
+    def __init__(self, scenario, output) -> None:
+        super().__init__(scenario, output)
+        self.times: list[list[float]] = []
+        writer, finish = self.log._writer, self.log._writer._finish_chunk
+
+        def timed_finish() -> None:
+            t0 = time.perf_counter()
+            finish()
+            self._chunks += time.perf_counter() - t0
+
+        writer._finish_chunk, self._chunks = timed_finish, 0.0
+
+    def step(self, record) -> None:
+        clock = time.perf_counter
+        t0 = clock()
+        record.solution.objectives
+        t1 = clock()
+        state = self.family.state_message(record)
+        t2 = clock()
+        preview = self.family.preview_message(record) if self.preview else None
+        t3 = clock()
+        self._pending.append((record.t, state, preview))
+        self.times.append([t1 - t0, t2 - t1, t3 - t2, np.nan, np.nan, np.nan, np.nan])
+        self.t, self.steps = record.t, self.steps + 1
+        if len(self._pending) >= BATCH:
+            self._write_pending()
+
+    def _write_pending(self) -> None:
+        clock, first = time.perf_counter, len(self.times) - len(self._pending)
+        for k, (t, state, preview) in enumerate(self._pending):
+            self._chunks = 0.0
+            t0 = clock()
+            tf, update = self.scene.encode(state, preview)
+            t1 = clock()
+            messages = [("/hmt/state", self._json(state)), ("/tf", tf), ("/scene", update)]
+            if preview is not None:
+                messages.append(("/hmt/preview", self._json(preview)))
+            t2 = clock()
+            self.log.write_all(t, messages)
+            t3 = clock()
+            if first + k < len(self.times):
+                self.times[first + k][3:] = [t1 - t0, t2 - t1, t3 - t2 - self._chunks, self._chunks]
+        self._pending.clear()
+
+
+def loop_phases(scenario, repeat: int, tmp: Path) -> dict[str, float]:
+    """:class:`PhasedSink`'s phases inside the closed loop (s per step: the mean over the
+    steps of each step's minimum over ``repeat`` runs after a warm-up; the batch phases over
+    the steps of the full batches, the last steps being written by the sink's ``finish``)."""
+    runs = []
+    for k in range(repeat + 1):
+        sink = PhasedSink(scenario, tmp / f"phases{k}.mcap")
+        run(scenario, [Summary(scenario), sink])
+        if k:
+            runs.append(sink.times)
+    best = np.min(np.array(runs), axis=0)
+    return dict(zip(PhasedSink.PHASES, np.nanmean(best, axis=0)))
 
 
 def main() -> None:

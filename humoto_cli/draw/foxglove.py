@@ -137,12 +137,11 @@ def timestamp_field(t: float) -> bytes:
 
 
 class _Patched:
-    """Serialised messages (``parts``) whose sentinels a step replaces by its values: the bytes
-    between the sentinels are the fixed arguments of one ``struct`` format, the values the
-    others."""
+    """A serialised message whose sentinels a step replaces by its values and whose *holes*
+    (``hole`` bytes at each offset of ``holes``) take the step's timestamp field: one
+    ``struct`` format, whose fixed arguments are the bytes between them."""
 
-    def __init__(self, parts: list[bytes], slots: Slots) -> None:
-        data = b"".join(parts)
+    def __init__(self, data: bytes, slots: Slots, holes: list[int] = (), hole: int = 0) -> None:
         at = []
         for k, mark in enumerate(slots.marks):
             i = data.find(mark)
@@ -152,61 +151,71 @@ class _Patched:
         order = sorted(range(len(at)), key=at.__getitem__)
         # the values in the order of their bytes (the order they were handed out in, unless
         # the serialisation puts fields in another)
-        self._reorder = None if order == list(range(len(at))) else (lambda v, get=operator.itemgetter(*order): get(v))
-        fixed, start = [], 0
-        for i in sorted(at):
+        self._reorder = None if order == list(range(len(at))) else operator.itemgetter(*order)
+        events = sorted([(i, 8, "d") for i in at] + [(i, hole, f"{hole}s") for i in holes])
+        fixed, start, codes = [], 0, []
+        for i, size, code in events:
             fixed.append(data[start:i])
-            start = i + 8
+            codes.append(code)
+            start = i + size
         fixed.append(data[start:])
-        self._format = struct.Struct("<" + "".join(f"{len(f)}sd" for f in fixed[:-1]) + f"{len(fixed[-1])}s")
-        self._args: list = [None] * (2 * len(at) + 1)
+        self._format = struct.Struct("<" + "".join(f"{len(f)}s{c}" for f, c in zip(fixed, codes)) + f"{len(fixed[-1])}s")
+        self._args: list = [None] * (2 * len(events) + 1)
         self._args[0::2] = fixed
-        self._spans, start = [], 0
-        for part in parts:
-            self._spans.append((start, start + len(part)))
-            start += len(part)
+        self._holes = [k for k, (_, _, code) in enumerate(events) if code != "d"]  # their places among the values
 
-    def patch(self, values) -> list[memoryview]:
-        """The parts with ``values`` (as many as sentinels, in their order) in place (a
-        template is shared by the runs of a process, threads included)."""
+    def pack(self, stamp: bytes, values) -> bytes:
+        """The message with ``values`` (as many as sentinels, in their order) and the
+        timestamp field ``stamp`` in place (a template is shared by the runs of a process,
+        threads included)."""
+        v = list(values) if self._reorder is None else list(self._reorder(values))
+        for k in self._holes:  # (ascending: each place counts the stamps before it)
+            v.insert(k, stamp)
         args = self._args.copy()
-        args[1::2] = values if self._reorder is None else self._reorder(values)
-        data = memoryview(self._format.pack(*args))
-        return [data[a:b] for a, b in self._spans]
+        args[1::2] = v
+        return self._format.pack(*args)
 
 
-class SceneTemplate(_Patched):
+class SceneTemplate:
     """A ``SceneUpdate`` of ``entities`` (``SceneEntity`` without a timestamp, their changing
-    doubles from ``slots``), serialised with a step's timestamp and values."""
+    doubles from ``slots``), serialised with a step's timestamp and values: each entity's
+    timestamp field first (as protobuf writes it), then its fields."""
 
     def __init__(self, entities: list[SceneEntity], slots: Slots) -> None:
         for e in entities:
             assert not e.HasField("timestamp"), "a template's entities get the step's timestamp"
-        super().__init__([e.SerializeToString() for e in entities], slots)
-        self._heads: dict[int, list[bytes]] = {}
+        self._parts, self._slots = [e.SerializeToString() for e in entities], slots
+        self._packs: dict[int, _Patched] = {}  # by the length of the timestamp field
+        self._pack(len(timestamp_field(0.0)))  # (a sentinel missing: an error now)
+
+    def _pack(self, n: int) -> _Patched:
+        """The template of the messages whose timestamp field has ``n`` bytes."""
+        made = self._packs.get(n)
+        if made is None:
+            pieces, holes, at = [], [], 0
+            for part in self._parts:
+                head = _ENTITIES_TAG + _varint(n + len(part))
+                holes.append(at + len(head))
+                pieces += (head, bytes(n), part)
+                at += len(head) + n + len(part)
+            made = self._packs[n] = _Patched(b"".join(pieces), self._slots, holes, n)
+        return made
 
     def encode(self, t: float, values) -> bytes:
         ts = timestamp_field(t)
-        parts = self.patch(values)
-        heads = self._heads.get(len(ts))
-        if heads is None:  # each entity's tag and length, for a timestamp of this length
-            heads = self._heads[len(ts)] = [_ENTITIES_TAG + _varint(len(ts) + len(p)) for p in parts]
-        out = []
-        for head, part in zip(heads, parts):
-            out += (head, ts, part)
-        return b"".join(out)
+        return self._pack(len(ts)).pack(ts, values)
 
 
-class TransformTemplate(_Patched):
+class TransformTemplate:
     """A ``FrameTransform`` (without its timestamp, the changing doubles from ``slots``),
     serialised with a step's timestamp and values."""
 
     def __init__(self, transform: FrameTransform, slots: Slots) -> None:
         assert not transform.HasField("timestamp")
-        super().__init__([transform.SerializeToString()], slots)
+        self._pack = _Patched(transform.SerializeToString(), slots)
 
     def encode(self, t: float, values) -> bytes:
-        return timestamp_field(t) + self.patch(values)[0]
+        return timestamp_field(t) + self._pack.pack(b"", values)
 
 
 def template_entity(name: str, **primitives) -> SceneEntity:

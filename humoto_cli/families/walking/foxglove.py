@@ -43,6 +43,11 @@ def walking_scene(state: dict, preview: dict | None, foot_size: tuple[float, flo
     return tf, SceneUpdate(entities=entities)
 
 
+#: scene templates an encoder keeps (a run has a few shapes; a CoM height of its own each
+#: would make one per step)
+_TEMPLATES = 64
+
+
 @cache
 def scene_encoder(foot_size: tuple[float, float]) -> WalkingSceneEncoder:
     """The encoder of the robots with feet of this size (one per process: its templates serve
@@ -52,8 +57,8 @@ def scene_encoder(foot_size: tuple[float, float]) -> WalkingSceneEncoder:
 
 class WalkingSceneEncoder:
     """:func:`walking_scene` serialised from templates (:mod:`humoto_cli.draw.foxglove`): one
-    per shape of the scene (the force drawn or not, the plan's lengths), each step's numbers
-    written in."""
+    per shape of the scene (the force drawn or not, the plan's lengths and the height of its
+    CoM line, the CoM's: the robot's CoM height), each step's numbers written in."""
 
     def __init__(self, foot_size: tuple[float, float]) -> None:
         self.foot_size = foot_size
@@ -65,9 +70,11 @@ class WalkingSceneEncoder:
         t, com, cop, feet = state["t"], state["com"]["position"], state["cop"], state["feet"]
         force = state["wrench"]["force"] if "wrench" in state else None
         shape = (tuple(feet), force is not None,
-                 None if preview is None else (len(preview["cop"]), len(preview["com"]), len(preview["footsteps"])))
+                 None if preview is None else (len(preview["cop"]), len(preview["com"]), len(preview["footsteps"]), com[2]))
         scene = self._scenes.get(shape)
         if scene is None:
+            if len(self._scenes) >= _TEMPLATES:
+                self._scenes.clear()
             scene = self._scenes[shape] = self._template(*shape)
         v = []
         for f in feet.values():
@@ -80,10 +87,8 @@ class WalkingSceneEncoder:
             v += [c + 0.02 * fc for c, fc in zip(com, force)]
         v += self._corners(state["support"])
         if preview is not None:
-            z = com[2]
             v += chain.from_iterable(preview["cop"])
-            for p in preview["com"]:
-                v += (p[0], p[1], z)
+            v += chain.from_iterable(preview["com"])
             v += chain.from_iterable(preview["footsteps"])
         return self._tf.encode(t, com), scene.encode(t, v)
 
@@ -97,7 +102,7 @@ class WalkingSceneEncoder:
             last = self._support = key, [c for x, y, _ in corners for c in (x, y)]
         return last[1]
 
-    def _template(self, sides: tuple[str, ...], force: bool, plan: tuple[int, int, int] | None) -> fg.SceneTemplate:
+    def _template(self, sides: tuple[str, ...], force: bool, plan: tuple[int, int, int, float] | None) -> fg.SceneTemplate:
         """The entities of :func:`walking_scene` in its order, a sentinel for every number a step changes."""
         s = fg.Slots()
         length, width = self.foot_size
@@ -112,9 +117,9 @@ class WalkingSceneEncoder:
             entities.append(fg.template_entity("force", lines=[fg.line([s.many(3), s.many(3)], (0.8, 0.0, 0.5, 1.0))]))
         entities.append(fg.template_entity("support", lines=[fg.line([(s(), s(), 0.001) for _ in range(4)], fg.SUPPORT, loop=True)]))
         if plan is not None:
-            n_cop, n_com, n_steps = plan
+            n_cop, n_com, n_steps, z = plan
             entities.append(fg.template_entity("plan_cop", lines=[fg.line([(s(), s(), 0.002) for _ in range(n_cop)], fg.COP, thickness=2.0)]))
-            entities.append(fg.template_entity("plan_com", lines=[fg.line([s.many(3) for _ in range(n_com)], fg.PLAN, thickness=2.0)]))
+            entities.append(fg.template_entity("plan_com", lines=[fg.line([(s(), s(), z) for _ in range(n_com)], fg.PLAN, thickness=2.0)]))
             entities.append(fg.template_entity("plan_footsteps", cubes=[
                 CubePrimitive(pose=fg.pose(s(), s(), 0.002), size=Vector3(x=length, y=width, z=0.004), color=fg.color(fg.PLAN))
                 for _ in range(n_steps)]))
