@@ -10,9 +10,7 @@ controls over it).
 
 from __future__ import annotations
 
-from pydantic import ConfigDict, Field
-
-from ...log.messages import StateMessage, StepMessage, with_step
+from ...log.messages import lazy_models, with_step
 from .model import LinearRecord
 from .system import split
 
@@ -20,22 +18,35 @@ Signals = dict[str, list[float]]
 Plans = dict[str, list[list[float]]]
 
 
-class LinearState(StateMessage):
-    model_config = ConfigDict(title="hmt.linear.State", extra="forbid")
-    states: Signals = Field(description="name -> the state's values at t")
-    controls: Signals = Field(description="name -> the control held from t")
-    outputs: Signals = Field(description="name -> y = C x + D u at t")
+def _models() -> dict[str, type]:
+    """The pydantic models of the messages (the JSON Schemas of the log and of ``schemas/``)."""
+    from pydantic import ConfigDict, Field
+
+    from ...log.messages import Message as _M
+    from ...log.messages import StateMessage, StepMessage
+
+    class LinearState(StateMessage):
+        model_config = ConfigDict(title="hmt.linear.State", extra="forbid")
+        states: Signals = Field(description="name -> the state's values at t")
+        controls: Signals = Field(description="name -> the control held from t")
+        outputs: Signals = Field(description="name -> y = C x + D u at t")
+
+    class LinearPreview(StepMessage):
+        model_config = ConfigDict(title="hmt.linear.Preview", extra="forbid")
+        T: float = Field(description="interval length (s)")
+        states: Plans = Field(description="name -> the planned state at the end of each interval")
+        controls: Plans = Field(description="name -> the planned control of each interval")
+        outputs: Plans = Field(description="name -> the planned output at the end of each interval")
+
+    CHANNELS = {"/hmt/state": LinearState, "/hmt/preview": LinearPreview}
+
+    return {name: value for name, value in locals().items() if name in MODELS}
 
 
-class LinearPreview(StepMessage):
-    model_config = ConfigDict(title="hmt.linear.Preview", extra="forbid")
-    T: float = Field(description="interval length (s)")
-    states: Plans = Field(description="name -> the planned state at the end of each interval")
-    controls: Plans = Field(description="name -> the planned control of each interval")
-    outputs: Plans = Field(description="name -> the planned output at the end of each interval")
-
-
-CHANNELS = {"/hmt/state": LinearState, "/hmt/preview": LinearPreview}
+#: the models and ``CHANNELS`` (topic -> model), made when first asked for
+#: (:func:`humoto_cli.log.messages.lazy_models`)
+MODELS = ("LinearState", "LinearPreview", "CHANNELS")
+__getattr__ = lazy_models(__name__, MODELS, _models)
 
 
 def state_message(r: LinearRecord) -> dict:

@@ -11,50 +11,57 @@ the headings).  ``/hmt/run``: how the run ended (as for walking).
 from __future__ import annotations
 
 import numpy as np
-from pydantic import ConfigDict, Field
-
-from ...log.messages import Message as _M
-from ...log.messages import StateMessage, StepMessage, Vec2, Vec3, floats as _l, with_step
+from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, with_step
 from .model import PepperRecord
 
 
-class Base(_M):
-    position: Vec2 = Field(description="base CoM [x, y] (m)")
-    velocity: Vec2
-    acceleration: Vec2
-    yaw: float = Field(description="heading (rad)")
-    angular_velocity: float = Field(description="commanded angular velocity at t (rad/s)")
+def _models() -> dict[str, type]:
+    """The pydantic models of the messages (the JSON Schemas of the log and of ``schemas/``)."""
+    from pydantic import ConfigDict, Field
+
+    from ...log.messages import Message as _M
+    from ...log.messages import StateMessage, StepMessage
+
+    class Base(_M):
+        position: Vec2 = Field(description="base CoM [x, y] (m)")
+        velocity: Vec2
+        acceleration: Vec2
+        yaw: float = Field(description="heading (rad)")
+        angular_velocity: float = Field(description="commanded angular velocity at t (rad/s)")
+
+    class Body(_M):
+        position: Vec3 = Field(description="body CoM [x, y, z] (m)")
+        velocity: Vec2
+        acceleration: Vec2
+
+    class Wheels(_M):
+        velocity: list[float] = Field(description="wheel speeds (rad/s), the wheels in the robot's order")
+        saturated: list[bool] = Field(description="|speed| > the robot's max_wheel_velocity")
+
+    class PepperState(StateMessage):
+        model_config = ConfigDict(title="hmt.pepper.State", extra="forbid")
+        base: Base
+        body: Body
+        cop: Vec2 = Field(description="CoP (world, m)")
+        wheels: Wheels
+
+    class PepperPreview(StepMessage):
+        model_config = ConfigDict(title="hmt.pepper.Preview", extra="forbid")
+        T: float = Field(description="interval length (s)")
+        yaw: list[float] = Field(description="heading at the end of each interval (rad)")
+        base: list[Vec2] = Field(description="planned base position at the end of each interval (world)")
+        body: list[Vec2]
+        cop: list[Vec2]
+
+    CHANNELS = {"/hmt/state": PepperState, "/hmt/preview": PepperPreview}
+
+    return {name: value for name, value in locals().items() if name in MODELS}
 
 
-class Body(_M):
-    position: Vec3 = Field(description="body CoM [x, y, z] (m)")
-    velocity: Vec2
-    acceleration: Vec2
-
-
-class Wheels(_M):
-    velocity: list[float] = Field(description="wheel speeds (rad/s), the wheels in the robot's order")
-    saturated: list[bool] = Field(description="|speed| > the robot's max_wheel_velocity")
-
-
-class PepperState(StateMessage):
-    model_config = ConfigDict(title="hmt.pepper.State", extra="forbid")
-    base: Base
-    body: Body
-    cop: Vec2 = Field(description="CoP (world, m)")
-    wheels: Wheels
-
-
-class PepperPreview(StepMessage):
-    model_config = ConfigDict(title="hmt.pepper.Preview", extra="forbid")
-    T: float = Field(description="interval length (s)")
-    yaw: list[float] = Field(description="heading at the end of each interval (rad)")
-    base: list[Vec2] = Field(description="planned base position at the end of each interval (world)")
-    body: list[Vec2]
-    cop: list[Vec2]
-
-
-CHANNELS = {"/hmt/state": PepperState, "/hmt/preview": PepperPreview}
+#: the models and ``CHANNELS`` (topic -> model), made when first asked for
+#: (:func:`humoto_cli.log.messages.lazy_models`)
+MODELS = ("Base", "Body", "Wheels", "PepperState", "PepperPreview", "CHANNELS")
+__getattr__ = lazy_models(__name__, MODELS, _models)
 
 
 def state_message(r: PepperRecord) -> dict:

@@ -15,80 +15,82 @@ from __future__ import annotations
 from operator import attrgetter
 from typing import Literal, Optional
 
-from pydantic import ConfigDict, Field
-
-from ...log.messages import Message as _M
-from ...log.messages import StateMessage, StepMessage, Vec2, Vec3, floats as _l, with_step
+from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, with_step
 from .model import StepRecord
 
 
-class PointMass(_M):
-    position: Vec3
-    velocity: Vec3
-    acceleration: Vec3
+def _models() -> dict[str, type]:
+    """The pydantic models of the messages (the JSON Schemas of the log and of ``schemas/``)."""
+    from pydantic import ConfigDict, Field
+
+    from ...log.messages import Message as _M
+    from ...log.messages import StateMessage, StepMessage
+
+    class PointMass(_M):
+        position: Vec3
+        velocity: Vec3
+        acceleration: Vec3
+
+    class FootPose(_M):
+        position: Vec3
+        yaw: float = Field(description="rad")
+
+    class Feet(_M):
+        left: FootPose
+        right: FootPose
+
+    class Frame(_M):
+        position: Vec2
+        yaw: float
+
+    class Support(_M):
+        phase: Literal["ds", "lss", "rss", "tds"]
+        frame: Frame
+        cop_lower: Vec2 = Field(description="CoP bounds in the support frame (m)")
+        cop_upper: Vec2
+
+    class Swing(_M):
+        foot: Literal["left", "right"]
+        position: Vec3
+        velocity: Vec3
+        acceleration: Vec3 = Field(description="desired acceleration of the cubic now (2.59-2.60)")
+        jerk: Vec3 = Field(description="initial jerk of x, y (2.61-2.62); z is 0")
+
+    class WrenchPrediction(_M):
+        force: list[Vec3] = Field(description="at the end of each interval (N)")
+        torque: list[Vec3] = Field(description="about the CoM (N·m)")
+
+    class Wrench(_M):
+        force: Vec3 = Field(description="on the robot at its CoM, world axes (N)")
+        torque: Vec3 = Field(description="about the CoM, world axes (N·m)")
+        predicted: Optional[WrenchPrediction] = Field(None, description="the plan's wrench over the horizon (not on the last state)")
+
+    class WalkingState(StateMessage):
+        model_config = ConfigDict(title="hmt.walking.State", extra="forbid")
+        com: PointMass
+        cop: Vec2
+        feet: Feet
+        support: Support
+        swing: Optional[Swing] = None
+        wrench: Optional[Wrench] = Field(None, description="WPG v.03: the external wrench acting now (measured, with the decided part) and predicted")
+
+    class WalkingPreview(StepMessage):
+        model_config = ConfigDict(title="hmt.walking.Preview", extra="forbid")
+        intervals: list[float] = Field(description="interval lengths (s)")
+        phases: list[str] = Field(description="support of each interval's end")
+        cop: list[Vec2] = Field(description="planned CoP at the end of each interval (world)")
+        com: list[Vec2] = Field(description="planned CoM at the end of each interval (world)")
+        footsteps: list[Vec2] = Field(description="planned variable footsteps (world)")
+
+    CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview}
+
+    return {name: value for name, value in locals().items() if name in MODELS}
 
 
-class FootPose(_M):
-    position: Vec3
-    yaw: float = Field(description="rad")
-
-
-class Feet(_M):
-    left: FootPose
-    right: FootPose
-
-
-class Frame(_M):
-    position: Vec2
-    yaw: float
-
-
-class Support(_M):
-    phase: Literal["ds", "lss", "rss", "tds"]
-    frame: Frame
-    cop_lower: Vec2 = Field(description="CoP bounds in the support frame (m)")
-    cop_upper: Vec2
-
-
-class Swing(_M):
-    foot: Literal["left", "right"]
-    position: Vec3
-    velocity: Vec3
-    acceleration: Vec3 = Field(description="desired acceleration of the cubic now (2.59-2.60)")
-    jerk: Vec3 = Field(description="initial jerk of x, y (2.61-2.62); z is 0")
-
-
-class WrenchPrediction(_M):
-    force: list[Vec3] = Field(description="at the end of each interval (N)")
-    torque: list[Vec3] = Field(description="about the CoM (N·m)")
-
-
-class Wrench(_M):
-    force: Vec3 = Field(description="on the robot at its CoM, world axes (N)")
-    torque: Vec3 = Field(description="about the CoM, world axes (N·m)")
-    predicted: Optional[WrenchPrediction] = Field(None, description="the plan's wrench over the horizon (not on the last state)")
-
-
-class WalkingState(StateMessage):
-    model_config = ConfigDict(title="hmt.walking.State", extra="forbid")
-    com: PointMass
-    cop: Vec2
-    feet: Feet
-    support: Support
-    swing: Optional[Swing] = None
-    wrench: Optional[Wrench] = Field(None, description="WPG v.03: the external wrench acting now (measured, with the decided part) and predicted")
-
-
-class WalkingPreview(StepMessage):
-    model_config = ConfigDict(title="hmt.walking.Preview", extra="forbid")
-    intervals: list[float] = Field(description="interval lengths (s)")
-    phases: list[str] = Field(description="support of each interval's end")
-    cop: list[Vec2] = Field(description="planned CoP at the end of each interval (world)")
-    com: list[Vec2] = Field(description="planned CoM at the end of each interval (world)")
-    footsteps: list[Vec2] = Field(description="planned variable footsteps (world)")
-
-
-CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview}
+#: the models and ``CHANNELS`` (topic -> model), made when first asked for
+#: (:func:`humoto_cli.log.messages.lazy_models`)
+MODELS = ("PointMass", "FootPose", "Feet", "Frame", "Support", "Swing", "WrenchPrediction", "Wrench", "WalkingState", "WalkingPreview", "CHANNELS")
+__getattr__ = lazy_models(__name__, MODELS, _models)
 
 
 def state_message(r: StepRecord) -> dict:
