@@ -67,8 +67,8 @@ class Writer:
         self._compression, self._compress = compression if compression is not None else zstd()
         self._chunk_size = chunk_size
         self._records = RecordBuilder()
-        self._schemas: dict[int, Schema] = {}
-        self._channels: dict[int, Channel] = {}
+        self._schemas: dict[int, bytes] = {}  # id -> the record, serialised (in the first chunk and the summary)
+        self._channels: dict[int, bytes] = {}
         self._attachment_indexes: list[AttachmentIndex] = []
         self._metadata_indexes: list[MetadataIndex] = []
         self._chunk_indexes: list[ChunkIndex] = []
@@ -145,20 +145,18 @@ class Writer:
 
     def register_schema(self, name: str, encoding: str, data: bytes) -> int:
         schema_id = len(self._schemas) + 1
-        self._schemas[schema_id] = schema = Schema(id=schema_id, data=data, encoding=encoding, name=name)
-        self._add_to_chunk(schema)
+        self._schemas[schema_id] = self._add_to_chunk(Schema(id=schema_id, data=data, encoding=encoding, name=name))
         return schema_id
 
     def register_channel(self, topic: str, message_encoding: str, schema_id: int, metadata: dict[str, str] | None = None) -> int:
         channel_id = len(self._channels) + 1
-        self._channels[channel_id] = channel = Channel(id=channel_id, topic=topic, message_encoding=message_encoding,
-                                                       schema_id=schema_id, metadata=metadata or {})
-        self._add_to_chunk(channel)
+        self._channels[channel_id] = self._add_to_chunk(Channel(id=channel_id, topic=topic, message_encoding=message_encoding,
+                                                                schema_id=schema_id, metadata=metadata or {}))
         return channel_id
 
-    def _add_to_chunk(self, record) -> None:
+    def _add_to_chunk(self, record) -> bytes:
         """A schema or channel record goes into the chunk being built, where the library's
-        writer puts it."""
+        writer puts it (and the summary, as serialised here)."""
         builder = RecordBuilder()
         record.write(builder)
         data = builder.end()
@@ -166,6 +164,7 @@ class Writer:
         self._size += len(data)
         if self._size > self._chunk_size:
             self._finish_chunk()
+        return data
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         self._flush()
@@ -198,7 +197,10 @@ class Writer:
         def group(opcode, records) -> None:
             begin = summary.count
             for record in records:
-                record.write(summary)
+                if type(record) is bytes:  # (serialised already)
+                    summary.write(record)
+                else:
+                    record.write(summary)
             offsets.append(SummaryOffset(group_opcode=opcode, group_start=summary_start + begin, group_length=summary.count - begin))
 
         group(Opcode.SCHEMA, self._schemas.values())
