@@ -15,7 +15,8 @@ log per step": opening the log (schemas, metadata, attachments; its minimum), ev
 called alone on every record.  (Both sinks take the JSON Schemas generated once per process:
 before, the first run of a process paid ~12 ms for them, every later run ~4 ms.)  Last, the closed loop itself (``humoto_cli.sim.loop.run`` with
 the summary sink, as ``hmt simulate`` runs it): without a log, with the log now, with the log
-before (minima over the repeats, taken in turn); and the sink's phases inside that loop
+before (minima over the repeats, taken in turn), the scenario's first run in the process
+(structures compiled, horizons made, lazy imports: once); and the sink's phases inside that loop
 (:class:`PhasedSink`: where a step's log goes when the control step between two has evicted
 its code and data; ``Solution.objectives`` apart, which the state message is the first to
 ask for).
@@ -83,6 +84,10 @@ def whole(make, records, last, outcome, repeat: int, tmp: Path) -> tuple[float, 
 
 def bench(name: str, repeat: int) -> None:
     scenario = load_scenario(specs_dir() / f"{name}.yaml")
+    with tempfile.TemporaryDirectory() as tmp:  # the scenario's first run in the process, with its log
+        t0 = time.perf_counter()
+        run(scenario, [Summary(scenario), McapSink(scenario, Path(tmp) / "first.mcap")])
+        first = time.perf_counter() - t0
     keep = Collect()
     outcome = run(scenario, [keep])
     records, last, fam = keep.records, keep.last, scenario.family
@@ -147,7 +152,8 @@ def bench(name: str, repeat: int) -> None:
     bare, now_, before_, in_now, in_before = loops
     print(f"| **the MCAP sink, per step, inside the loop** | {in_before * 1e6:.1f} | {in_now * 1e6:.1f} | {in_before / in_now:.1f}x |")
     print(f"\nthe {n}-step loop (ms): without a log {bare * 1e3:.1f}, with the log {now_ * 1e3:.1f} "
-          f"(+{(now_ - bare) / n * 1e6:.0f} µs per step), with the log before {before_ * 1e3:.1f} (+{(before_ - bare) / n * 1e6:.0f} µs per step)")
+          f"(+{(now_ - bare) / n * 1e6:.0f} µs per step), with the log before {before_ * 1e3:.1f} (+{(before_ - bare) / n * 1e6:.0f} µs per step); "
+          f"the scenario's first run in the process, with the log and its opening: {first * 1e3:.1f}")
     print("\nthe MCAP sink's phases inside the loop (µs per step, the mean of the per-step minima; "
           "the batch's phases over the steps of the full batches):\n")
     print("| phase | µs |\n|---|---|")
