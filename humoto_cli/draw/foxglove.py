@@ -75,7 +75,8 @@ def rectangle(center, yaw: float, lower, upper) -> list[tuple[float, float, floa
 # after step (the same entities, colours, sizes, frame ids; a plan of the same length): it is
 # built once with the protobuf classes, a *sentinel* in every double that changes, and
 # serialised; a double is a fixed 8-byte field, so a step writes its numbers in place of the
-# sentinels' bytes (one struct.pack) and adds the step's timestamp to every entity.  The
+# sentinels' bytes and the step's timestamp field at the head of every entity, in one
+# struct.pack (a format per length of the timestamp field).  The
 # bytes decode to the message the classes would build from the same numbers (a double that is
 # 0.0 is written rather than left out: the same message once decoded), which
 # ``tests/test_log_encoding.py`` checks on whole runs against the families' scene builders.
