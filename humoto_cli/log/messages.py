@@ -119,10 +119,15 @@ def solver_info(sol) -> dict:
 def with_step(msg: dict, record) -> dict:
     """``msg`` with the ``solver`` part of the record's solution (none for the last state)
     and what disturbed the robot at the record's step (if anything)."""
-    if record.solution is not None:
-        msg["solver"] = solver_info(record.solution)
-    if record.disturbance is not None:
-        msg["disturbance"] = record.disturbance
+    return with_solve(msg, None if record.solution is None else solver_info(record.solution), record.disturbance)
+
+
+def with_solve(msg: dict, solver: dict | None, disturbance: dict | None) -> dict:
+    """:func:`with_step` given the ``solver`` part (:func:`solver_info`) and the disturbance."""
+    if solver is not None:
+        msg["solver"] = solver
+    if disturbance is not None:
+        msg["disturbance"] = disturbance
     return msg
 
 

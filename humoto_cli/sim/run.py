@@ -82,10 +82,13 @@ class Summary:
 
 
 #: steps whose messages the MCAP log encodes and writes together: a step builds its messages
-#: (the record does not outlive it), the batch encodes them (JSON, the Foxglove scene) while
-#: the encoders' code is in the caches, which a control step between them evicts (inside the
-#: loop: ~30 % less time per step than one step at a time; ``benchmarks/bench_log.py``).
-#: The writer holds a chunk of 128 kiB before it writes anyway.
+#: (the record does not outlive it), or only takes their parts when the family's messages
+#: module says what they are (``step_parts(record, preview)`` and ``messages(parts)``:
+#: walking; the control steps between then run with their caches less disturbed, ~0.7 ms
+#: less per walk_forward run), and the batch makes and encodes them (JSON, the Foxglove
+#: scene) while the encoders' code is in the caches, which a control step between them evicts
+#: (inside the loop: ~30 % less time per step than one step at a time;
+#: ``benchmarks/bench_log.py``).  The writer holds a chunk of 128 kiB before it writes anyway.
 BATCH = 32
 
 
@@ -110,14 +113,20 @@ class McapSink:
                            protobuf_channels=foxglove.CHANNELS)
         self.scene = self.family.foxglove_encoder(self.metadata)
         self._json = json_bytes
-        self._pending: list[tuple[float, dict, dict | None]] = []  # (t, state, preview) not yet written
+        module = self.family.module("messages")
+        self._parts, self._messages = getattr(module, "step_parts", None), getattr(module, "messages", None)
+        # (t, state, preview) not yet written, or (t, the parts of state and preview)
+        self._pending: list[tuple] = []
         self.path: Path | None = None
         self.t = 0.0
         self.steps = 0
 
     def step(self, record: Record) -> None:
-        preview = self.family.preview_message(record) if self.preview else None
-        self._pending.append((record.t, self.family.state_message(record), preview))
+        if self._parts is not None:
+            self._pending.append((record.t, self._parts(record, self.preview)))
+        else:
+            preview = self.family.preview_message(record) if self.preview else None
+            self._pending.append((record.t, self.family.state_message(record), preview))
         self.t = record.t
         self.steps += 1
         if len(self._pending) >= BATCH:
@@ -126,8 +135,9 @@ class McapSink:
     def _write_pending(self) -> None:
         """Every pending step's messages in the order they are written: the state first (a
         log cut after any message of a step holds its state), its Foxglove scene, the preview."""
-        write, json_bytes, scene = self.log.write_all, self._json, self.scene.encode
-        for t, state, preview in self._pending:
+        write, json_bytes, scene, made = self.log.write_all, self._json, self.scene.encode, self._messages
+        for t, *step in self._pending:
+            state, preview = made(step[0]) if len(step) == 1 else step
             tf, update = scene(state, preview)
             messages = [("/hmt/state", json_bytes(state)), ("/tf", tf), ("/scene", update)]
             if preview is not None:
@@ -137,7 +147,8 @@ class McapSink:
 
     def finish(self, last: Record | None, outcome: Outcome) -> None:
         if last is not None:
-            self._pending.append((last.t, self.family.state_message(last), None))
+            self._pending.append((last.t, self._parts(last, False)) if self._parts is not None else
+                                 (last.t, self.family.state_message(last), None))
             self.t = last.t
         self._write_pending()
         self.log.write("/hmt/run", self.t, {"t": self.t, "step": self.steps, "status": outcome.status.value,

@@ -15,7 +15,7 @@ from __future__ import annotations
 from operator import attrgetter
 from typing import Literal, Optional
 
-from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, with_step
+from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, solver_info, with_solve
 from .model import StepRecord
 
 
@@ -94,37 +94,73 @@ __getattr__ = lazy_models(__name__, MODELS, _models)
 
 
 def state_message(r: StepRecord) -> dict:
-    x, vx, ax, y, vy, ay = _l(r.state.cstate)
-    sup = r.support
-    feet = {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in r.state.feet.items()}
-    if r.swing is not None:  # the swinging foot where the swing trajectory has it (StepRecord.feet)
-        side, sw = r.swing
+    return _state(state_parts(r))
+
+
+def preview_message(r: StepRecord) -> dict:
+    return _preview(preview_parts(r))
+
+
+def state_parts(r: StepRecord) -> tuple:
+    """What the ``/hmt/state`` message of ``r`` is made of, taken at its step: the record's
+    state, CoP, support, swing, wrench and disturbance (objects a later step does not
+    change), and what is computed from the step's solve (the wrench's prediction, the
+    ``solver`` part), so that the message can be made after the step (:func:`messages`)."""
+    sol = r.solution
+    return (r.t, r.step, r.state, r.cop, r.support, r.swing, r.wrench, None if r.wrench is None else r.wrench_prediction(),
+            None if sol is None else solver_info(sol), r.disturbance)
+
+
+def preview_parts(r: StepRecord) -> tuple:
+    """What the ``/hmt/preview`` message of ``r`` is made of, taken at its step (the plan and
+    the horizon)."""
+    return r.t, r.step, r.plan(), r.preview
+
+
+def step_parts(r: StepRecord, preview: bool) -> tuple:
+    """The parts of a step's messages, taken at the step (the log makes the messages from
+    them with its batch, :func:`messages`: the control steps between run with their caches
+    undisturbed by the dicts)."""
+    return state_parts(r), preview_parts(r) if preview else None
+
+
+def messages(parts: tuple) -> tuple[dict, dict | None]:
+    """The state and preview messages of :func:`step_parts`."""
+    state, preview = parts
+    return _state(state), None if preview is None else _preview(preview)
+
+
+def _state(parts: tuple) -> dict:
+    t, step, st, cop, sup, swing, wrench, pred, solver, disturbance = parts
+    x, vx, ax, y, vy, ay = _l(st.cstate)
+    feet = {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in st.feet.items()}
+    if swing is not None:  # the swinging foot where the swing trajectory has it (StepRecord.feet)
+        side, sw = swing
         feet[side] = {"position": _l(sw.position), "yaw": feet[side]["yaw"]}
     msg = {
-        "t": r.t, "step": r.step,
-        "com": {"position": [x, y, r.state.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
-        "cop": _l(r.cop),
+        "t": t, "step": step,
+        "com": {"position": [x, y, st.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
+        "cop": _l(cop),
         "feet": feet,
         "support": {"phase": sup.phase._value_, "frame": {"position": _l(sup.position), "yaw": float(sup.yaw)},
                     "cop_lower": _l(sup.lower), "cop_upper": _l(sup.upper)},
     }
-    if r.wrench is not None:
-        w = _l(r.wrench)
+    if wrench is not None:
+        w = _l(wrench)
         msg["wrench"] = {"force": w[:3], "torque": w[3:]}
-        pred = r.wrench_prediction()
         if pred is not None:
             msg["wrench"]["predicted"] = {"force": pred[:, :3].tolist(), "torque": pred[:, 3:].tolist()}
-    if r.swing is not None:
-        side, sw = r.swing
+    if swing is not None:
+        side, sw = swing
         msg["swing"] = {"foot": side, "position": _l(sw.position), "velocity": _l(sw.velocity),
                         "acceleration": _l(sw.acceleration), "jerk": _l(sw.jerk)}
-    return with_step(msg, r)
+    return with_solve(msg, solver, disturbance)
 
 
-def preview_message(r: StepRecord) -> dict:
-    plan = r.plan()
-    intervals, phases = _horizon_lists(r.preview)
-    return {"t": r.t, "step": r.step, "intervals": intervals, "phases": phases,
+def _preview(parts: tuple) -> dict:
+    t, step, plan, horizon = parts
+    intervals, phases = _horizon_lists(horizon)
+    return {"t": t, "step": step, "intervals": intervals, "phases": phases,
             "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
 
 
