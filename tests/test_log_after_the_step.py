@@ -17,7 +17,8 @@ from humoto_cli.sim.loop import run
 from humoto_cli.sim.run import McapSink
 
 SCENARIOS = [("wpg04/walk_forward", []), ("wpg04/turn", []), ("wpg04/push_recovery", []), ("wpg03/follower", []),
-             ("wpg04/walk_in_place", ["output.preview=false"]), ("pepper/s_curve", []), ("linear/double_integrator", [])]
+             ("wpg04/walk_in_place", ["output.preview=false"]), ("pepper/s_curve", []), ("pepper/rotate_in_place", []),
+             ("linear/double_integrator", [])]
 
 
 class AtTheStep:

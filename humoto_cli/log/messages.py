@@ -119,11 +119,17 @@ def solver_info(sol) -> dict:
 def with_step(msg: dict, record) -> dict:
     """``msg`` with the ``solver`` part of the record's solution (none for the last state)
     and what disturbed the robot at the record's step (if anything)."""
-    return with_solve(msg, None if record.solution is None else solver_info(record.solution), record.disturbance)
+    return with_solve(msg, *solve_parts(record))
+
+
+def solve_parts(record) -> tuple[dict | None, dict | None]:
+    """The ``solver`` part of a record's state message (:func:`solver_info`; none for the last
+    state) and what disturbed the robot at its step, taken at the step."""
+    return None if record.solution is None else solver_info(record.solution), record.disturbance
 
 
 def with_solve(msg: dict, solver: dict | None, disturbance: dict | None) -> dict:
-    """:func:`with_step` given the ``solver`` part (:func:`solver_info`) and the disturbance."""
+    """:func:`with_step` given the parts :func:`solve_parts` took."""
     if solver is not None:
         msg["solver"] = solver
     if disturbance is not None:

@@ -83,9 +83,10 @@ class Summary:
 
 #: steps whose messages the MCAP log encodes and writes together: a step builds its messages
 #: (the record does not outlive it), or only takes their parts when the family's messages
-#: module says what they are (``step_parts(record, preview)`` and ``messages(parts)``:
-#: walking; the control steps between then run with their caches less disturbed, ~0.7 ms
-#: less per walk_forward run), and the batch makes and encodes them (JSON, the Foxglove
+#: module says what they are (``state_parts(record)``, ``preview_parts(record)``, made into
+#: the messages by ``state_from(parts)``, ``preview_from(parts)``: walking, Pepper; the
+#: control steps between then run with their caches less disturbed, ~0.7-1.4 ms less per
+#: walk_forward run), and the batch makes and encodes them (JSON, the Foxglove
 #: scene) while the encoders' code is in the caches, which a control step between them evicts
 #: (inside the loop: ~30 % less time per step than one step at a time;
 #: ``benchmarks/bench_log.py``).  The writer holds a chunk of 128 kiB before it writes anyway.
@@ -113,17 +114,16 @@ class McapSink:
                            protobuf_channels=foxglove.CHANNELS)
         self.scene = self.family.foxglove_encoder(self.metadata)
         self._json = json_bytes
-        module = self.family.module("messages")
-        self._parts, self._messages = getattr(module, "step_parts", None), getattr(module, "messages", None)
-        # (t, state, preview) not yet written, or (t, the parts of state and preview)
-        self._pending: list[tuple] = []
+        messages = self.family.module("messages")
+        self._parts = messages if hasattr(messages, "state_parts") else None  # (made into messages with the batch)
+        self._pending: list[tuple] = []  # (t, state, preview or None) not yet written: messages or their parts
         self.path: Path | None = None
         self.t = 0.0
         self.steps = 0
 
     def step(self, record: Record) -> None:
         if self._parts is not None:
-            self._pending.append((record.t, self._parts(record, self.preview)))
+            self._pending.append((record.t, self._parts.state_parts(record), self._parts.preview_parts(record) if self.preview else None))
         else:
             preview = self.family.preview_message(record) if self.preview else None
             self._pending.append((record.t, self.family.state_message(record), preview))
@@ -135,9 +135,10 @@ class McapSink:
     def _write_pending(self) -> None:
         """Every pending step's messages in the order they are written: the state first (a
         log cut after any message of a step holds its state), its Foxglove scene, the preview."""
-        write, json_bytes, scene, made = self.log.write_all, self._json, self.scene.encode, self._messages
-        for t, *step in self._pending:
-            state, preview = made(step[0]) if len(step) == 1 else step
+        write, json_bytes, scene, parts = self.log.write_all, self._json, self.scene.encode, self._parts
+        for t, state, preview in self._pending:
+            if parts is not None:
+                state, preview = parts.state_from(state), None if preview is None else parts.preview_from(preview)
             tf, update = scene(state, preview)
             messages = [("/hmt/state", json_bytes(state)), ("/tf", tf), ("/scene", update)]
             if preview is not None:
@@ -147,8 +148,8 @@ class McapSink:
 
     def finish(self, last: Record | None, outcome: Outcome) -> None:
         if last is not None:
-            self._pending.append((last.t, self._parts(last, False)) if self._parts is not None else
-                                 (last.t, self.family.state_message(last), None))
+            state = self._parts.state_parts(last) if self._parts is not None else self.family.state_message(last)
+            self._pending.append((last.t, state, None))
             self.t = last.t
         self._write_pending()
         self.log.write("/hmt/run", self.t, {"t": self.t, "step": self.steps, "status": outcome.status.value,

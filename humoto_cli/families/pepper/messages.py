@@ -11,7 +11,7 @@ the headings).  ``/hmt/run``: how the run ended (as for walking).
 from __future__ import annotations
 
 import numpy as np
-from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, with_step
+from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, solve_parts, with_solve
 from .model import PepperRecord
 
 
@@ -65,14 +65,38 @@ __getattr__ = lazy_models(__name__, MODELS, _models)
 
 
 def state_message(r: PepperRecord) -> dict:
-    (bp, bv, ba), (dp, dv, da) = _columns(r.state.base), _columns(r.state.body)
-    return with_step({
-        "t": r.t, "step": r.step,
-        "base": {"position": bp, "velocity": bv, "acceleration": ba, "yaw": float(r.state.yaw), "angular_velocity": float(r.angular_velocity)},
-        "body": {"position": dp + [r.body_height], "velocity": dv, "acceleration": da},
-        "cop": _l(r.cop),
-        "wheels": {"velocity": _l(r.wheels), "saturated": r.wheels_saturated.tolist()},
-    }, r)
+    return state_from(state_parts(r))
+
+
+def preview_message(r: PepperRecord) -> dict:
+    return preview_from(preview_parts(r))
+
+
+def state_parts(r: PepperRecord) -> tuple:
+    """What the ``/hmt/state`` message of ``r`` is made of, taken at its step: the record's
+    state, commanded angular velocity, body height, CoP, wheel speeds and their saturation
+    (objects a later step does not change), the ``solver`` part and the disturbance, so that
+    the message can be made after the step (:func:`state_from`; the log makes it with its
+    batch, ``humoto_cli.sim.run.BATCH``)."""
+    return r.t, r.step, r.state, r.angular_velocity, r.body_height, r.cop, r.wheels, r.wheels_saturated, *solve_parts(r)
+
+
+def preview_parts(r: PepperRecord) -> tuple:
+    """The parts of the ``/hmt/preview`` message: the plan and the horizon (its headings, T)."""
+    return r.t, r.step, r.plan(), r.horizon
+
+
+def state_from(parts: tuple) -> dict:
+    """The ``/hmt/state`` message of :func:`state_parts`."""
+    t, step, st, angular_velocity, body_height, cop, wheels, saturated, solver, disturbance = parts
+    (bp, bv, ba), (dp, dv, da) = _columns(st.base), _columns(st.body)
+    return with_solve({
+        "t": t, "step": step,
+        "base": {"position": bp, "velocity": bv, "acceleration": ba, "yaw": float(st.yaw), "angular_velocity": float(angular_velocity)},
+        "body": {"position": dp + [body_height], "velocity": dv, "acceleration": da},
+        "cop": _l(cop),
+        "wheels": {"velocity": _l(wheels), "saturated": saturated.tolist()},
+    }, solver, disturbance)
 
 
 def _columns(a) -> list[list[float]]:
@@ -80,9 +104,10 @@ def _columns(a) -> list[list[float]]:
     return a.T.tolist() if a.dtype == np.float64 else [_l(c) for c in a.T]
 
 
-def preview_message(r: PepperRecord) -> dict:
-    plan = r.plan()
-    return {"t": r.t, "step": r.step, "T": r.horizon.T, "yaw": _l(r.horizon.thetas),
+def preview_from(parts: tuple) -> dict:
+    """The ``/hmt/preview`` message of :func:`preview_parts`."""
+    t, step, plan, horizon = parts
+    return {"t": t, "step": step, "T": horizon.T, "yaw": _l(horizon.thetas),
             "base": plan["base_position"].tolist(), "body": plan["body_position"].tolist(), "cop": plan["cop"].tolist()}
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 from operator import attrgetter
 from typing import Literal, Optional
 
-from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, solver_info, with_solve
+from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, solve_parts, with_solve
 from .model import StepRecord
 
 
@@ -94,21 +94,21 @@ __getattr__ = lazy_models(__name__, MODELS, _models)
 
 
 def state_message(r: StepRecord) -> dict:
-    return _state(state_parts(r))
+    return state_from(state_parts(r))
 
 
 def preview_message(r: StepRecord) -> dict:
-    return _preview(preview_parts(r))
+    return preview_from(preview_parts(r))
 
 
 def state_parts(r: StepRecord) -> tuple:
     """What the ``/hmt/state`` message of ``r`` is made of, taken at its step: the record's
     state, CoP, support, swing, wrench and disturbance (objects a later step does not
     change), and what is computed from the step's solve (the wrench's prediction, the
-    ``solver`` part), so that the message can be made after the step (:func:`messages`)."""
-    sol = r.solution
+    ``solver`` part), so that the message can be made after the step (:func:`state_from`; the
+    log makes it with its batch, ``humoto_cli.sim.run.BATCH``)."""
     return (r.t, r.step, r.state, r.cop, r.support, r.swing, r.wrench, None if r.wrench is None else r.wrench_prediction(),
-            None if sol is None else solver_info(sol), r.disturbance)
+            *solve_parts(r))
 
 
 def preview_parts(r: StepRecord) -> tuple:
@@ -117,20 +117,8 @@ def preview_parts(r: StepRecord) -> tuple:
     return r.t, r.step, r.plan(), r.preview
 
 
-def step_parts(r: StepRecord, preview: bool) -> tuple:
-    """The parts of a step's messages, taken at the step (the log makes the messages from
-    them with its batch, :func:`messages`: the control steps between run with their caches
-    undisturbed by the dicts)."""
-    return state_parts(r), preview_parts(r) if preview else None
-
-
-def messages(parts: tuple) -> tuple[dict, dict | None]:
-    """The state and preview messages of :func:`step_parts`."""
-    state, preview = parts
-    return _state(state), None if preview is None else _preview(preview)
-
-
-def _state(parts: tuple) -> dict:
+def state_from(parts: tuple) -> dict:
+    """The ``/hmt/state`` message of :func:`state_parts`."""
     t, step, st, cop, sup, swing, wrench, pred, solver, disturbance = parts
     x, vx, ax, y, vy, ay = _l(st.cstate)
     feet = {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in st.feet.items()}
@@ -157,7 +145,8 @@ def _state(parts: tuple) -> dict:
     return with_solve(msg, solver, disturbance)
 
 
-def _preview(parts: tuple) -> dict:
+def preview_from(parts: tuple) -> dict:
+    """The ``/hmt/preview`` message of :func:`preview_parts`."""
     t, step, plan, horizon = parts
     intervals, phases = _horizon_lists(horizon)
     return {"t": t, "step": step, "intervals": intervals, "phases": phases,
