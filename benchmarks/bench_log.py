@@ -199,11 +199,14 @@ def loop_times(scenario, repeat: int, tmp: Path) -> tuple[float, float, float, f
 class PhasedSink(McapSink):
     """The MCAP sink with its phases timed inside the loop, per step (s): the solution's
     objectives (lazy: the state message is the first to ask for them), the rest of the state
-    message, the preview message, and, when the step's batch is written, its scene, JSON and
-    MCAP writes, the chunks finished among them (compression) apart."""
+    message (or of its parts, when the family's messages module gives them: the messages are
+    then made with the batch), the preview message (or its parts), and, when the step's batch
+    is written, the messages made from the parts, the scene, JSON and MCAP writes, the chunks
+    finished among them (compression) apart."""
 
-    PHASES = ("objectives (Solution.objectives)", "state message (the rest)", "preview message", "Foxglove /tf + /scene",
-              "JSON (state + preview)", "MCAP writes (chunks apart)", "finishing chunks (zstd, CRC, records)")
+    PHASES = ("objectives (Solution.objectives)", "state message (the rest), or its parts", "preview message, or its parts",
+              "the messages made from the parts (batch)", "Foxglove /tf + /scene", "JSON (state + preview)",
+              "MCAP writes (chunks apart)", "finishing chunks (zstd, CRC, records)")
 
     def __init__(self, scenario, output) -> None:
         super().__init__(scenario, output)
@@ -218,35 +221,38 @@ class PhasedSink(McapSink):
         writer._finish_chunk, self._chunks = timed_finish, 0.0
 
     def step(self, record) -> None:
-        clock = time.perf_counter
+        clock, parts = time.perf_counter, self._parts
         t0 = clock()
         record.solution.objectives
         t1 = clock()
-        state = self.family.state_message(record)
+        state = parts.state_parts(record) if parts is not None else self.family.state_message(record)
         t2 = clock()
-        preview = self.family.preview_message(record) if self.preview else None
+        preview = None if not self.preview else parts.preview_parts(record) if parts is not None else self.family.preview_message(record)
         t3 = clock()
         self._pending.append((record.t, state, preview))
-        self.times.append([t1 - t0, t2 - t1, t3 - t2, np.nan, np.nan, np.nan, np.nan])
+        self.times.append([t1 - t0, t2 - t1, t3 - t2] + [np.nan] * 5)
         self.t, self.steps = record.t, self.steps + 1
         if len(self._pending) >= BATCH:
             self._write_pending()
 
     def _write_pending(self) -> None:
-        clock, first = time.perf_counter, len(self.times) - len(self._pending)
+        clock, parts, first = time.perf_counter, self._parts, len(self.times) - len(self._pending)
         for k, (t, state, preview) in enumerate(self._pending):
             self._chunks = 0.0
             t0 = clock()
-            tf, update = self.scene.encode(state, preview)
+            if parts is not None:
+                state, preview = parts.state_from(state), None if preview is None else parts.preview_from(preview)
             t1 = clock()
+            tf, update = self.scene.encode(state, preview)
+            t2 = clock()
             messages = [("/hmt/state", self._json(state)), ("/tf", tf), ("/scene", update)]
             if preview is not None:
                 messages.append(("/hmt/preview", self._json(preview)))
-            t2 = clock()
-            self.log.write_all(t, messages)
             t3 = clock()
+            self.log.write_all(t, messages)
+            t4 = clock()
             if first + k < len(self.times):
-                self.times[first + k][3:] = [t1 - t0, t2 - t1, t3 - t2 - self._chunks, self._chunks]
+                self.times[first + k][3:] = [t1 - t0, t2 - t1, t3 - t2, t4 - t3 - self._chunks, self._chunks]
         self._pending.clear()
 
 
