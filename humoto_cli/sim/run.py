@@ -18,6 +18,7 @@ import numpy as np
 
 from ..core.hierarchy import Status
 from ..families.base import Record, Scenario
+from ..outputs import partial_path
 from .loop import Callback, Outcome, Sink, run
 
 
@@ -167,16 +168,19 @@ def simulate(scenario: Scenario, output: str | Path | None = None, on_step: Call
     behind."""
     summary = Summary(scenario)
     sinks: list[Sink] = [summary]
-    log = McapSink(scenario, output) if output is not None else None
-    if log is not None:
-        sinks.append(log)
-    if on_step is not None:
-        sinks.append(Callback(on_step))
+    log = None
     try:
+        if output is not None:
+            log = McapSink(scenario, output)
+            sinks.append(log)
+        if on_step is not None:
+            sinks.append(Callback(on_step))
         run(scenario, sinks, max_steps)
-    except BaseException:
+    except BaseException:  # (an error or a signal, also while the log opens: its partial file removed)
         if log is not None:
             log.abort()
+        elif output is not None:
+            partial_path(Path(output)).unlink(missing_ok=True)
         raise
     result = summary.result
     result.output = None if log is None else log.path
