@@ -18,6 +18,7 @@ import numpy as np
 
 from ..core.hierarchy import Status
 from ..families.base import Record, Scenario
+from ..outputs import partial_path
 from .loop import Callback, Outcome, Sink, run
 
 
@@ -82,10 +83,14 @@ class Summary:
 
 
 #: steps whose messages the MCAP log encodes and writes together: a step builds its messages
-#: (the record does not outlive it), the batch encodes them (JSON, the Foxglove scene) while
-#: the encoders' code is in the caches, which a control step between them evicts (inside the
-#: loop: ~30 % less time per step than one step at a time; ``benchmarks/bench_log.py``).
-#: The writer holds a chunk of 128 kiB before it writes anyway.
+#: (the record does not outlive it), or only takes their parts when the family's messages
+#: module says what they are (``state_parts(record)``, ``preview_parts(record)``, made into
+#: the messages by ``state_from(parts)``, ``preview_from(parts)``: walking, Pepper; the
+#: control steps between then run with their caches less disturbed, ~0.7-1.4 ms less per
+#: walk_forward run), and the batch makes and encodes them (JSON, the Foxglove
+#: scene) while the encoders' code is in the caches, which a control step between them evicts
+#: (inside the loop: ~30 % less time per step than one step at a time;
+#: ``benchmarks/bench_log.py``).  The writer holds a chunk of 128 kiB before it writes anyway.
 BATCH = 32
 
 
@@ -110,14 +115,19 @@ class McapSink:
                            protobuf_channels=foxglove.CHANNELS)
         self.scene = self.family.foxglove_encoder(self.metadata)
         self._json = json_bytes
-        self._pending: list[tuple[float, dict, dict | None]] = []  # (t, state, preview) not yet written
+        messages = self.family.module("messages")
+        self._parts = messages if hasattr(messages, "state_parts") else None  # (made into messages with the batch)
+        self._pending: list[tuple] = []  # (t, state, preview or None) not yet written: messages or their parts
         self.path: Path | None = None
         self.t = 0.0
         self.steps = 0
 
     def step(self, record: Record) -> None:
-        preview = self.family.preview_message(record) if self.preview else None
-        self._pending.append((record.t, self.family.state_message(record), preview))
+        if self._parts is not None:
+            self._pending.append((record.t, self._parts.state_parts(record), self._parts.preview_parts(record) if self.preview else None))
+        else:
+            preview = self.family.preview_message(record) if self.preview else None
+            self._pending.append((record.t, self.family.state_message(record), preview))
         self.t = record.t
         self.steps += 1
         if len(self._pending) >= BATCH:
@@ -126,8 +136,10 @@ class McapSink:
     def _write_pending(self) -> None:
         """Every pending step's messages in the order they are written: the state first (a
         log cut after any message of a step holds its state), its Foxglove scene, the preview."""
-        write, json_bytes, scene = self.log.write_all, self._json, self.scene.encode
+        write, json_bytes, scene, parts = self.log.write_all, self._json, self.scene.encode, self._parts
         for t, state, preview in self._pending:
+            if parts is not None:
+                state, preview = parts.state_from(state), None if preview is None else parts.preview_from(preview)
             tf, update = scene(state, preview)
             messages = [("/hmt/state", json_bytes(state)), ("/tf", tf), ("/scene", update)]
             if preview is not None:
@@ -137,7 +149,8 @@ class McapSink:
 
     def finish(self, last: Record | None, outcome: Outcome) -> None:
         if last is not None:
-            self._pending.append((last.t, self.family.state_message(last), None))
+            state = self._parts.state_parts(last) if self._parts is not None else self.family.state_message(last)
+            self._pending.append((last.t, state, None))
             self.t = last.t
         self._write_pending()
         self.log.write("/hmt/run", self.t, {"t": self.t, "step": self.steps, "status": outcome.status.value,
@@ -155,16 +168,19 @@ def simulate(scenario: Scenario, output: str | Path | None = None, on_step: Call
     behind."""
     summary = Summary(scenario)
     sinks: list[Sink] = [summary]
-    log = McapSink(scenario, output) if output is not None else None
-    if log is not None:
-        sinks.append(log)
-    if on_step is not None:
-        sinks.append(Callback(on_step))
+    log = None
     try:
+        if output is not None:
+            log = McapSink(scenario, output)
+            sinks.append(log)
+        if on_step is not None:
+            sinks.append(Callback(on_step))
         run(scenario, sinks, max_steps)
-    except BaseException:
+    except BaseException:  # (an error or a signal, also while the log opens: its partial file removed)
         if log is not None:
             log.abort()
+        elif output is not None:
+            partial_path(Path(output)).unlink(missing_ok=True)
         raise
     result = summary.result
     result.output = None if log is None else log.path

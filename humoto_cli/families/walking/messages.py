@@ -15,114 +15,141 @@ from __future__ import annotations
 from operator import attrgetter
 from typing import Literal, Optional
 
-from pydantic import ConfigDict, Field
-
-from ...log.messages import Message as _M
-from ...log.messages import StateMessage, StepMessage, Vec2, Vec3, floats as _l, with_step
+from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, solve_parts, with_solve
 from .model import StepRecord
 
 
-class PointMass(_M):
-    position: Vec3
-    velocity: Vec3
-    acceleration: Vec3
+def _models() -> dict[str, type]:
+    """The pydantic models of the messages (the JSON Schemas of the log and of ``schemas/``)."""
+    from pydantic import ConfigDict, Field
+
+    from ...log.messages import Message as _M
+    from ...log.messages import StateMessage, StepMessage
+
+    class PointMass(_M):
+        position: Vec3
+        velocity: Vec3
+        acceleration: Vec3
+
+    class FootPose(_M):
+        position: Vec3
+        yaw: float = Field(description="rad")
+
+    class Feet(_M):
+        left: FootPose
+        right: FootPose
+
+    class Frame(_M):
+        position: Vec2
+        yaw: float
+
+    class Support(_M):
+        phase: Literal["ds", "lss", "rss", "tds"]
+        frame: Frame
+        cop_lower: Vec2 = Field(description="CoP bounds in the support frame (m)")
+        cop_upper: Vec2
+
+    class Swing(_M):
+        foot: Literal["left", "right"]
+        position: Vec3
+        velocity: Vec3
+        acceleration: Vec3 = Field(description="desired acceleration of the cubic now (2.59-2.60)")
+        jerk: Vec3 = Field(description="initial jerk of x, y (2.61-2.62); z is 0")
+
+    class WrenchPrediction(_M):
+        force: list[Vec3] = Field(description="at the end of each interval (N)")
+        torque: list[Vec3] = Field(description="about the CoM (N·m)")
+
+    class Wrench(_M):
+        force: Vec3 = Field(description="on the robot at its CoM, world axes (N)")
+        torque: Vec3 = Field(description="about the CoM, world axes (N·m)")
+        predicted: Optional[WrenchPrediction] = Field(None, description="the plan's wrench over the horizon (not on the last state)")
+
+    class WalkingState(StateMessage):
+        model_config = ConfigDict(title="hmt.walking.State", extra="forbid")
+        com: PointMass
+        cop: Vec2
+        feet: Feet
+        support: Support
+        swing: Optional[Swing] = None
+        wrench: Optional[Wrench] = Field(None, description="WPG v.03: the external wrench acting now (measured, with the decided part) and predicted")
+
+    class WalkingPreview(StepMessage):
+        model_config = ConfigDict(title="hmt.walking.Preview", extra="forbid")
+        intervals: list[float] = Field(description="interval lengths (s)")
+        phases: list[str] = Field(description="support of each interval's end")
+        cop: list[Vec2] = Field(description="planned CoP at the end of each interval (world)")
+        com: list[Vec2] = Field(description="planned CoM at the end of each interval (world)")
+        footsteps: list[Vec2] = Field(description="planned variable footsteps (world)")
+
+    CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview}
+
+    return {name: value for name, value in locals().items() if name in MODELS}
 
 
-class FootPose(_M):
-    position: Vec3
-    yaw: float = Field(description="rad")
-
-
-class Feet(_M):
-    left: FootPose
-    right: FootPose
-
-
-class Frame(_M):
-    position: Vec2
-    yaw: float
-
-
-class Support(_M):
-    phase: Literal["ds", "lss", "rss", "tds"]
-    frame: Frame
-    cop_lower: Vec2 = Field(description="CoP bounds in the support frame (m)")
-    cop_upper: Vec2
-
-
-class Swing(_M):
-    foot: Literal["left", "right"]
-    position: Vec3
-    velocity: Vec3
-    acceleration: Vec3 = Field(description="desired acceleration of the cubic now (2.59-2.60)")
-    jerk: Vec3 = Field(description="initial jerk of x, y (2.61-2.62); z is 0")
-
-
-class WrenchPrediction(_M):
-    force: list[Vec3] = Field(description="at the end of each interval (N)")
-    torque: list[Vec3] = Field(description="about the CoM (N·m)")
-
-
-class Wrench(_M):
-    force: Vec3 = Field(description="on the robot at its CoM, world axes (N)")
-    torque: Vec3 = Field(description="about the CoM, world axes (N·m)")
-    predicted: Optional[WrenchPrediction] = Field(None, description="the plan's wrench over the horizon (not on the last state)")
-
-
-class WalkingState(StateMessage):
-    model_config = ConfigDict(title="hmt.walking.State", extra="forbid")
-    com: PointMass
-    cop: Vec2
-    feet: Feet
-    support: Support
-    swing: Optional[Swing] = None
-    wrench: Optional[Wrench] = Field(None, description="WPG v.03: the external wrench acting now (measured, with the decided part) and predicted")
-
-
-class WalkingPreview(StepMessage):
-    model_config = ConfigDict(title="hmt.walking.Preview", extra="forbid")
-    intervals: list[float] = Field(description="interval lengths (s)")
-    phases: list[str] = Field(description="support of each interval's end")
-    cop: list[Vec2] = Field(description="planned CoP at the end of each interval (world)")
-    com: list[Vec2] = Field(description="planned CoM at the end of each interval (world)")
-    footsteps: list[Vec2] = Field(description="planned variable footsteps (world)")
-
-
-CHANNELS = {"/hmt/state": WalkingState, "/hmt/preview": WalkingPreview}
+#: the models and ``CHANNELS`` (topic -> model), made when first asked for
+#: (:func:`humoto_cli.log.messages.lazy_models`)
+MODELS = ("PointMass", "FootPose", "Feet", "Frame", "Support", "Swing", "WrenchPrediction", "Wrench", "WalkingState", "WalkingPreview", "CHANNELS")
+__getattr__ = lazy_models(__name__, MODELS, _models)
 
 
 def state_message(r: StepRecord) -> dict:
-    x, vx, ax, y, vy, ay = _l(r.state.cstate)
-    sup = r.support
-    feet = {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in r.state.feet.items()}
-    if r.swing is not None:  # the swinging foot where the swing trajectory has it (StepRecord.feet)
-        side, sw = r.swing
+    return state_from(state_parts(r))
+
+
+def preview_message(r: StepRecord) -> dict:
+    return preview_from(preview_parts(r))
+
+
+def state_parts(r: StepRecord) -> tuple:
+    """What the ``/hmt/state`` message of ``r`` is made of, taken at its step: the record's
+    state, CoP, support, swing, wrench and disturbance (objects a later step does not
+    change), and what is computed from the step's solve (the wrench's prediction, the
+    ``solver`` part), so that the message can be made after the step (:func:`state_from`; the
+    log makes it with its batch, ``humoto_cli.sim.run.BATCH``)."""
+    return (r.t, r.step, r.state, r.cop, r.support, r.swing, r.wrench, None if r.wrench is None else r.wrench_prediction(),
+            *solve_parts(r))
+
+
+def preview_parts(r: StepRecord) -> tuple:
+    """What the ``/hmt/preview`` message of ``r`` is made of, taken at its step (the plan and
+    the horizon)."""
+    return r.t, r.step, r.plan(), r.preview
+
+
+def state_from(parts: tuple) -> dict:
+    """The ``/hmt/state`` message of :func:`state_parts`."""
+    t, step, st, cop, sup, swing, wrench, pred, solver, disturbance = parts
+    x, vx, ax, y, vy, ay = _l(st.cstate)
+    feet = {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in st.feet.items()}
+    if swing is not None:  # the swinging foot where the swing trajectory has it (StepRecord.feet)
+        side, sw = swing
         feet[side] = {"position": _l(sw.position), "yaw": feet[side]["yaw"]}
     msg = {
-        "t": r.t, "step": r.step,
-        "com": {"position": [x, y, r.state.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
-        "cop": _l(r.cop),
+        "t": t, "step": step,
+        "com": {"position": [x, y, st.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
+        "cop": _l(cop),
         "feet": feet,
         "support": {"phase": sup.phase._value_, "frame": {"position": _l(sup.position), "yaw": float(sup.yaw)},
                     "cop_lower": _l(sup.lower), "cop_upper": _l(sup.upper)},
     }
-    if r.wrench is not None:
-        w = _l(r.wrench)
+    if wrench is not None:
+        w = _l(wrench)
         msg["wrench"] = {"force": w[:3], "torque": w[3:]}
-        pred = r.wrench_prediction()
         if pred is not None:
             msg["wrench"]["predicted"] = {"force": pred[:, :3].tolist(), "torque": pred[:, 3:].tolist()}
-    if r.swing is not None:
-        side, sw = r.swing
+    if swing is not None:
+        side, sw = swing
         msg["swing"] = {"foot": side, "position": _l(sw.position), "velocity": _l(sw.velocity),
                         "acceleration": _l(sw.acceleration), "jerk": _l(sw.jerk)}
-    return with_step(msg, r)
+    return with_solve(msg, solver, disturbance)
 
 
-def preview_message(r: StepRecord) -> dict:
-    plan = r.plan()
-    intervals, phases = _horizon_lists(r.preview)
-    return {"t": r.t, "step": r.step, "intervals": intervals, "phases": phases,
+def preview_from(parts: tuple) -> dict:
+    """The ``/hmt/preview`` message of :func:`preview_parts`."""
+    t, step, plan, horizon = parts
+    intervals, phases = _horizon_lists(horizon)
+    return {"t": t, "step": step, "intervals": intervals, "phases": phases,
             "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
 
 
