@@ -45,6 +45,13 @@ class BoundType(str, enum.Enum):
     BOTH = "lb<=..<=ub"
 
 
+def distinct(values: np.ndarray) -> bool:
+    """Whether the numbers of ``values`` are all different (sorted and compared: ``np.unique``
+    would import ``numpy.ma`` at its first call, 10-40 ms of a fresh process's first step)."""
+    s = np.sort(values, axis=None)
+    return bool((s[1:] != s[:-1]).all())
+
+
 def violation(r: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     """The violation (2.2) of rows with values ``r``: ``r - clip(r, lower, upper)``."""
     return r - np.minimum(np.maximum(r, lower), upper)  # np.clip's wrapper costs more than the work
@@ -131,7 +138,7 @@ class Task:
         per_row = nz.sum(axis=1)
         if self.n_rows and np.all(per_row == 1):
             cols = np.argmax(nz, axis=1)
-            if np.unique(cols).size == cols.size:
+            if distinct(cols):
                 gains = self.A[np.arange(self.n_rows), cols]
                 return Sparsity.SELECTION if np.all(gains == 1.0) else Sparsity.WEIGHTED
         used = np.flatnonzero(nz.any(axis=0))

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.task import distinct
+
 #: origins of rows and bounds: the index of the row in the hierarchy's stacked rows (levels
 #: in order, tasks in order inside a level), -1 for none; an integer array
 Origins = np.ndarray
@@ -156,7 +158,7 @@ def tighten_bounds(M: np.ndarray, lo: np.ndarray, hi: np.ndarray, origins: Origi
     rows = np.flatnonzero(simple)
     if rows.size:
         cols = np.argmax(nz[rows], axis=1)
-        tighten_simple(rows, cols, M[rows, cols], np.unique(cols).size == cols.size, lo, hi, origins,
+        tighten_simple(rows, cols, M[rows, cols], distinct(cols), lo, hi, origins,
                        lb, ub, lb_origin, ub_origin)
     return simple
 

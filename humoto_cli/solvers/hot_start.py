@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 
-from ..core.task import violation
+from ..core.task import distinct, violation
 from .backends.base import Bits, fingerprint
 from .kkt_start import FULL_RANK, Direct, classify, signs_hold, stationarity_tolerance, targets
 from .level_qp import LevelRows
@@ -194,7 +194,7 @@ class Structure:
         if not (np.count_nonzero(nz, axis=1) == 1).all():
             return None
         pos = np.argmax(nz, axis=1)
-        if np.unique(pos).size != pos.size:
+        if not distinct(pos):
             return None
         f.simple, f.cols, f.gains = True, (pos if Z is None else Z[pos]), B[np.arange(pos.size), pos]
         free = np.ones(n if Z is None else Z.size, dtype=bool)
@@ -617,7 +617,7 @@ def _as_simple_bounds(rows: LevelRows, n: int):
     if not (np.count_nonzero(nz, axis=1) == 1).all():
         return None
     cols = np.argmax(nz, axis=1)
-    if np.unique(cols).size != n:
+    if not distinct(cols):  # (n columns, one per row)
         return None
     g = M[np.arange(n), cols]
     perm = np.empty(n, dtype=int)

@@ -42,7 +42,7 @@ from typing import Callable
 import numpy as np
 
 from ..core.hierarchy import ActiveSet, Hierarchy, Level, Solution, Status
-from ..core.task import violation
+from ..core.task import distinct, violation
 from .backends.base import Backend, Bits, fingerprint
 from .certificate import finish
 from .derived import ByIdentity, frozen
@@ -190,7 +190,7 @@ class _BoundsPattern:
         self.cols = np.argmax(nz[self.rows], axis=1)
         self.gains = M[self.rows, self.cols]
         self.positive = self.gains > 0
-        self.unique = np.unique(self.cols).size == self.cols.size
+        self.unique = distinct(self.cols)
         self.general = np.flatnonzero(~self.simple & (count > 0))
 
         n = M.shape[1]

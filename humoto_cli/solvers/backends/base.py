@@ -25,12 +25,13 @@ _PROBES: dict[int, np.ndarray] = {}
 
 
 def fingerprint(a: np.ndarray) -> float:
-    """A number that changes with the numbers of ``a`` (its product with a fixed random
+    """A number that changes with the numbers of ``a`` (its product with a fixed irregular
     vector): a cheap key for caches of matrices, each hit then checked by comparing the
     numbers themselves."""
     probe = _PROBES.get(a.size)
-    if probe is None:
-        probe = _PROBES[a.size] = np.random.default_rng(a.size).standard_normal(a.size)
+    if probe is None:  # (fractional parts of a sine: irregular numbers without numpy.random,
+        # whose first use imports hashlib, hmac and secrets, ~20 ms of a fresh process)
+        probe = _PROBES[a.size] = np.modf(np.sin(np.arange(1.0, a.size + 1.0) * 12.9898) * 43758.5453)[0] - 0.5
     return float(a.reshape(-1) @ probe)
 
 
