@@ -45,6 +45,9 @@ def test_a_compiled_step_is_the_hierarchy_of_its_tasks(name, overrides):
                 assert x.shape == y.shape and np.array_equal(x, y)  # the same numbers, bit for bit
             assert [(e.task.name, e.weight) for e in a.entries] == [(e.task.name, e.weight) for e in b.entries]
             assert a.spans == b.spans
+            # a level told it holds equalities (every task a target) holds them, to the bit;
+            # one not told compares its rows (the validated level always compares)
+            assert a.equalities == b.equalities == bool(np.array_equal(b.stacked[1], b.stacked[2]))
             for e, f in zip(a.entries, b.entries):
                 assert np.array_equal(e.task.A, f.task.A) and np.array_equal(e.task.lower, f.task.lower)
                 assert np.array_equal(e.task.upper, f.task.upper) and not e.task.lower.flags.writeable

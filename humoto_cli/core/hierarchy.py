@@ -144,9 +144,9 @@ def level_codes(level: Level, row_values, tol: float) -> np.ndarray:
     ``r - lower <= tol (1 + |lower|)``, ``upper`` likewise, ``equality`` when ``lower ==
     upper`` (see :meth:`Hierarchy.active_set`)."""
     _, lo, hi, _ = level.stacked
-    eq = lo == hi
-    if eq.all():
+    if level.equalities:
         return np.full(lo.size, CODE_EQUALITY, dtype=np.int8)
+    eq = lo == hi
     r = row_values()
     # (r - lo and hi - r are +inf, never NaN, at an infinite bound; the isfinite masks drop those)
     codes = np.zeros(lo.size, dtype=np.int8)
@@ -225,13 +225,20 @@ class Solution:
             r = self._values[k] = self._hierarchy.levels[k].stacked[0] @ self.chi
         return r
 
+    def _violation(self, k: int, level: Level) -> np.ndarray:
+        """The violations (2.2) of level ``k``'s rows at ``chi``: ``r - lower`` for a level of
+        equalities (what ``r - clip(r, lower, upper)`` is there, to the bit)."""
+        _, lo, hi, _ = level.stacked
+        r = self._row_values(k)
+        return r - lo if level.equalities else violation(r, lo, hi)
+
     @property
     def levels(self) -> list[LevelResult]:
         if self._levels is None and self._hierarchy is not None:
             levels = []
             for k, lv in enumerate(self._hierarchy.levels):  # one product per level, split into its tasks
-                _, lo, hi, w = lv.stacked
-                v = violation(self._row_values(k), lo, hi)
+                v = self._violation(k, lv)
+                w = lv.stacked[3]
                 tasks = {e.task.name: TaskResult(v[rows], e.weight) for e, rows in lv.task_slices}
                 levels.append(LevelResult(float(w @ (v * v)), tasks))
             self._levels = levels
@@ -247,9 +254,8 @@ class Solution:
             if self._levels is None and self._hierarchy is not None:  # without the per-task split
                 out = []
                 for k, lv in enumerate(self._hierarchy.levels):
-                    _, lo, hi, w = lv.stacked
-                    v = violation(self._row_values(k), lo, hi)
-                    out.append(float(w @ (v * v)))
+                    v = self._violation(k, lv)
+                    out.append(float(lv.stacked[3] @ (v * v)))
                 self._objectives = out
             else:
                 self._objectives = [lv.objective for lv in self.levels]

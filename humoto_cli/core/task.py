@@ -240,6 +240,13 @@ class Level:
         return out
 
     @cached_property
+    def equalities(self) -> bool:
+        """Whether every row is an equality (``lower == upper``; a level made by
+        :meth:`stacked_rows` is told, its maker knows it from the tasks' kinds)."""
+        _, lo, hi, _ = self.stacked
+        return bool(np.array_equal(lo, hi))
+
+    @cached_property
     def spans(self) -> tuple[tuple[str, float, slice], ...]:
         """Each task's name, weight and the slice of its rows in :attr:`stacked` (what
         :attr:`task_slices` says without the tasks: a level made by :meth:`stacked_rows` shares
@@ -248,13 +255,17 @@ class Level:
 
     @classmethod
     def stacked_rows(cls, M: np.ndarray, lower: np.ndarray, upper: np.ndarray, weights: np.ndarray,
-                     spans: tuple[tuple[str, float, slice], ...]) -> Level:
+                     spans: tuple[tuple[str, float, slice], ...], equalities: bool | None = None) -> Level:
         """A level from rows already stacked and known to be valid (read-only arrays: ``M`` of
         ``m x n``, ``lower``, ``upper`` and the per-row ``weights`` of ``m`` rows) and the
-        ``spans`` of its tasks (see :attr:`spans`).  Nothing is copied or checked; the
-        tasks of :attr:`entries` are views of the rows, made when first asked for."""
+        ``spans`` of its tasks (see :attr:`spans`); ``equalities``: ``True`` when every row
+        is known to be an equality, ``lower`` and ``upper`` the same numbers (``None``:
+        compared when asked).  Nothing is copied or checked; the tasks of :attr:`entries`
+        are views of the rows, made when first asked for."""
         level = object.__new__(_StackedLevel)
         level.__dict__.update(stacked=(M, lower, upper, weights), spans=spans)
+        if equalities:
+            level.__dict__["equalities"] = True
         return level
 
     def objective(self, chi: np.ndarray) -> float:

@@ -399,9 +399,10 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     gen = pattern.general
     if pattern.rows.size + gen.size != lo1.size or (gen.size and not (lo1[gen] < hi1[gen]).all()):
         return None
-    M2, lo2, hi2, w2 = hierarchy.levels[1].stacked
-    if lo2.shape != hi2.shape or not (lo2 == hi2).all():
+    level2 = hierarchy.levels[1]
+    if not level2.equalities:
         return None
+    M2, lo2, _, w2 = level2.stacked
     n = start.size
     lb, ub = pattern.bounds(lo1, hi1, n)
     if pattern.perm is None and (lb > ub).any():  # (a permutation of rows, lo <= hi, keeps lb <= ub)

@@ -188,10 +188,13 @@ class _LevelRows:
     """A level of a structure: its stacked rows ``M`` and per-row weights (read-only) and
     its tasks' spans."""
 
-    __slots__ = ("M", "weights", "spans", "tasks")
+    __slots__ = ("M", "weights", "spans", "tasks", "equalities")
 
     def __init__(self, tasks: list[TaskRows], blocks: list[np.ndarray], weights: list[float]) -> None:
         self.tasks = tasks
+        #: every task a target (``equals``): its rows' lower and upper bounds are made from
+        #: the same numbers by the same operations (:meth:`Structure.rows`), equal to the bit
+        self.equalities = all(t.kind == _TARGET for t in tasks)
         self.M = _frozen(np.vstack(blocks))
         sizes = [t.rows for t in tasks]
         self.weights = _frozen(np.concatenate([np.full(m, w) for m, w in zip(sizes, weights)]))
@@ -201,7 +204,7 @@ class _LevelRows:
     def restacked(self, M: np.ndarray) -> _LevelRows:
         """This level with the stacked rows ``M`` (read-only) of another step of its shape."""
         out = object.__new__(_LevelRows)
-        out.tasks, out.M, out.weights, out.spans = self.tasks, M, self.weights, self.spans
+        out.tasks, out.M, out.weights, out.spans, out.equalities = self.tasks, M, self.weights, self.spans, self.equalities
         return out
 
 
@@ -340,7 +343,7 @@ class Structure:
         lower, upper = bounds[:rows], bounds[rows:]
         if rows and not np.minimum.reduce(upper - lower) >= 0.0:
             self._raise(step, ms)
-        return Hierarchy.trusted(self.variables, tuple(Level.stacked_rows(lv.M, lower[r], upper[r], lv.weights, lv.spans)
+        return Hierarchy.trusted(self.variables, tuple(Level.stacked_rows(lv.M, lower[r], upper[r], lv.weights, lv.spans, lv.equalities)
                                                        for r, lv in self.ranges))
 
     def _raise(self, step, ms: list[np.ndarray]) -> None:
