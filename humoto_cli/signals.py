@@ -61,7 +61,9 @@ def _redeliver(unraisable, _default=sys.unraisablehook) -> None:
 
 
 def _alarm(signum: int, _alarm_signum: int, _frame) -> None:
-    """The redelivery's SIGALRM: :class:`Interrupted` of the signal that arrived (``signum``)."""
+    """The redelivery's SIGALRM: :class:`Interrupted` of the signal that arrived (``signum``).
+    SIGALRM is then ignored: the command is stopping (hmt arms the real-time timer for
+    nothing else, and the handlers are installed by the console script only)."""
     signal.signal(signal.SIGALRM, signal.SIG_IGN)
     raise Interrupted(signum)
 

@@ -80,3 +80,23 @@ def test_time_limit():
     assert s.status.value == "time_limit"
     full = Solver("lexicographic", "daqp").solve(h, time_limit=60.0)
     assert full.status.value == "optimal"
+
+
+def test_a_warm_daqp_solve_stopped_by_the_iteration_cap_is_not_run_again():
+    """A solve from DAQP's kept working set (no guess: as the loop's steps on a kept Hessian
+    are) that reaches the caller's iteration cap stops there: it is not retried from an
+    empty working set, which would spend the cap twice (found by the review of issue 13)."""
+    from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
+    from humoto_cli.solvers.qp import QP
+
+    rng = np.random.default_rng(0)
+    n = 12
+    B = rng.standard_normal((20, n))
+    H = B.T @ B + np.eye(n)
+    C = rng.standard_normal((8, n))
+    be = DaqpBackend()
+    first = QP(H, rng.standard_normal(n), C, -np.ones(8), np.ones(8), -np.ones(n), np.ones(n), kept_H=True)
+    assert be.solve(first).status.value == "optimal"
+    second = QP(H, 50 * rng.standard_normal(n), C, -0.1 * np.ones(8), 0.1 * np.ones(8), -np.ones(n), np.ones(n), kept_H=True)
+    res = be.solve(second, max_iter=1)
+    assert res.status.value == "max_iterations" and res.iterations <= 1, res.iterations

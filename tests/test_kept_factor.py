@@ -213,3 +213,39 @@ def test_random_hierarchies_match_the_reference(seed):
     ref = reference_b(seed)
     if ref is not None:
         assert lexicographic_mismatch(s.objectives, list(ref)) is None
+
+
+def test_the_fall_back_to_daqp_gets_what_is_left_of_the_time_limit(monkeypatch):
+    """An inexact least-distance answer sends the QP to DAQP itself with what is left of the
+    caller's time limit and iteration cap (each DAQP call made to take 30 ms of a 50 ms
+    budget), not with the whole of them again (found by the review of issue 13)."""
+    import time
+
+    from test_qp_method import two_level
+
+    from humoto_cli.solvers import Solver
+    from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
+    from humoto_cli.solvers.backends.kept_factor_backend import KeptFactorBackend
+    from humoto_cli.solvers.qp import QP
+
+    seen = []
+    solve = DaqpBackend.solve
+    monkeypatch.setattr(DaqpBackend, "solve", lambda self, qp, **kw: seen.append(qp) or solve(self, qp, **kw))
+    Solver("qp", "daqp").solve(two_level(14, feasible=True))
+    qp = next(q for q in seen if q.n == 12)
+    first = QP(qp.H.copy(), qp.g, qp.C, qp.l, qp.u, qp.lb, qp.ub)
+    first.H[9:, 9:] += np.eye(3)
+    kept = KeptFactorBackend()
+    limits = []
+
+    def slow(self, qp, **kw):
+        limits.append((self is kept, kw.get("time_limit"), kw.get("max_iter")))
+        time.sleep(0.03)
+        return solve(self, qp, **kw)
+
+    monkeypatch.setattr(DaqpBackend, "solve", slow)
+    kept.solve(first)
+    limits.clear()
+    kept.solve(qp, time_limit=0.05, max_iter=20)
+    assert [on_qp for on_qp, _, _ in limits] == [False, True]  # the least-distance QP, then DAQP on the QP
+    assert limits[1][1] < 0.05 - 0.03 + 1e-3 and limits[1][2] < 20, limits

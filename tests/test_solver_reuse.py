@@ -126,3 +126,48 @@ def test_a_steps_working_set_holds_its_rows_at_their_sides_and_hot_starts_the_sa
         assert hot.status == cold.status == Status.OPTIMAL
         np.testing.assert_allclose(hot.chi, cold.chi, atol=1e-9)
     assert checked == len(keep.records)  # every step of the walk came from the one QP
+
+
+def test_the_least_recently_used_entry_goes_first():
+    kept = ByIdentity(2)
+    a, b, c = (read_only(np.full(2, v)) for v in (1.0, 2.0, 3.0))
+    kept.put((a,), "a")
+    kept.put((b,), "b")
+    assert kept.get((a,)) == "a"  # a used last
+    kept.put((c,), "c")
+    assert kept.get((a,)) == "a" and kept.get((b,)) is None and kept.get((c,)) == "c"
+
+
+def test_a_hessian_recognised_by_identity_is_not_solved_with_another_ones_numbers(monkeypatch):
+    """Two Hessians of one fingerprint (a crafted collision) in a slot that keeps one
+    workspace: the second refactorises the workspace of the first; the first, recognised
+    before by its identity, is then solved with its own numbers again (found by the review of
+    issue 13: its workspace was taken as it was)."""
+    from humoto_cli.solvers.backends import base, daqp_backend
+    from humoto_cli.solvers.qp import QP
+
+    monkeypatch.setattr(daqp_backend, "HESSIANS_PER_SLOT", 1)
+    rng = np.random.default_rng(0)
+    n = 4
+    B = rng.standard_normal((6, n))
+    H = B.T @ B + np.eye(n)
+    base.fingerprint(H)
+    probe = base._PROBES[n * n]
+    for a in np.linspace(0.1, 0.5, 4001):  # two diagonal entries changed so that the product stays
+        H2 = H.copy()
+        H2.flat[0] += a * probe[-1]
+        H2.flat[-1] -= a * probe[0]
+        if base.fingerprint(H2) == base.fingerprint(H) and not np.array_equal(H2, H) and np.all(np.linalg.eigvalsh(H2) > 0):
+            break
+    else:
+        pytest.skip("no exact collision found for this probe")
+    g = rng.standard_normal(n)
+    none, lb, ub = np.zeros(0), np.full(n, -10.0), np.full(n, 10.0)
+    be = daqp_backend.DaqpBackend()
+    qp1 = QP(H, g, np.zeros((0, n)), none, none, lb, ub, kept_H=True)
+    qp2 = QP(H2, g, np.zeros((0, n)), none, none, lb, ub, kept_H=True)
+    be.solve(qp1, slot=-1)
+    be.solve(qp2, slot=-1)
+    again = be.solve(qp1, slot=-1)
+    assert again.status == Status.OPTIMAL
+    np.testing.assert_allclose(again.y, -np.linalg.solve(H, g), rtol=1e-12, atol=1e-12)

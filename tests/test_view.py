@@ -150,9 +150,10 @@ def test_a_run_loads_as_arrays(logs):
 
 
 def test_a_run_that_fell_says_so_where_it_is_shown(tmp_path):
-    """The log's last message (/hmt/run) carries the outcome: the loaded run, `hmt plot`'s
-    title and the viewer's status line at the last state say the robot fell, and when (the
-    solves were all optimal: the solver's status alone would say nothing went wrong)."""
+    """The log's last message (/hmt/run) carries the outcome: the loaded run and `hmt plot`'s
+    title say the robot fell, and when (the solves were all optimal: the solver's status
+    alone would say nothing went wrong); the viewer's status line shows the same
+    ``Run.ending`` (checked in Chromium below for a run that completed)."""
     out = tmp_path / "push.mcap"
     r = hmt("simulate", "wpg04/push_recovery", "--set", "disturbances.0.push.velocity=[0, 0.5]", "-o", str(out))
     assert r.exit_code == 3, r.stderr  # (the contract's exit code of a run that fell)

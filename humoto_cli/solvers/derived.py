@@ -12,8 +12,18 @@ a weak reference to each array, so it is dropped with the array and an ``id`` ca
 reused for another one while the entry lives.  Writeable arrays are never kept here (the
 callers compare their numbers, :class:`~.backends.base.Bits`).
 
-The entries are pure functions of the arrays' numbers (and the tolerances in the key), so
-sharing them between solvers and runs changes no result.
+The entries depend on the arrays' numbers (and the tolerances in the key) alone, but for
+the last bits of a Hessian updated column by column from the previous step's
+(:class:`~.lexicographic._Squares`): the solver that made it followed its own steps, and a
+solver that finds it follows the same ones when it runs the same scenario again (a rerun
+gives the same bits); another history could differ in the last bits of the sums' order,
+no more.
+
+What "read-only" cannot rule out: a writeable view of the memory taken before its owner's
+flag was switched off.  hmt's own frozen arrays (:mod:`humoto_cli.spec.structure`) are fresh
+results of ``vstack``/``concatenate``, frozen as they are made, so no such view exists; a
+caller of :meth:`~humoto_cli.core.task.Level.stacked_rows` that keeps one must not write
+through it.
 """
 
 from __future__ import annotations
@@ -57,6 +67,7 @@ class ByIdentity:
         for ref, a in zip(refs, arrays):
             if ref() is not a or not frozen(a):
                 return None
+        self._entries.move_to_end((*map(id, arrays), *extra))  # the most recently used
         return value
 
     def derive(self, arrays: tuple[np.ndarray, ...], make: Callable[[], Any], extra: tuple = ()) -> Any:
@@ -64,7 +75,6 @@ class ByIdentity:
         read-only)."""
         value = self.get(arrays, extra)
         if value is not None:
-            self._entries.move_to_end((*map(id, arrays), *extra))
             return value
         value = make()
         if all(map(frozen, arrays)):

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..core.task import violation
 from .level_qp import LevelRows
-from .qp import LOWER, UPPER
+from .qp import UPPER
 from .tolerances import Tolerances, row_weights, within_ratio
 
 #: Normal equations count as full rank when their Cholesky pivots stay above this (relative

@@ -271,7 +271,7 @@ class _BoundsPattern:
         tighten_simple(self.rows, self.cols, self.gains, self.unique, lo, hi, origins, lb, ub, lbo, ubo)
         gen = self.general
         if gen.size:
-            keep = gen[np.isfinite(lo[gen]) | np.isfinite(hi[gen])]
+            keep = _bounded(gen, lo, hi)
             return FeasibleSet(x, None, rows.M[keep], lo[keep].copy(), hi[keep].copy(), origins[keep], lb, ub, lbo, ubo)
         return FeasibleSet(x, None, np.zeros((0, n)), _EMPTY, _EMPTY, _NO_ORIGINS, lb, ub, lbo, ubo)
 
@@ -337,6 +337,11 @@ _EMPTY_CODES = np.zeros(0, dtype=np.int8)
 SCREEN_MARGIN = 0.01
 #: the backend workspace slot of a one-QP hierarchy's QP (the levels' slots are 0, 1, ...)
 ONE_QP_SLOT = -1
+
+
+def _bounded(rows: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The ``rows`` with a finite side (the others can never be violated)."""
+    return rows[np.isfinite(lo[rows]) | np.isfinite(hi[rows])]
 
 
 def one_qp_shape(hierarchy: Hierarchy, ws: Workspace) -> bool:
@@ -414,13 +419,13 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
     m1 = lo1.size
     solver = ws.kept_factor(backend) if gen.size and n >= KEPT_FACTOR_N and backend.name == "daqp" else backend
+    keep = _bounded(gen, lo1, hi1) if gen.size else gen  # (the general rows with a finite side)
     if offered and solver.keeps_working_sets:
         codes = None
     else:
-        codes = None if solver.has_working_set(ONE_QP_SLOT, squares.H, gen.size) else guessed()
+        codes = None if solver.has_working_set(ONE_QP_SLOT, squares.H, keep.size) else guessed()
     screened = False
     if gen.size:
-        keep = gen[np.isfinite(lo1[gen]) | np.isfinite(hi1[gen])]
         C = M1[keep]
         c0 = C @ x0
         l, u, row_codes = lo1[keep] - c0, hi1[keep] - c0, None if codes is None else codes[:m1][keep]

@@ -99,7 +99,6 @@ class Backend(ABC):
         return False
 
 
-
 @contextmanager
 def stdout_silenced():
     """File descriptor 1 pointed at /dev/null for the duration: some solver libraries print

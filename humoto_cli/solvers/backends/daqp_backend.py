@@ -18,6 +18,7 @@ from .base import Backend, Bits, fingerprint
 # settings time_limit)
 _ACTIVE, _LOWER, _IMMUTABLE = 1, 2, 4
 _EXITFLAGS = {-1: Status.INFEASIBLE, -4: Status.MAX_ITERATIONS, -7: Status.TIME_LIMIT}
+_LIMITS = (-4, -7)  # the exit flags of the iteration and the time limit
 _WORDS = {
     2: "soft optimal", 1: "optimal", -1: "infeasible", -2: "cycling detected", -3: "unbounded",
     -4: "iteration limit reached", -5: "non-convex (the Hessian is not positive definite)",
@@ -67,7 +68,8 @@ class DaqpBackend(Backend):
         super().__init__(tolerances)
         self._models: dict[int, OrderedDict[tuple, _Workspace]] = {}
         #: per slot, the kept Hessians (QP.kept_H) recognised before: id -> (a weak reference
-        #: to the array, the key of its numbers, a weak reference to their workspace)
+        #: to the array, the key of its numbers, a weak reference to their workspace, and the
+        #: workspace's numbers then: a workspace refactorised for another Hessian has new ones)
         self._kept: dict[int, dict[int, tuple]] = {}
 
     def _find(self, slot: int, H: np.ndarray, n: int, m: int) -> tuple[tuple, _Workspace | None]:
@@ -78,7 +80,7 @@ class DaqpBackend(Backend):
         known = self._kept.get(slot, {}).get(id(H))
         if known is not None and known[0]() is H and known[1][1] == m:
             ws = known[2]()
-            if ws is not None and models.get(known[1]) is ws:
+            if ws is not None and models.get(known[1]) is ws and ws.H is known[3]:  # (not refactorised since)
                 return known[1], ws
         key = (n, m, fingerprint(H))
         ws = None if models is None else models.get(key)
@@ -89,14 +91,14 @@ class DaqpBackend(Backend):
     def _known(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> bool:
         """Whether kept Hessian ``H`` is recognised as the numbers of ``ws`` under ``key``."""
         known = self._kept.get(slot, {}).get(id(H))
-        return known is not None and known[1] == key and known[0]() is H and known[2]() is ws
+        return known is not None and known[1] == key and known[0]() is H and known[2]() is ws and known[3] is ws.H
 
     def _recognised(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> None:
         """Keep kept Hessian ``H`` as recognised: ``ws`` under ``key`` holds its numbers."""
         kept = self._kept.setdefault(slot, {})
         if len(kept) >= 2 * HESSIANS_PER_SLOT:
             del kept[next(iter(kept))]  # the oldest
-        kept[id(H)] = (weakref.ref(H), key, weakref.ref(ws))
+        kept[id(H)] = (weakref.ref(H), key, weakref.ref(ws), ws.H)
 
     def has_working_set(self, slot: int, H: np.ndarray, m: int) -> bool:
         if not self._models.get(slot):
@@ -179,7 +181,9 @@ class DaqpBackend(Backend):
             self._recognised(slot, H, key, ws)
         x, _, exitflag, info = model.solve()
         iterations = int(info["iterations"])
-        if exitflag <= 0 and warm:  # from the working set of the last solve: try once from none
+        if exitflag <= 0 and warm and exitflag not in _LIMITS:
+            # from the working set of the last solve: try once from none (not after the
+            # caller's iteration or time limit: that would spend it twice)
             cold = np.zeros(n + m, dtype=_SENSE)
             cold[eq] = _ACTIVE | _IMMUTABLE
             if model.update(sense=cold) >= 0:

@@ -219,7 +219,14 @@ class KeptFactorBackend(DaqpBackend):
             return QPResult(None, res.status, res.iterations, time.perf_counter() - t0, res.message)
         y = Rinv @ res.y
         if qp.infeasibility(y) > self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0))):
-            again = super().solve(qp, slot=slot, y0=y0, active=active, max_iter=max_iter, time_limit=time_limit)
+            # DAQP on the QP itself, with what is left of the caller's limits
+            left = None if not time_limit else time_limit - (time.perf_counter() - t0)
+            iters = None if not max_iter else max_iter - res.iterations
+            if (left is not None and left <= 0.0) or (iters is not None and iters <= 0):
+                status = Status.TIME_LIMIT if left is not None and left <= 0.0 else Status.MAX_ITERATIONS
+                return QPResult(None, status, res.iterations, time.perf_counter() - t0,
+                                "daqp_kept_factor: the caller's limit reached before DAQP on the QP itself")
+            again = super().solve(qp, slot=slot, y0=y0, active=active, max_iter=iters, time_limit=left)
             return QPResult(again.y, again.status, res.iterations + again.iterations, time.perf_counter() - t0,
                             again.message)
         return QPResult(y, res.status, res.iterations, time.perf_counter() - t0)
