@@ -6,7 +6,7 @@ Phases (indented: part of the phase above): form (preview, condensed model), the
 the step's structure; the rest of the phase is compiling a new structure), hot start, solve
 (level QPs: the DAQP wrapper, the polish; the answer: its certificate and
 ``Solution.evaluate``), record, the monitor, advance, and the sinks (the summary; the MCAP
-log: state and preview messages, the Foxglove scene, JSON, MCAP writes;
+log: the messages' parts taken at the step and the messages made from them with the batch, the Foxglove scene, JSON, MCAP writes;
 ``benchmarks/bench_log.py`` times them without the profiler).  The profiler slows Python
 code more than C calls: the shares are what to read; the first line gives the step time of
 the same run without the profiler.
@@ -52,8 +52,8 @@ PHASES = [
     ("advance", 0, [("/model.py", "advance")]),
     ("summary sink", 0, [Summary.step]),
     ("MCAP sink (its steps; every 32nd encodes and writes the last 32)", 0, [McapSink.step]),
-    ("state message", 1, [("/messages.py", "state_message")]),
-    ("preview message", 1, [("/messages.py", "preview_message")]),
+    ("the messages' parts taken at the step (objectives included)", 1, [("/messages.py", "state_parts"), ("/messages.py", "preview_parts")]),
+    ("the messages made from them with the batch", 1, [("/messages.py", "state_from"), ("/messages.py", "preview_from")]),
     ("Foxglove scene (templates)", 1, [(f"families/{f}/foxglove.py", "encode") for f in ("walking", "pepper", "linear")]),
     ("JSON (orjson)", 1, [("log/mcap_log.py", "json_bytes")]),
     ("MCAP writes", 1, [("log/mcap_log.py", "write_all")]),
