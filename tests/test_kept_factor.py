@@ -163,11 +163,10 @@ def test_the_shipped_horizons_never_take_it(N, monkeypatch):
     assert calls == 0 and all(r.solution.status is Status.OPTIMAL for r in records)
 
 
-def test_an_inexact_least_distance_answer_goes_to_daqp_itself(monkeypatch):
-    """An ill-conditioned Hessian (a regularised null space: pivots of 1.7e-5 beside 1.7,
-    from the random hierarchies of ``test_qp_method``): DAQP's tolerance on the LDP's rows,
-    magnified by ``R⁻¹``, leaves the rows violated by ~1e-6; that answer is replaced by DAQP's
-    on the QP itself."""
+def ill_conditioned_pair(monkeypatch):
+    """An ill-conditioned QP of the random hierarchies of ``test_qp_method`` (n = 12), a QP
+    before it whose Hessian shares its leading 9 x 9 block (the slot's first: the factor then
+    kept), and DAQP's own ``solve`` (``DaqpBackend.solve`` is patched by the callers)."""
     from test_qp_method import two_level
 
     from humoto_cli.solvers import Solver
@@ -178,7 +177,16 @@ def test_an_inexact_least_distance_answer_goes_to_daqp_itself(monkeypatch):
     Solver("qp", "daqp").solve(two_level(14, feasible=True))
     qp = next(q for q in seen if q.n == 12)
     first = QP(qp.H.copy(), qp.g, qp.C, qp.l, qp.u, qp.lb, qp.ub)
-    first.H[9:, 9:] += np.eye(3)  # the slot's first QP: its Hessian shares the leading 9 x 9 block
+    first.H[9:, 9:] += np.eye(3)
+    return qp, first, solve
+
+
+def test_an_inexact_least_distance_answer_goes_to_daqp_itself(monkeypatch):
+    """An ill-conditioned Hessian (a regularised null space: pivots of 1.7e-5 beside 1.7,
+    from the random hierarchies of ``test_qp_method``): DAQP's tolerance on the LDP's rows,
+    magnified by ``R⁻¹``, leaves the rows violated by ~1e-6; that answer is replaced by DAQP's
+    on the QP itself."""
+    qp, first, solve = ill_conditioned_pair(monkeypatch)
     kept = KeptFactorBackend()
     direct, updates = [], []
     update = Factor.update
@@ -221,20 +229,7 @@ def test_the_fall_back_to_daqp_gets_what_is_left_of_the_time_limit(monkeypatch):
     budget), not with the whole of them again (found by the review of issue 13)."""
     import time
 
-    from test_qp_method import two_level
-
-    from humoto_cli.solvers import Solver
-    from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
-    from humoto_cli.solvers.backends.kept_factor_backend import KeptFactorBackend
-    from humoto_cli.solvers.qp import QP
-
-    seen = []
-    solve = DaqpBackend.solve
-    monkeypatch.setattr(DaqpBackend, "solve", lambda self, qp, **kw: seen.append(qp) or solve(self, qp, **kw))
-    Solver("qp", "daqp").solve(two_level(14, feasible=True))
-    qp = next(q for q in seen if q.n == 12)
-    first = QP(qp.H.copy(), qp.g, qp.C, qp.l, qp.u, qp.lb, qp.ub)
-    first.H[9:, 9:] += np.eye(3)
+    qp, first, solve = ill_conditioned_pair(monkeypatch)
     kept = KeptFactorBackend()
     limits = []
 
