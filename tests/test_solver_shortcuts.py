@@ -320,3 +320,27 @@ def test_active_codes_are_the_active_set_and_work_as_a_guess():
     by_codes = Solver().solve(h, guess=s.chi, active_set_guess=s.active_codes)
     assert by_codes.status == by_list.status == Status.OPTIMAL and by_codes.iterations == by_list.iterations == 0
     np.testing.assert_array_equal(by_codes.chi, by_list.chi)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_iterations_of_a_one_qp_not_taken_are_counted(seed, monkeypatch):
+    """Level 1's general rows that cannot all hold (some seeds): the one QP is solved and its
+    answer not taken, then the general path solves the levels; the solution's iterations and
+    backend time are those of every backend call (found by the review of issue 13: the one
+    QP's were dropped)."""
+    from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
+
+    calls = []
+    solve = DaqpBackend.solve
+
+    def counted(self, qp, **kw):
+        res = solve(self, qp, **kw)
+        calls.append((res.iterations, res.time_s))
+        return res
+
+    monkeypatch.setattr(DaqpBackend, "solve", counted)
+    h = two_level(seed, general_rows=True, fixed=3)
+    s = Solver().solve(h)
+    assert s.status == Status.OPTIMAL and calls
+    assert s.iterations == sum(i for i, _ in calls)
+    assert s.backend_time_s == pytest.approx(sum(t for _, t in calls), rel=1e-9, abs=1e-12)

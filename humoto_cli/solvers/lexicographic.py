@@ -118,6 +118,8 @@ class Workspace:
         self.last_squares: _Squares | None = None
         self.structures: dict = {}  # the hot start's recent factorisations and last matrices (.hot_start)
         self.rows: np.ndarray | None = None  # the general rows _fast_one_qp last gave the backend
+        #: the backend iterations and time of the one QPs of the current solve (:func:`_fast_one_qp`)
+        self.spent: tuple[int, float] = (0, 0.0)
         self.kept = None  # DAQP with a kept factor (backends/kept_factor_backend.py), made when first needed
 
     def kept_factor(self, backend: Backend) -> Backend:
@@ -447,6 +449,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     active = None if codes is None else (row_codes, pattern.bound_codes(codes[:m1], lb, ub))
     res = solver.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
                        max_iter=max_iterations, time_limit=time_limit)
+    ws.spent = (ws.spent[0] + res.iterations, ws.spent[1] + res.time_s)  # (counted when the answer is not taken)
     out = LevelOutcome(None, res.status, res.iterations, res.time_s, res.status == Status.OPTIMAL, res.message)
     if res.status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None):
         if gen.size:
@@ -569,9 +572,12 @@ def solve_lexicographic(
     prefix = None  # M x of the levels a candidate certified, when the solve goes on from it
     if ws.shortcuts and (time_limit is None or remaining() > 0):
         limit = remaining() if backend.supports_time_limit else None
+        ws.spent = (0, 0.0)
         fast = _fast_one_qp(hierarchy, backend, tol, ws, start, asked, max_iterations, limit, guess is not None,
                             offered=lazy) if len(levels) == 2 else None
-        if fast is not None:
+        if fast is None:  # the work of a one QP whose answer was not taken counts too
+            iterations, backend_time = ws.spent
+        else:
             x, out, values, weights_ok, working = fast
             status, message = Status.OPTIMAL, ""
             if out.status != Status.OPTIMAL:
@@ -607,7 +613,7 @@ def solve_lexicographic(
                 first, values = candidate.certify()
                 if first == len(levels):
                     return finish(hierarchy, candidate.x, Status.OPTIMAL, tol, outcomes={},
-                                  time_s=time.perf_counter() - t0, backend_time_s=0.0, iterations=0,
+                                  time_s=time.perf_counter() - t0, backend_time_s=backend_time, iterations=iterations,
                                   row_values=values, weights_checked=candidate.structure.weights_ok(tol.weight_ratio),
                                   **common)
                 scale = 1.0 + float(np.max(np.abs(start), initial=0.0))
