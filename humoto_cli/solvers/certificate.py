@@ -26,16 +26,20 @@ def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances,
     ``row_values``: each level's ``M x`` when the caller has them; ``weights_checked``: the
     caller knows that no level's weights span more than :attr:`Tolerances.weight_ratio`.  The violations and the
     active set of the answer are computed when first read (:class:`Solution`)."""
-    uncertified = {k: o for k, o in outcomes.items() if not o.certified} if outcomes else {}
-    reason = "; ".join(f"level {k}: {o.message}" for k, o in uncertified.items())
+    uncertified, widened = {}, {}
+    for k, o in outcomes.items():  # (one pass: a one-QP answer has one outcome, certified)
+        if not o.certified:
+            uncertified[k] = o
+        if o.widening > 0:
+            widened[k] = o.widening
+    reason = "; ".join([f"level {k}: {o.message}" for k, o in uncertified.items()]) if uncertified else ""
     if status == Status.OPTIMAL and uncertified:
         status = Status.UNCERTIFIED
         message = message or reason
     elif status != Status.OPTIMAL:
         reason = message or status.value
-    widened = {k: o.widening for k, o in outcomes.items() if o.widening > 0} if outcomes else {}
     warnings = [f"level {k}: the retained rows of the levels above were widened by {w:g} (relative) "
-                f"for the backend; they hold to within that" for k, w in widened.items()]
+                f"for the backend; they hold to within that" for k, w in widened.items()] if widened else []
     if time_limit is not None and info["time_s"] > time_limit:
         warnings.append(f"the solve took {info['time_s']:.3g} s, beyond its time limit of {time_limit:g} s "
                         f"(backends check their limit while iterating, not while setting up)")
