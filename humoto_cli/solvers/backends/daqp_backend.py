@@ -72,29 +72,35 @@ class DaqpBackend(Backend):
         #: workspace's numbers then: a workspace refactorised for another Hessian has new ones)
         self._kept: dict[int, dict[int, tuple]] = {}
 
+    def _recalled(self, slot: int, H: np.ndarray) -> tuple[tuple, _Workspace] | None:
+        """The key and workspace that kept Hessian ``H`` was recognised as in ``slot``, while
+        that workspace is under that key and holds those numbers (not refactorised since)."""
+        known = self._kept.get(slot, {}).get(id(H))
+        if known is None or known[0]() is not H:
+            return None
+        ws = known[2]()
+        if ws is None or ws.H is not known[3] or self._models.get(slot, {}).get(known[1]) is not ws:
+            return None
+        return known[1], ws
+
     def _find(self, slot: int, H: np.ndarray, n: int, m: int) -> tuple[tuple, _Workspace | None]:
         """The key of ``H``'s numbers in ``slot`` (with ``m`` rows) and their workspace, or
         ``None``: a kept Hessian recognised before by its identity (:attr:`QP.kept_H`: its
         numbers do not change), any other by its fingerprint and then its numbers."""
-        models = self._models.get(slot)
-        known = self._kept.get(slot, {}).get(id(H))
-        if known is not None and known[0]() is H and known[1][1] == m:
-            ws = known[2]()
-            if ws is not None and models.get(known[1]) is ws and ws.H is known[3]:  # (not refactorised since)
-                return known[1], ws
+        recalled = self._recalled(slot, H)
+        if recalled is not None and recalled[0][1] == m:
+            return recalled
         key = (n, m, fingerprint(H))
-        ws = None if models is None else models.get(key)
+        ws = self._models.get(slot, {}).get(key)
         if ws is not None and not ws.H.matches(H):
             ws = None  # a hash collision
         return key, ws
 
-    def _known(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> bool:
-        """Whether kept Hessian ``H`` is recognised as the numbers of ``ws`` under ``key``."""
-        known = self._kept.get(slot, {}).get(id(H))
-        return known is not None and known[1] == key and known[0]() is H and known[2]() is ws and known[3] is ws.H
-
-    def _recognised(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> None:
-        """Keep kept Hessian ``H`` as recognised: ``ws`` under ``key`` holds its numbers."""
+    def _recognise(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> None:
+        """Keep kept Hessian ``H`` as recognised: ``ws`` under ``key`` holds its numbers
+        (nothing to do when it is already)."""
+        if self._recalled(slot, H) == (key, ws):
+            return
         kept = self._kept.setdefault(slot, {})
         if len(kept) >= 2 * HESSIANS_PER_SLOT:
             del kept[next(iter(kept))]  # the oldest
@@ -106,7 +112,7 @@ class DaqpBackend(Backend):
         key, ws = self._find(slot, H, H.shape[0], max(m, 1))  # (an empty A is one void row)
         if ws is None:
             return False
-        self._recognised(slot, H, key, ws)  # (H is a kept Hessian: the solve finds it by its identity)
+        self._recognise(slot, H, key, ws)  # (H is a kept Hessian: the solve finds it by its identity)
         return True
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
@@ -177,8 +183,8 @@ class DaqpBackend(Backend):
         if flag < 0:
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"daqp setup failed: {exitflag_words(flag)}")
         models[key] = ws  # the most recently used
-        if qp.kept_H and H is qp.H and not self._known(slot, H, key, ws):
-            self._recognised(slot, H, key, ws)
+        if qp.kept_H and H is qp.H:
+            self._recognise(slot, H, key, ws)
         x, _, exitflag, info = model.solve()
         iterations = int(info["iterations"])
         if exitflag <= 0 and warm and exitflag not in _LIMITS:
