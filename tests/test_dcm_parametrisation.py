@@ -12,33 +12,22 @@ from humoto_cli.errors import SpecError
 from humoto_cli.families import load_scenario
 from humoto_cli.families.walking import dcm
 from humoto_cli.families.walking.dcm import DcmWalkingModel, dcm_axis, form_dcm_step, parametrisation
-from humoto_cli.families.walking.feet import FootParameters
 from humoto_cli.families.walking.point_mass import cop_position_axis, cop_position_model, omega
-from humoto_cli.families.walking.preview_horizon import WalkReferences, preview_horizon
-from humoto_cli.families.walking.stance_fsm import GaitTiming, StanceFSM
+from humoto_cli.families.walking.stance_fsm import GaitTiming
 from humoto_cli.families.walking.walking_mpc import form_step
 from humoto_cli.mpc.affine import INTERVAL_HOLD, Layout, shift_rows
 from humoto_cli.paths import specs_dir
 from humoto_cli.sim.loop import collect
 from test_wpg04_scenarios import ORIGINAL, ORIGINAL_FIRST_COP
-from walking_helpers import run, trajectory
+from walking_helpers import run, trajectory, turning_horizons
 
 DCM = "controller.model.parametrisation=dcm"
-REFS = WalkReferences(np.array([0.1, 0.05]), np.array([0.1, 0.0]), np.zeros(2))
 
 
 def previews():
     """Horizons of a turning walk at every phase, with intervals of 25 to 100 ms: the first
     one shortened (T_s = 25 ms through a T = 100 ms grid), 50 ms TDS intervals."""
-    fsm = StanceFSM(GaitTiming(ss_ms=600, tds_ms=50, num_steps=4))
-    out = []
-    for _ in range(120):
-        p = preview_horizon(fsm, FootParameters(), 0.3, 0.1, REFS, 0.2, 16, 100, 50)
-        if p is None:
-            break
-        out.append(p)
-        fsm.shift_time(25)
-    return out
+    return turning_horizons(GaitTiming(ss_ms=600, tds_ms=50, num_steps=4), 50, 25, 120)
 
 
 @pytest.mark.parametrize("T, w", [(0.1, omega(0.814)), (0.03, 2.0), (0.25, 5.0)])

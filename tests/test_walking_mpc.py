@@ -5,24 +5,14 @@ import pytest
 
 from humoto_cli.families.walking.point_mass import cop_position_model, omega
 from humoto_cli.families.walking.walking_mpc import form_step
-from humoto_cli.families.walking.feet import FootParameters, rotation
-from humoto_cli.families.walking.preview_horizon import WalkReferences, preview_horizon
-from humoto_cli.families.walking.stance_fsm import GaitTiming, StanceFSM, StanceType
-
-REFS = WalkReferences(np.array([0.1, 0.05]), np.array([0.1, 0.0]), np.zeros(2))
+from humoto_cli.families.walking.feet import rotation
+from humoto_cli.families.walking.stance_fsm import GaitTiming, StanceType
+from walking_helpers import turning_horizons
 
 
 def previews():
     """Horizons at every phase of a turning walk (DS, TDS, SS, the final DS)."""
-    fsm = StanceFSM(GaitTiming(num_steps=4))
-    out = []
-    for k in range(0, 60, 3):
-        p = preview_horizon(fsm, FootParameters(), 0.3, 0.1, REFS, 0.2, 16, 100, 100)
-        if p is None:
-            break
-        out.append(p)
-        fsm.shift_time(300)
-    return out
+    return turning_horizons(GaitTiming(num_steps=4), 100, 300, 20)
 
 
 def rollout(preview, chi, c0, p0, w):

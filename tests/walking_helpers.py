@@ -6,6 +6,9 @@ import numpy as np
 
 from humoto_cli.paths import specs_dir
 from humoto_cli.families import load_scenario
+from humoto_cli.families.walking.feet import FootParameters
+from humoto_cli.families.walking.preview_horizon import WalkReferences, preview_horizon
+from humoto_cli.families.walking.stance_fsm import StanceFSM
 from humoto_cli.sim.loop import Collect, run as run_loop
 
 SCENARIOS = ["walk_forward", "walk_in_place", "stand_still", "stand_lean_forward", "fixed_footsteps", "rotating_feet",
@@ -28,3 +31,22 @@ def run(name: str, *overrides: str):
 def trajectory(records) -> np.ndarray:
     """CoM state and commanded CoP of every step, one row per step."""
     return np.array([np.concatenate([r.state.cstate, r.cop]) for r in records])
+
+
+#: the references of :func:`turning_horizons` (walk, first and last stance velocities, m/s)
+TURNING_REFS = WalkReferences(np.array([0.1, 0.05]), np.array([0.1, 0.0]), np.zeros(2))
+
+
+def turning_horizons(timing, tds_sampling_ms: int, shift_ms: int, shifts: int) -> list:
+    """The horizons (N = 16 intervals of T = 100 ms, TDS intervals of ``tds_sampling_ms``) of
+    a walk of gait ``timing`` turning by 0.2 rad a step from feet at yaws 0.3 and 0.1, every
+    ``shift_ms`` for at most ``shifts`` horizons, until the walk is over."""
+    fsm = StanceFSM(timing)
+    out = []
+    for _ in range(shifts):
+        p = preview_horizon(fsm, FootParameters(), 0.3, 0.1, TURNING_REFS, 0.2, 16, 100, tds_sampling_ms)
+        if p is None:
+            break
+        out.append(p)
+        fsm.shift_time(shift_ms)
+    return out
