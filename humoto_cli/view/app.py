@@ -142,7 +142,9 @@ class Viewer:
                 scene.show(run.index_at(t))
             s = lead.states[k]
             solve = (f"solve {1e3 * s['solver']['time_s']:.2f} ms ({s['solver']['status']})" if "solver" in s
-                     else f"the state after the last step · the run {lead.ending}")
+                     else "the state after the last step")
+            if k == lead.steps - 1:  # (the last state: after the last step, or the one the run stopped at)
+                solve += f" · the run {lead.ending}"
             self.status.content = (f"<div style='font-size:0.85em'><b>step {s['step']}</b> of {lead.steps - 1} · t = {t:.2f} s · "
                                    f"{lead.owner.status_text(s)} · {solve}</div>")
             for handle, data in self._plots:
