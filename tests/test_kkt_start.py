@@ -261,3 +261,46 @@ def test_the_signed_multipliers_of_last_time_are_tried_first():
     # the smallest: no feasible point of smaller norm along the segment to the origin
     for s in (0.9, 0.99):
         assert np.any(A @ (s * t) < moved - 1e-9)
+
+
+def _frozen_rows(levels: list[LevelRows]) -> list[LevelRows]:
+    """The levels with read-only copies of their arrays (as a compiled structure hands them)."""
+    out = []
+    for rows in levels:
+        arrays = [np.array(a) for a in (rows.M, rows.lo, rows.hi, rows.w)]
+        for a in arrays:
+            a.flags.writeable = False
+        out.append(LevelRows(*arrays, rows.origins))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_kkt_matrix_kept_with_read_only_rows_serves_new_targets(seed):
+    """Read-only level matrices (a compiled structure's): the KKT matrix and its inverse are
+    kept with them (one entry for the matrices, free columns and rows above), and a
+    candidate with new targets from the kept entry is the closed form of those targets,
+    bit for bit the candidate made without keeping (writeable copies)."""
+    from humoto_cli.solvers.kkt_start import _KKTS
+
+    h = terminal_like(seed, mid_targets=np.array([0.2, -0.1]))
+    cold = general(h)
+    codes = guess_codes(h, cold.active_set)
+    fixed = {j: (-0.3 if a.value == "lower" else 0.3) for j, a in enumerate(cold.active_set["box"]) if a.value != "inactive"}
+    levels = _frozen_rows(_all_rows(h))
+    before = len(_KKTS)
+    first = Candidate(levels, np.zeros(h.n), codes, DEFAULT_TOLERANCES)
+    assert first.direct is not None and first.certify()[0] == 3
+    kept = len(_KKTS)
+    assert kept == min(before + 1, _KKTS.size)  # (a new entry: new arrays)
+    # the same matrices, other targets for the terminal rows: the kept entry, no new one
+    h2 = terminal_like(seed, mid_targets=np.array([0.21, -0.09]))
+    c = _frozen_rows(_all_rows(h2))[1].lo
+    moved = [levels[0], LevelRows(levels[1].M, c, c, levels[1].w, levels[1].origins), levels[2]]
+    again = Candidate(moved, np.zeros(h.n), codes, DEFAULT_TOLERANCES)
+    assert again.direct is not None and len(_KKTS) == kept
+    fresh = Candidate([LevelRows(*(np.array(a) for a in (r.M, r.lo, r.hi, r.w)), r.origins) for r in moved],
+                      np.zeros(h.n), codes, DEFAULT_TOLERANCES)
+    np.testing.assert_array_equal(again.x, fresh.x)
+    np.testing.assert_allclose(again.x, closed_form(h2, fixed), atol=1e-10)
+    if again.certify()[0] == 3:  # (the bounds guessed for the old targets may not be optimal for the new)
+        np.testing.assert_allclose(again.x, general(h2).chi, atol=1e-9)

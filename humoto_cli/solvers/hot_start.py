@@ -11,7 +11,7 @@ a solver keeps the recent ones, and a hot start whose rows and active set repeat
 re-solves the right-hand sides.  When the level matrices are not those of the last solve
 (a receding horizon that moves its columns at every step) and the guess has the shape
 (leading simple working rows, fewer working rows above the last level than free columns, a
-last level of full column rank), the same point is one KKT solve instead, with nothing kept
+last level of full column rank), the same point is one KKT solve instead, whose matrix is kept with read-only rows
 (:mod:`.kkt_start`): less than a new factorisation per level; the level-by-level
 construction takes over where its certificate is not final.
 

@@ -17,10 +17,14 @@ shape the same point is the answer of one equality-constrained least-squares pro
 
 Then, when ``A_F`` has full row rank, the levels above the last hold their working rows
 exactly and the last one is the unique minimiser of ``|W^1/2 (B x - b)|^2`` over them:
-``[H A_F'; A_F 0] [dz; mu] = [B_F' W r; b_A - A x]`` (``r = b - B x``, ``x_F += dz``), one
-Cholesky (the test) and one LU solve, nothing kept.  That is the point the level-by-level
-construction gives (the same unique optimum, to rounding).  Rank is not assumed: the
-certificate decides.
+``[H A_F'; A_F 0] [dz; mu] = [B_F' W r; b_A - A x]`` (``r = b - B x``, ``x_F += dz``): one
+Cholesky (the test), the inverse of the KKT matrix and a solve by it refined once
+(:class:`_Kkt`).  Those depend on the matrices, the free columns and the rows above only:
+when the last level's rows and weights are read-only arrays (a compiled structure's, which
+a receding horizon hands again at every step of the same phase of the walk) they are kept
+with them (:mod:`.derived`), and a step whose fixed columns and rows above repeat only forms
+the right-hand side.  That is the point the level-by-level construction gives (the same
+unique optimum, to rounding).  Rank is not assumed: the certificate decides.
 
 The certificate (:meth:`Direct.certify`) is that of :class:`.hot_start.Candidate` with other
 multipliers: a level above the last passes with zero multipliers (its gradient within the
@@ -41,7 +45,8 @@ import numpy as np
 from ..core.task import violation
 from .level_qp import LevelRows
 from .qp import UPPER
-from .tolerances import Tolerances, row_weights, within_ratio
+from .derived import ByIdentity
+from .tolerances import Tolerances, row_weights, weights_within
 
 #: Normal equations count as full rank when their Cholesky pivots stay above this (relative
 #: to the largest, or to the largest weighted row norm); QR and SVD take over below.
@@ -130,11 +135,66 @@ def _within(residual: float, floor: float, rows: LevelRows, v, r, abs_x, tol: To
     return residual <= floor or residual <= stationarity_tolerance(rows.M, rows.w, v, r, abs_x, tol)
 
 
+#: the KKT matrices kept (:class:`_Kkt`, about ``2 (n + m_A)^2`` numbers each: 1.3 MB at WPG
+#: v.04's 36 variables): a receding horizon's compiled structures repeat their levels with
+#: the phase of the walk, the free columns with the active bounds (WPG v.04's terminal
+#: constraint on its own level: 27 distinct in a 74-step walk)
+KKTS_KEPT = 64
+_KKTS = ByIdentity(KKTS_KEPT)
+
+
+class _Kkt:
+    """What the one solve depends on besides its right-hand side: the last level's working
+    rows ``B = M_E[:, F]`` (weights ``W``) and the rows ``A`` (over ``F``) held above.
+    ``K``: the KKT matrix
+    ``[H A'; A 0]`` (``H = B' W B`` itself without ``A``), ``inverse`` its inverse, ``None``
+    when ``H`` fails the rank test (Cholesky pivots above :data:`FULL_RANK` times the largest
+    weighted row norm and :data:`CONDITIONED` times the largest pivot) or ``K`` is singular.
+    A solve is ``K^-1 rhs`` with one step of iterative refinement, ``s + K^-1 (rhs - K s)``:
+    its residual is then of the order of rounding in ``|K| |s|`` (as a backward-stable LU
+    solve's) while ``cond(K) eps`` is small; the certificate checks the answer whatever it
+    is.  The numbers depend on those of the rows alone, whether kept or made anew."""
+
+    __slots__ = ("K", "inverse")
+
+    def __init__(self, ME: np.ndarray, w: np.ndarray, F: np.ndarray, MA: np.ndarray | None) -> None:
+        self.K = self.inverse = None
+        B = ME[:, F]
+        H = (B * w[:, None]).T @ B
+        scale = max(1.0, float(np.sqrt(row_weights(ME, w).max(initial=0.0))))  # the largest |D_i M_i|
+        try:
+            pivots = np.diagonal(np.linalg.cholesky(H))
+        except np.linalg.LinAlgError:
+            return
+        low, high = float(pivots.min()), float(pivots.max())
+        if not (low > FULL_RANK * scale and low > CONDITIONED * high):
+            return
+        if MA is None:
+            K = H
+        else:
+            d, mA = F.size, MA.shape[0]
+            K = np.zeros((d + mA, d + mA))
+            K[:d, :d] = H
+            A = MA[:, F]
+            K[:d, d:] = A.T
+            K[d:, :d] = A
+        try:
+            self.inverse = np.linalg.inv(K)
+        except np.linalg.LinAlgError:
+            return
+        self.K = K
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """``K^-1 rhs``, refined once."""
+        s = self.inverse @ rhs
+        return s + self.inverse @ (rhs - self.K @ s)
+
+
 class Direct:
     """The candidate of one KKT solve (see the module docstring): ``x``, or ``None`` from
     :meth:`build` when the guess does not have the shape."""
 
-    __slots__ = ("levels", "tol", "x", "held", "fixed", "MA", "nuA", "last_weights", "equalities", "free")
+    __slots__ = ("levels", "tol", "x", "held", "fixed", "MA", "nuA", "equalities", "free")
 
     @classmethod
     def build(cls, levels: list[LevelRows], x0: np.ndarray, works: list, tol: Tolerances) -> Direct | None:
@@ -177,51 +237,31 @@ class Direct:
             return None
         last = levels[-1]
         E, side = works[-1]
-        ME, w = held_rows(last, E), (last.w if E.size == last.w.size else last.w[E])
-        B = ME[:, F]
-        WB = B * w[:, None]
-        H = WB.T @ B
-        weights = row_weights(ME, w)
-        scale = max(1.0, float(np.sqrt(weights.max(initial=0.0))))
-        try:
-            L = np.linalg.cholesky(H)
-        except np.linalg.LinAlgError:
-            return None
-        pivots = np.diagonal(L)
-        low, high = float(pivots.min()), float(pivots.max())
-        if not (low > FULL_RANK * scale and low > CONDITIONED * high):
-            return None
-        g = WB.T @ (targets(last, E, side) - ME @ x)
-        self = cls()
-        if MA is None:
-            x[F] += np.linalg.solve(H, g)
-            self.nuA = np.zeros(0)
+        every = E.size == last.w.size
+        ME, w = held_rows(last, E), (last.w if every else last.w[E])
+        if every:  # kept with read-only rows and weights, for these free columns and rows above
+            kkt = _KKTS.derive((last.M, last.w), lambda: _Kkt(ME, w, F, MA),
+                               (F.tobytes(), None if MA is None else MA.tobytes()))
         else:
-            K = np.zeros((d + mA, d + mA))
-            K[:d, :d] = H
-            A = MA[:, F]
-            K[:d, d:] = A.T
-            K[d:, :d] = A
-            rhs = np.concatenate([g, (np.concatenate(bA) if len(bA) > 1 else bA[0]) - MA @ x])
-            try:
-                sol = np.linalg.solve(K, rhs)
-            except np.linalg.LinAlgError:
-                return None
-            if not math.isfinite(sol.sum()):  # (a NaN or an infinity, or numbers that overflow)
-                return None
-            x[F] += sol[:d]
-            self.nuA = 2.0 * sol[d:]  # the multipliers of the certificate's gradient M' 2 w v
+            kkt = _Kkt(ME, w, F, MA)
+        if kkt.inverse is None:
+            return None
+        g = ((w * (targets(last, E, side) - ME @ x)) @ ME)[F]  # B' W r
+        rhs = g if MA is None else np.concatenate([g, (np.concatenate(bA) if len(bA) > 1 else bA[0]) - MA @ x])
+        sol = kkt.solve(rhs)
+        if not math.isfinite(sol.sum()):  # (a NaN or an infinity, or numbers that overflow)
+            return None
+        self = cls()
+        x[F] += sol[:d]
+        self.nuA = 2.0 * sol[d:]  # the multipliers of the certificate's gradient M' 2 w v
         self.levels, self.tol, self.x, self.held, self.fixed, self.MA, self.free = levels, tol, x, held, fixed, MA, F
-        self.last_weights = weights if E.size == last.w.size else None  # every row of the last level's
         # the levels of equality rows only (every row held, at no bound side): v = r - lo
         self.equalities = [w is not None and w[0].size == rows.lo.size and not w[1].any() for w, rows in zip(works, levels)]
         return self
 
     def weights_ok(self, ratio: float) -> bool:
         """Whether every level's effective row weights ``w |M_i|^2`` span at most ``ratio``."""
-        last = self.last_weights
-        return all(within_ratio(row_weights(rows.M, rows.w) if k < len(self.levels) - 1 or last is None else last, ratio)
-                   for k, rows in enumerate(self.levels))
+        return weights_within([(rows.M, rows.w) for rows in self.levels], ratio)
 
     def certify(self) -> tuple[int, list[np.ndarray], bool]:
         """``(k, values, final)``: the number of leading levels certified optimal at ``x``,

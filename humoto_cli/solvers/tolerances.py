@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .derived import ByIdentity
+
 
 @dataclass(frozen=True)
 class Tolerances:
@@ -120,6 +122,19 @@ DEFAULT_TOLERANCES = Tolerances()
 def row_weights(M: np.ndarray, w: np.ndarray) -> np.ndarray:
     """The effective weights ``w_i |M_i|^2`` of the rows of ``M`` (weights ``w``)."""
     return w * np.einsum("ij,ij->i", M, M)
+
+
+#: whether levels of read-only rows keep their weights within a ratio (compiled structures:
+#: at most 256, every entry dropped with its arrays)
+_WITHIN = ByIdentity(256)
+
+
+def weights_within(pairs: list[tuple[np.ndarray, np.ndarray]], ratio: float) -> bool:
+    """Whether the effective row weights of every level ``(M, w)`` of ``pairs`` span at most
+    ``ratio`` (:func:`within_ratio` of :func:`row_weights`), kept with the arrays when all
+    are read-only (:mod:`.derived`)."""
+    arrays = tuple(a for pair in pairs for a in pair)
+    return _WITHIN.derive(arrays, lambda: all(within_ratio(row_weights(M, w), ratio) for M, w in pairs), (ratio,))
 
 
 def within_ratio(weights: np.ndarray, ratio: float) -> bool:
