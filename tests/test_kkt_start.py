@@ -304,3 +304,21 @@ def test_the_kkt_matrix_kept_with_read_only_rows_serves_new_targets(seed):
     np.testing.assert_allclose(again.x, closed_form(h2, fixed), atol=1e-10)
     if again.certify()[0] == 3:  # (the bounds guessed for the old targets may not be optimal for the new)
         np.testing.assert_allclose(again.x, general(h2).chi, atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_sign_test_with_equality_rows_among_the_held_ones_is_the_classified_one(seed):
+    """held_signs_hold's short form over rows at their bounds mixed with equality rows (side
+    0, free multipliers of any sign, held or not) against the masks of classify."""
+    rng = np.random.default_rng(100 + seed)
+    m = 7
+    side = rng.choice([-1, 0, 1], m).astype(np.int8)
+    b = rng.uniform(-2, 2, m)
+    off = rng.random() < 0.5
+    r = b + np.where(rng.random(m) < 0.5, 0.0, rng.choice([0.3e-12, 1e-3, -1e-3], m) * off) * (1 + np.abs(b))
+    v = np.where(side < 0, np.minimum(r - b, 0.0), np.where(side > 0, np.maximum(r - b, 0.0), r - b))
+    nu = np.where(side == 0, rng.uniform(-1, 1, m), side * rng.uniform(0, 1, m)) * np.where(rng.random(m) < 0.2, -1.0, 1.0)
+    tol = DEFAULT_TOLERANCES
+    largest = float(np.abs(nu).max())
+    _, _, _, inside, wrong_sign = classify(r, v, b, side, tol)
+    assert held_signs_hold(r, v, b, side, nu, tol, largest) == signs_hold(nu, wrong_sign, inside, tol, largest)

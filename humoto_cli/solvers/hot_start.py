@@ -282,13 +282,14 @@ def working_rows(rows: LevelRows, codes: np.ndarray):
     :data:`LOWER`/:data:`UPPER`), or ``None``."""
     lo, hi = rows.lo, rows.hi
     eq = lo == hi
-    if eq.all():
+    n_eq = np.count_nonzero(eq)  # (cheaper than eq.all() and eq.any())
+    if n_eq == eq.size:
         return every_row(lo.size)
     if not codes.size:
-        return (np.flatnonzero(eq), np.zeros(int(np.count_nonzero(eq)), dtype=np.int8)) if eq.any() else None
+        return (np.flatnonzero(eq), np.zeros(n_eq, dtype=np.int8)) if n_eq else None
     c = codes[rows.origins]
     guessed = np.abs(c) == 1  # LOWER or UPPER
-    some_eq = bool(eq.any())
+    some_eq = n_eq > 0
     E = np.flatnonzero(guessed | eq) if some_eq else np.flatnonzero(guessed)
     if not E.size:
         return None

@@ -63,7 +63,7 @@ def targets(rows: LevelRows, E: np.ndarray, side: np.ndarray) -> np.ndarray:
     """The values working rows ``E`` are held at: their upper bound where ``side`` is
     :data:`UPPER`, else their lower one (equality rows: ``lo == hi``; all the rows: ``lo``
     itself, not a copy)."""
-    if not side.any():
+    if not np.count_nonzero(side):  # (cheaper than side.any())
         return rows.lo if E.size == rows.lo.size else rows.lo[E]
     return np.where(side == UPPER, rows.hi[E], rows.lo[E])
 
@@ -109,10 +109,11 @@ def held_signs_hold(r: np.ndarray, v: np.ndarray, b: np.ndarray, side: np.ndarra
     takes them; ``largest``: the largest ``|nu|`` of all the multipliers).  Rows within
     ``tol.rounding (1 + |b|)`` of the bound ``b`` they are held at (a fixed column's: by
     construction) are at it and, with ``tol.pin >= 2 tol.rounding``, not pinned (their
-    violation is at most that): when every row is such, the test reduces to the sides'
-    signs, ``side nu >= -tol.rounding (1 + largest)``."""
-    if tol.pin >= 2.0 * tol.rounding and tol.rounding <= 0.5 and side.all() and \
-            bool((np.abs(r - b) <= tol.rounding * (1.0 + np.abs(b))).all()):
+    violation is at most that); equality rows (side 0) are free whatever their values:
+    when every row is one or the other, the test reduces to the sides' signs,
+    ``side nu >= -tol.rounding (1 + largest)`` (an equality row's term is zero)."""
+    if tol.pin >= 2.0 * tol.rounding and tol.rounding <= 0.5 and \
+            bool(((np.abs(r - b) <= tol.rounding * (1.0 + np.abs(b))) | (side == 0)).all()):
         return float((nu * side).min()) >= -tol.rounding * (1.0 + largest)  # (wrong_sign = -side, nothing inside)
     _, _, _, inside, wrong_sign = classify(r, v, b, side, tol)
     return signs_hold(nu, wrong_sign, inside, tol, largest)
@@ -256,7 +257,8 @@ class Direct:
         self.nuA = 2.0 * sol[d:]  # the multipliers of the certificate's gradient M' 2 w v
         self.levels, self.tol, self.x, self.held, self.fixed, self.MA, self.free = levels, tol, x, held, fixed, MA, F
         # the levels of equality rows only (every row held, at no bound side): v = r - lo
-        self.equalities = [w is not None and w[0].size == rows.lo.size and not w[1].any() for w, rows in zip(works, levels)]
+        self.equalities = [w is not None and w[0].size == rows.lo.size and not np.count_nonzero(w[1])
+                           for w, rows in zip(works, levels)]
         return self
 
     def weights_ok(self, ratio: float) -> bool:
@@ -278,7 +280,7 @@ class Direct:
         last = len(levels) - 1
         for k, rows in enumerate(levels):
             v = viols[k]
-            if not v.any():
+            if not np.count_nonzero(v):
                 continue  # every row holds: the level's optimum (zero) is attained
             grad = rows.M.T @ (2.0 * rows.w * v)
             if k < last:
