@@ -42,7 +42,7 @@ import numpy as np
 
 from ..core.task import distinct, violation
 from .backends.base import Bits, fingerprint
-from .kkt_start import FULL_RANK, Direct, classify, signs_hold, stationarity_tolerance, targets
+from .kkt_start import FULL_RANK, Direct, classify, refined_solve, signs_hold, stationarity_tolerance, targets
 from .level_qp import LevelRows
 from .qp import LOWER, UPPER
 from .tolerances import Tolerances, row_weights, within_ratio
@@ -59,7 +59,7 @@ class _Factor:
     """What level ``j`` of the candidate left for the multipliers of the levels below: its
     working rows and the factorisation of their reduced matrix ``D M_E Z``."""
 
-    __slots__ = ("E", "side", "ME", "Z", "simple", "P", "D", "cols", "gains", "_left_null", "DB", "G", "DBt")
+    __slots__ = ("E", "side", "ME", "Z", "simple", "P", "D", "cols", "gains", "_left_null", "DB", "G", "DBt", "_G_inverse")
 
     def __init__(self, E, side, ME, Z) -> None:
         self.E, self.side, self.ME, self.Z = E, side, ME, Z  # E: row indices; side: LOWER/UPPER/0 (equality)
@@ -68,13 +68,18 @@ class _Factor:
         self._left_null = None  # multipliers of the working rows that change nothing (dependent rows)
         self.DB = None  # D M_E Z when its left null space is computed on demand
         self.G = self.DBt = None  # the last level's normal equations (DB'DB, DB'): its step without P
+        self._G_inverse = None  # G^-1, made at the first step
 
     def step(self, resid: np.ndarray) -> np.ndarray:
         """The least-norm weighted least-squares step ``z`` of ``D M_E Z z = D resid``:
         ``P' D resid``, or from the normal equations when ``P`` was not formed (the last
-        level, whose multipliers no level needs)."""
+        level, whose multipliers no level needs), by their kept inverse refined once
+        (:func:`.kkt_start.refined_solve`: a kept structure's steps re-solve, they do not
+        factorise again)."""
         if self.P is None:
-            return np.linalg.solve(self.G, self.DBt @ (self.D * resid))
+            if self._G_inverse is None:
+                self._G_inverse = np.linalg.inv(self.G)  # (G passed the Cholesky test: positive definite)
+            return refined_solve(self._G_inverse, self.G, self.DBt @ (self.D * resid))
         return self.P.T @ (self.D * resid)
 
     @property

@@ -151,10 +151,8 @@ class _Kkt:
     ``[H A'; A 0]`` (``H = B' W B`` itself without ``A``), ``inverse`` its inverse, ``None``
     when ``H`` fails the rank test (Cholesky pivots above :data:`FULL_RANK` times the largest
     weighted row norm and :data:`CONDITIONED` times the largest pivot) or ``K`` is singular.
-    A solve is ``K^-1 rhs`` with one step of iterative refinement, ``s + K^-1 (rhs - K s)``:
-    its residual is then of the order of rounding in ``|K| |s|`` (as a backward-stable LU
-    solve's) while ``cond(K) eps`` is small; the certificate checks the answer whatever it
-    is.  The numbers depend on those of the rows alone, whether kept or made anew."""
+    A solve is ``K^-1 rhs`` refined once (:func:`refined_solve`); the certificate checks
+    the answer whatever it is.  The numbers depend on those of the rows alone, whether kept or made anew."""
 
     __slots__ = ("K", "inverse")
 
@@ -186,9 +184,17 @@ class _Kkt:
         self.K = K
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """``K^-1 rhs``, refined once."""
-        s = self.inverse @ rhs
-        return s + self.inverse @ (rhs - self.K @ s)
+        """``K^-1 rhs``, refined once (:func:`refined_solve`)."""
+        return refined_solve(self.inverse, self.K, rhs)
+
+
+def refined_solve(inverse: np.ndarray, K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``K^-1 rhs`` by a kept ``inverse`` of ``K`` with one step of iterative refinement,
+    ``s + K^-1 (rhs - K s)`` for ``s = K^-1 rhs``: a residual of the order of rounding in
+    ``|K| |s|`` (as a backward-stable factorisation's solve gives) while ``cond(K) eps`` is
+    small, for three products instead of a factorisation."""
+    s = inverse @ rhs
+    return s + inverse @ (rhs - K @ s)
 
 
 class Direct:
