@@ -59,6 +59,7 @@ weights would span more than :data:`AUTO_SPAN` (``e^{2 ω N T}``, see :func:`par
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable
@@ -188,7 +189,12 @@ def _shape(shape: tuple, w: float) -> _Shape:
     * the CoP in its support frames (2.7), ``Z = R_hᵀ (z - V P - 1_N ⊗ p_0)`` with
       ``V = (I_R ⊗ I) diag(R_{p_j})`` (2.5), (2.9);
     * the footsteps (2.3), local (the variables) and in the world;
-    * ``ċ + c̈/ω`` at the horizon's end."""
+    * ``ċ + c̈/ω`` at the horizon's end;
+
+    and, as ``plan``, what :meth:`DcmStep.plan` evaluates the world plan's CoP and footsteps
+    from: one axis's ``z = U_d d + U_0 ĉ_0`` (:class:`DcmAxis`, ``d`` of that axis; the two
+    axes as the two columns of ``D``) and the footsteps' block ``(L ⊗ I) diag(R_{p_j})`` of
+    (2.3)."""
     T_ms, variable_steps, yaws, frames = shape
     N, M = len(T_ms), len(variable_steps)
     W = _world(T_ms, w, M)
@@ -218,10 +224,8 @@ def _shape(shape: tuple, w: float) -> _Shape:
     offsets = {"com_state": K, "com_position": K[pos], "com_velocity": K[vel], "com_acceleration": K[acc],
                "cop_local": local(np.hstack([-np.tile(_I2, (N, 1)), W.cop_0])), "cop": world(W.cop_0),
                "cop_velocity": world(W.dz_0), "capture_point_velocity_end": D @ K[last]}
-    repeat = np.zeros((2 * M, 8))  # the footsteps' 1_M ⊗ p_0 as rows of [p_0; ĉ_0]
-    repeat[:, :2] = np.tile(_I2, (M, 1))
-    plan = (np.vstack([matrices["cop"], matrices["footsteps"], matrices["com_position"]]),
-            np.vstack([offsets["cop"], repeat, offsets["com_position"]]))
+    ax = dcm_axis(T_ms, w)
+    plan = (ax.cop_d, ax.cop_0, matrices["footsteps"][:, 2 * N:])  # (DcmStep.plan)
     for a in (*matrices.values(), *zeros.values(), *offsets.values(), *plan):
         a.setflags(write=False)
     return _Shape(N, M, matrices, zeros, offsets, plan)
@@ -248,6 +252,16 @@ class DcmStep(WalkingStep):
     cop_map: Affine | None = None  # Z (support frames) as a function of [D; P]
     chi0: np.ndarray | None = None  # ĉ_0
     _public: Callable[[], WalkingStep] | None = None
+    #: what :meth:`plan` is evaluated from: (U_d, U_0, the footsteps' block) of :func:`_shape`, p_0
+    plan_parts: tuple | None = None
+
+    def plan(self, chi: np.ndarray) -> Mapping[str, np.ndarray]:
+        """The world plan of :meth:`.walking_mpc.WalkingStep.plan` from ``chi = [D; P]``,
+        each part computed when first read (:class:`Plan`): the CoP ``z = U_d D + U_0 Ĉ_0ᵀ``
+        (one axis's matrices, ``D`` the ``d_k`` as rows [x, y], ``Ĉ_0`` the state's axes as
+        rows), the footsteps ``(L ⊗ I) diag(R_{p_j}) P + 1_M ⊗ p_0``, the CoM positions the
+        expression ``com_position``."""
+        return Plan(self, chi)
 
     def to_cop(self, y: np.ndarray) -> np.ndarray:
         """``[Z; P]`` (the spec's variables: the CoP in its support frames, the footsteps) of
@@ -278,15 +292,14 @@ class DcmStep(WalkingStep):
     def public_solution(self, solution: Solution) -> Solution:
         """``solution`` (of this step's hierarchy) in the spec's variables: the same
         objectives, violations and active set (the rows are the same: read from ``solution``
-        when first asked for, :class:`SpecSolution`), ``chi = [Z; P]``."""
-        chi = self.to_cop(solution.chi)
-        N2 = 2 * self.N
-        out = SpecSolution(chi, solution.status, None, None, {"cop": chi[:N2], "footsteps": chi[N2:]},
+        when first asked for, :class:`SpecSolution`), ``chi = [Z; P]`` (:meth:`to_cop`, when
+        first read: the loop reads the solver's own)."""
+        out = SpecSolution(None, solution.status, None, None, None,
                            method=solution.method, backend=solution.backend, time_s=solution.time_s,
                            backend_time_s=solution.backend_time_s, iterations=solution.iterations,
                            message=solution.message, uncertified_reason=solution.uncertified_reason,
                            widening=solution.widening, warnings=solution.warnings)
-        out.solved = solution
+        out.solved, out.step = solution, self
         return out
 
     def spec_record(self, model: WalkingModel, solution: Solution) -> StepRecord:
@@ -299,13 +312,76 @@ class DcmStep(WalkingStep):
         return record
 
 
+class Plan(Mapping):
+    """A DCM step's world plan (:meth:`DcmStep.plan`): ``cop``, ``footsteps`` and ``com``, rows
+    [x, y], each computed when first read (the loop's advance reads the first two, a log all)."""
+
+    __slots__ = ("step", "chi", "made")
+    KEYS = ("cop", "footsteps", "com")
+
+    def __init__(self, step: DcmStep, chi: np.ndarray) -> None:
+        self.step, self.chi, self.made = step, chi, {}
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        made = self.made.get(key)
+        if made is None:
+            made = self.made[key] = self._make(key)
+        return made
+
+    def _make(self, key: str) -> np.ndarray:
+        step, chi = self.step, self.chi
+        N = step.N
+        (U_d, U_0, F), p0 = step.plan_parts
+        if key == "cop":
+            return U_d @ chi[:2 * N].reshape(N, 2) + U_0 @ step.chi0.reshape(2, 3).T
+        if key == "footsteps":
+            return (F @ chi[2 * N:]).reshape(-1, 2) + p0
+        if key == "com":
+            return step.expressions["com_position"].value(chi).reshape(-1, 2)
+        raise KeyError(key)
+
+    def __iter__(self):
+        return iter(self.KEYS)
+
+    def __len__(self) -> int:
+        return len(self.KEYS)
+
+
+_CHI = Solution.__dict__["chi"]  # the slot of Solution.chi (SpecSolution makes it when first read)
+
+
 class SpecSolution(Solution):
     """A solution in the spec's variables ``[Z; P]`` of a solution ``solved`` of the DCM
     step's hierarchy (:meth:`DcmStep.public_solution`): the rows, hence the levels'
     violations and objectives and the active set, are the same, and are ``solved``'s (computed
     when first read there)."""
 
-    __slots__ = ("solved",)
+    __slots__ = ("solved", "step")
+
+    @property
+    def chi(self) -> np.ndarray:
+        """``[Z; P]``: :meth:`DcmStep.to_cop` of ``solved``'s ``[D; P]`` (computed when first read)."""
+        chi = _CHI.__get__(self)
+        if chi is None:
+            chi = self.step.to_cop(self.solved.chi)
+            _CHI.__set__(self, chi)
+        return chi
+
+    @chi.setter
+    def chi(self, value: np.ndarray | None) -> None:
+        _CHI.__set__(self, value)
+
+    @property
+    def variables(self) -> dict[str, np.ndarray]:
+        """``{"cop": Z, "footsteps": P}`` of :attr:`chi`."""
+        if self._variables is None:
+            chi, N2 = self.chi, 2 * self.step.N
+            self._variables = {"cop": chi[:N2], "footsteps": chi[N2:]}
+        return self._variables
+
+    @variables.setter
+    def variables(self, value: dict[str, np.ndarray]) -> None:
+        self._variables = value
 
     levels = property(lambda self: self.solved.levels)
     objectives = property(lambda self: self.solved.objectives)
@@ -344,8 +420,8 @@ def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float
         return made[0]
 
     return DcmStep(N, M, expressions, references, regions, w, {"dcm": 2 * N, "footsteps": 2 * M},
-                   {"dcm": DCM_LAYOUT, "footsteps": XY_STEPS}, preview, (*S.plan, x0),
-                   cop_map=expressions["cop_local"], chi0=c0, _public=public)
+                   {"dcm": DCM_LAYOUT, "footsteps": XY_STEPS}, preview, None,
+                   cop_map=expressions["cop_local"], chi0=c0, _public=public, plan_parts=(S.plan, p0))
 
 
 class DcmWalkingModel(WalkingModel):

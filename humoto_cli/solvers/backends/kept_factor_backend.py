@@ -51,6 +51,7 @@ from ..qp import QP, QPResult
 from ..tolerances import DEFAULT_TOLERANCES
 from .base import fingerprint
 from .daqp_backend import HESSIANS_PER_SLOT, DaqpBackend
+from .kept_working_set import codes_of, working_set_answer
 
 _IDENTITY: dict[int, np.ndarray] = {}
 _FREE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -83,7 +84,7 @@ class Factor:
     __slots__ = ("H", "R", "Rinv", "k", "C1", "X1")
 
     def __init__(self, H: np.ndarray) -> None:
-        self.H = H.copy()
+        self.H = H if not H.flags.writeable else H.copy()
         self.R = np.linalg.cholesky(H).T
         self.Rinv = np.linalg.inv(self.R)
         self.k = H.shape[0]  # the leading block kept by the last update
@@ -92,14 +93,16 @@ class Factor:
     def shared(self, H: np.ndarray, least: int) -> int:
         """The size ``k`` of a leading block ``H[:k, :k]`` equal (bit for bit) to this factor's
         Hessian's: ``H.shape[0]`` when ``H`` is that Hessian, else the last update's ``k``
-        when that block is equal (one comparison of it), else the largest one within it;
-        0 when it is less than ``least`` (then only that block is compared)."""
+        when that block is equal (one comparison of it, then of the rest), else the largest
+        one within it; 0 when it is less than ``least`` (then only that block is compared)."""
         n, last = H.shape[0], self.H
-        if n == last.shape[0] and np.array_equal(H, last):
-            return n
         p = min(self.k, n, last.shape[0])
         if p >= least and np.array_equal(H[:p, :p], last[:p, :p]):
+            if n == last.shape[0] and np.array_equal(H[p:], last[p:]) and np.array_equal(H[:p, p:], last[:p, p:]):
+                return n
             return p
+        if n == last.shape[0] and np.array_equal(H, last):
+            return n
         if least > p or not np.array_equal(H[:least, :least], last[:least, :least]):
             return 0
         rows, cols = np.nonzero(H[:p, :p] != last[:p, :p])
@@ -109,7 +112,8 @@ class Factor:
         """Make this the factor of ``H``, which shares its leading ``k x k`` block with this
         factor's Hessian (:meth:`shared`); returns the size of the leading block kept for
         :meth:`rows` (``H.shape[0]`` when nothing was kept: every block is new, and so is
-        the rows' cache)."""
+        the rows' cache).  A read-only ``H`` is kept by reference (its maker's, never
+        written: :attr:`.QP.kept_H`), another one copied."""
         n = H.shape[0]
         same_size = n == self.H.shape[0]
         if k == n and same_size:
@@ -119,10 +123,14 @@ class Factor:
             return n
         if same_size:  # in place: the leading blocks stay (and the zeros below the diagonal)
             R, Rinv = self.R, self.Rinv
-            np.copyto(self.H, H)
         else:
             R, Rinv = np.zeros((n, n)), np.zeros((n, n))
             R[:k, :k], Rinv[:k, :k] = self.R[:k, :k], self.Rinv[:k, :k]
+        if not H.flags.writeable:
+            self.H = H
+        elif same_size and self.H.flags.writeable:
+            np.copyto(self.H, H)
+        else:
             self.H = H.copy()
         if k < n:
             R11inv = Rinv[:k, :k]
@@ -167,6 +175,8 @@ class KeptFactorBackend(DaqpBackend):
         self._ldp = DaqpBackend(tolerances)
         self._factors: dict[int, Factor] = {}
         self._seen: dict[int, OrderedDict[tuple, None]] = {}  # per slot: the recent Hessians' keys
+        #: per slot, the final working set of this backend's last own answer (row codes, bound codes)
+        self._working: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _repeats(self, H: np.ndarray, slot: int) -> bool:
         """Whether ``H`` is among the slot's recent Hessians (and else makes it the latest),
@@ -184,27 +194,46 @@ class KeptFactorBackend(DaqpBackend):
             seen.popitem(last=False)
         return False
 
+    def _guess(self, slot: int, qp: QP, active) -> tuple[np.ndarray, np.ndarray] | None:
+        """The working set to try first (row codes, bound codes): the caller's, else the final
+        one of this backend's last own answer in ``slot`` (its bounds' only when the variables
+        are as many), ``None`` when the rows are not as many."""
+        rows, bounds = active if active is not None else self._working.get(slot, (None, None))
+        if rows is None or rows.size != qp.m:
+            return None
+        return rows, bounds if bounds.size == qp.n else np.zeros(qp.n, dtype=np.int8)
+
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n = qp.n
+        H = qp.H
+        if qp.kept_H and H.flags.writeable:  # (read-only: the factor keeps it by reference, not a copy)
+            H = H.view()
+            H.flags.writeable = False
         factor = self._factors.get(slot)
-        repeated = self._repeats(qp.H, slot)
+        repeated = self._repeats(H, slot)
         if factor is None:  # the slot's first QP: DAQP's, and the factor kept for the next ones
             try:
-                self._factors[slot] = Factor(qp.H)
+                self._factors[slot] = Factor(H)
             except np.linalg.LinAlgError:
                 pass
-        k = 0 if repeated or factor is None else factor.shared(qp.H, (n + 1) // 2)
+        k = 0 if repeated or factor is None else factor.shared(H, (n + 1) // 2)
         if 2 * k < n:  # DAQP's own factor: kept in its workspace, made anew, or no costlier than an update
             return super().solve(qp, slot=slot, y0=y0, active=active, max_iter=max_iter, time_limit=time_limit)
         t0 = time.perf_counter()
         self._factors.pop(slot)
         try:
-            k = factor.update(qp.H, k)
+            k = factor.update(H, k)
         except np.linalg.LinAlgError:
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0,
                             "daqp_kept_factor: the Hessian is not positive definite (its Cholesky factorisation failed)")
         self._factors[slot] = factor
         Rinv = factor.Rinv
+        guess = self._guess(slot, qp, active)
+        found = None if guess is None else working_set_answer(qp, Rinv, *guess, self.tolerances)
+        if found is not None:  # one solve on the guessed working set, its KKT conditions checked
+            self._working[slot] = (codes_of(found[1][n:]), codes_of(found[1][:n]))
+            return QPResult(found[0], Status.OPTIMAL, 1, time.perf_counter() - t0, multipliers=found[1])
+        self._working.pop(slot, None)
         bounded = np.flatnonzero((qp.lb > -np.inf) | (qp.ub < np.inf))
         X = factor.rows(qp.C, k)
         if bounded.size:  # the bounds' rows e_iᵀ R⁻¹
@@ -218,7 +247,13 @@ class KeptFactorBackend(DaqpBackend):
         if res.y is None:
             return QPResult(None, res.status, res.iterations, time.perf_counter() - t0, res.message)
         y = Rinv @ res.y
-        if qp.infeasibility(y) > self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0))):
+        exact = qp.infeasibility(y) <= self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0)))
+        if exact and res.multipliers is not None:  # the LDP's rows: the void bounds, the bounds', the rows'
+            lam = res.multipliers
+            bound_codes = np.zeros(n, dtype=np.int8)
+            bound_codes[bounded] = codes_of(lam[n:n + bounded.size])
+            self._working[slot] = (codes_of(lam[n + bounded.size:]), bound_codes)
+        if not exact:
             # DAQP on the QP itself, with what is left of the caller's limits
             left = None if not time_limit else time_limit - (time.perf_counter() - t0)
             iters = None if not max_iter else max_iter - res.iterations

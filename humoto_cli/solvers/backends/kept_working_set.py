@@ -1,0 +1,114 @@
+"""A QP's answer on a guessed working set through a kept inverse Cholesky factor, taken only
+when its KKT conditions hold (:class:`.kept_factor_backend.KeptFactorBackend`: a receding
+horizon's step that keeps the last step's working set, as DAQP's own warm start does).
+
+The QP ``min 1/2 yᵀ H y + gᵀ y  s.t.  l <= C y <= u,  lb <= y <= ub`` with ``H = Rᵀ R`` and
+``R⁻¹`` kept.  A working set ``W`` holds some rows (general rows and bounds, a bound being the
+row ``e_iᵀ``), stacked as ``E``, at targets ``b`` (their lower side, their upper side, or
+``l = u``).  In ``v = R y`` (the least-distance form, ``h = R⁻ᵀ g``, ``X = E R⁻¹``)::
+
+    min 1/2 vᵀ v + hᵀ v  s.t.  X v = b:    v = Xᵀ μ - h,   (X Xᵀ) μ = b + X h,   y = R⁻¹ v
+
+one Cholesky of the ``|W| x |W|`` matrix ``X Xᵀ`` and a few products with ``R⁻¹``
+(``O(|W| n² + n²)``, against ``O(m n²)`` for every row of the least-distance form and DAQP
+after it).  ``H`` being positive definite, ``y`` is the QP's unique optimum when the KKT
+conditions hold, and it is taken only when they are checked to hold on the answer:
+
+* primal: every row and bound within ``Tolerances.rounding (1 + max |y|)`` (the criterion
+  the least-distance answer is taken by), the working rows at their targets within
+  ``rounding (1 + |b|)``;
+* dual: ``μ >= 0`` for a row held at its lower side, ``μ <= 0`` at its upper side (rows with
+  ``l = u`` either), within ``rounding (1 + max |μ|)``;
+* stationarity: ``H y + g = Eᵀ μ`` within ``Tolerances.kkt_residual (1 + max |g| + max |H y|)``
+  (it holds by construction up to how far the kept ``R⁻¹`` is from ``H``'s).
+
+The multipliers returned are in :class:`.QPResult`'s convention: ``-μ`` (negative at a lower
+side), bounds then rows, zero off ``W``.  Activation codes (:mod:`.qp`): ``-1`` lower, ``+1``
+upper, ``2`` equality (held only on a row whose sides are equal, as DAQP reads it), ``0`` off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..qp import EQUALITY, QP, UPPER
+from ..tolerances import Tolerances
+
+_EMPTY = np.zeros(0)
+_EMPTY_CODES = np.zeros(0, dtype=np.int8)
+
+
+def _held(codes: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """The rows ``codes`` hold (indices), their targets and their sides (``-1`` lower, ``+1``
+    upper, ``0`` both sides equal); ``None`` when a target is infinite (no such working set)."""
+    rows = np.flatnonzero(codes)
+    if not rows.size:
+        return rows, _EMPTY, _EMPTY_CODES
+    side, lo, hi = codes[rows], lo[rows], hi[rows]
+    eq = lo == hi
+    if (side == EQUALITY).any():  # (an equality code holds only a row whose sides are equal)
+        rows, side, lo, hi, eq = (a[(side != EQUALITY) | eq] for a in (rows, side, lo, hi, eq))
+    b = np.where(side == UPPER, hi, lo)
+    if not np.isfinite(b).all():
+        return None
+    if eq.any():
+        side = np.where(eq, 0, side)
+    return rows, b, side
+
+
+def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_codes: np.ndarray,
+                       tol: Tolerances) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(y, multipliers)`` of ``qp`` on the working set of ``row_codes`` (its general rows)
+    and ``bound_codes`` (its bounds), ``Rinv`` the inverse of the upper Cholesky factor of
+    ``qp.H``; ``None`` unless the KKT conditions hold (see the module docstring)."""
+    rows_held = _held(row_codes, qp.l, qp.u)
+    bounds_held = _held(bound_codes, qp.lb, qp.ub)
+    if rows_held is None or bounds_held is None:
+        return None
+    rows, b_rows, side_rows = rows_held
+    bounds, b_bounds, side_bounds = bounds_held
+    n, nb = qp.n, bounds.size
+    Cw = qp.C[rows]
+    X = Cw @ Rinv
+    if nb:
+        X = np.vstack([Rinv[bounds], X])
+        b, side = np.concatenate([b_bounds, b_rows]), np.concatenate([side_bounds, side_rows])
+    else:
+        b, side = b_rows, side_rows
+    h = Rinv.T @ qp.g
+    if b.size:
+        try:
+            mu = np.linalg.solve(X @ X.T, b + X @ h)
+        except np.linalg.LinAlgError:
+            return None  # dependent working rows
+        y = Rinv @ (X.T @ mu - h)
+    else:
+        mu, y = b, -(Rinv @ h)
+    # primal: the rows (the working ones at their targets) and the bounds
+    r = qp.C @ y
+    scale = tol.rounding * (1.0 + np.abs(y).max())
+    if max((qp.l - r).max(initial=0.0), (r - qp.u).max(initial=0.0), (qp.lb - y).max(), (y - qp.ub).max()) > scale:
+        return None
+    Ew_y = np.concatenate([y[bounds], r[rows]]) if nb else r[rows]
+    if b.size and (np.abs(Ew_y - b) > tol.rounding * (1.0 + np.abs(b))).any():
+        return None
+    # dual: the multipliers' signs
+    if b.size and ((side * mu) > tol.rounding * (1.0 + np.abs(mu).max())).any():
+        return None  # (side -1 wants mu >= 0, side +1 mu <= 0)
+    # stationarity: H y + g = Eᵀ mu
+    Hy = qp.H @ y
+    residual = Hy + qp.g - Cw.T @ mu[nb:]
+    if nb:
+        residual[bounds] -= mu[:nb]
+    if np.abs(residual).max() > tol.kkt_residual * (1.0 + np.abs(qp.g).max() + np.abs(Hy).max()):
+        return None
+    multipliers = np.zeros(n + qp.m)
+    multipliers[bounds] = -mu[:nb]
+    multipliers[n + rows] = -mu[nb:]
+    return y, multipliers
+
+
+def codes_of(multipliers: np.ndarray) -> np.ndarray:
+    """Activation codes of an active-set answer's multipliers (:class:`.QPResult`'s sign:
+    negative at a lower side): its final working set, ``-1`` lower, ``+1`` upper, ``0`` off."""
+    return np.sign(multipliers).astype(np.int8)
