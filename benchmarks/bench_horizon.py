@@ -12,7 +12,8 @@ beyond ``e^{2 ω N T} > 1e8``, :mod:`humoto_cli.families.walking.dcm`), and with
   (DAQP: its setup, i.e. the factorisation of a Hessian not seen in the last
   ``HESSIANS_PER_SLOT`` solves, and its solve; in the DCM beyond ``KEPT_FACTOR_N`` variables,
   DAQP with the factor kept by :mod:`humoto_cli.solvers.backends.kept_factor_backend`: its
-  update, the rows transformed, DAQP on the least-distance form);
+  update, then one KKT solve on the last step's working set, or when that is not the
+  optimum the rows transformed and DAQP on the least-distance form);
 * how the solves ended: steps certified (``optimal``) / all, steps with warnings (weights
   beyond double precision, retries "solved afresh"), backend iterations per step;
 * the conditioning of the objective level at every step of the run: the span of its
@@ -29,7 +30,8 @@ and after :mod:`humoto_cli.solvers.backends.kept_factor_backend`.
 With ``--profile``, each horizon of ``auto`` is then profiled (cProfile over ``--repeat``
 runs after a warm-up): the phases of ``benchmarks/profile_step.py`` and, inside the level QP,
 its parts (the Hessian, the reduction to the null space of level 1's pinned rows, the
-regularity check, the kept factor's update and rows), per step, scaled to the unprofiled step as there.
+regularity check, the kept factor's update, the working set's KKT solve, the rows), per
+step, scaled to the unprofiled step as there.
 
 Run (BLAS pinned, as the loop does):
 ``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python benchmarks/bench_horizon.py [--repeat 7] [--compare] [--daqp-alone] [--profile]``
@@ -65,6 +67,7 @@ LEVEL_QP_PARTS = [
     ("DAQP with a kept factor (its DAQP on the least-distance form within)", 2,
      [("backends/kept_factor_backend.py", "solve")]),
     ("the factor updated (R, R⁻¹ from the shared leading block)", 3, [("backends/kept_factor_backend.py", "update")]),
+    ("the last working set's KKT solve and check", 3, [("backends/kept_working_set.py", "working_set_answer")]),
     ("the rows C R⁻¹ (their leading block kept)", 3, [("backends/kept_factor_backend.py", "rows")]),
 ]
 #: the suffix of a parametrisation run with the kept-factor route closed (``--daqp-alone``)

@@ -37,6 +37,15 @@ computes ``R`` differs).  DAQP stops when the rows hold to its own tolerance in 
 more than ``Tolerances.rounding (1 + max |y|)`` is replaced by DAQP's on the QP itself (the
 base class's workspaces), so that this backend is exact wherever DAQP is.  A Hessian that
 is not positive definite fails (as DAQP fails: ``non-convex``).
+
+Before the LDP, with the factor updated, the QP is solved on a guessed working set: the
+caller's codes, else the final working set of this backend's last own answer in the slot
+(a receding horizon's next step mostly keeps it: WPG v.04 at N = 64, 21 steps of 26),
+by one KKT solve through ``R⁻¹`` (:func:`.kept_working_set.working_set_answer`,
+``O(|W| n²)`` against the LDP's ``O(m n²)`` rows and DAQP's pass over them).  Its answer is
+taken only when the KKT conditions are checked to hold on it (rows and bounds, the working
+rows at their targets, the multipliers' signs, stationarity), i.e. when it is the QP's
+unique optimum, the point DAQP returns to rounding; otherwise the LDP decides as above.
 """
 
 from __future__ import annotations
@@ -166,7 +175,9 @@ class KeptFactorBackend(DaqpBackend):
     first QP (whose factor is then kept), a Hessian seen among the slot's last :data:`HESSIANS_PER_SLOT` (a gait that repeats its footstep
     patterns: DAQP's workspace is then cheaper than the LDP's rows, transformed at every
     call), one that shares less than half of its leading block with the kept factor's (its
-    update would cost about DAQP's factorisation), and a QP whose LDP answer is not exact."""
+    update would cost about DAQP's factorisation), and a QP whose LDP answer is not exact.
+    The others are solved first on the guessed working set (:meth:`_guess`), then, when its
+    answer is not certified, on the LDP."""
 
     name = "daqp_kept_factor"
 
