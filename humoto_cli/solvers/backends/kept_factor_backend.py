@@ -23,6 +23,10 @@ factor is kept per slot (:class:`Factor`) and, when the new ``H`` shares its lea
     R₁₂ = R₁₁⁻ᵀ H₁₂,   R₂₂ = chol(H₂₂ - R₁₂ᵀ R₁₂),
     R⁻¹ = [[R₁₁⁻¹, -R₁₁⁻¹ R₁₂ R₂₂⁻¹], [0, R₂₂⁻¹]]
 
+(computed as ``T = H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂`` with ``H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ`` kept with the block,
+``R₁₂ᵀ R₁₂ = H₁₂ᵀ T`` and ``(R⁻¹)₁₂ = -T R₂₂⁻¹``: one product of the size of ``H₁₂`` by the
+leading block per update; ``R₁₂`` itself only when ``R`` is read)
+
 and ``C R⁻¹ = [C₁ R₁₁⁻¹, C₁ (R⁻¹)₁₂ + C₂ R₂₂⁻¹]``, whose first block is kept while ``C₁``
 (the rows' first ``k`` columns) repeats (the leading block of the inverse of an upper
 triangular matrix is the inverse of its leading block: a smaller ``k`` only slices it).
@@ -90,14 +94,34 @@ class Factor:
     (:meth:`shared`).  Raises
     ``numpy.linalg.LinAlgError`` when ``H`` is not positive definite."""
 
-    __slots__ = ("H", "R", "Rinv", "k", "C1", "X1")
+    __slots__ = ("H", "_R", "Rinv", "k", "C1", "X1", "_R12", "_H11inv")
 
     def __init__(self, H: np.ndarray) -> None:
         self.H = H if not H.flags.writeable else H.copy()
-        self.R = np.linalg.cholesky(H).T
-        self.Rinv = np.linalg.inv(self.R)
+        self._R = np.linalg.cholesky(H).T
+        self.Rinv = np.linalg.inv(self._R)
         self.k = H.shape[0]  # the leading block kept by the last update
         self.C1 = self.X1 = None  # the rows' first k columns and C₁ R₁₁⁻¹ (k = X1's width)
+        self._R12 = False  # whether R's block R₁₂ of the last update is still to be made
+        self._H11inv = None  # (k, H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ) of the leading k x k block
+
+    @property
+    def R(self) -> np.ndarray:
+        """``R``; its block ``R₁₂ = R₁₁⁻ᵀ H₁₂`` of the last update made when first read (the
+        solves read only ``R⁻¹``)."""
+        if self._R12:
+            k = self.k
+            self._R[:k, k:] = self.Rinv[:k, :k].T @ self.H[:k, k:]
+            self._R12 = False
+        return self._R
+
+    def _inverse_11(self, k: int) -> np.ndarray:
+        """``H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ`` of the leading ``k x k`` block (kept while that block is)."""
+        kept = self._H11inv
+        if kept is None or kept[0] != k:
+            R11inv = self.Rinv[:k, :k]
+            kept = self._H11inv = (k, R11inv @ R11inv.T)
+        return kept[1]
 
     def shared(self, H: np.ndarray, least: int) -> int:
         """The size ``k`` of a leading block ``H[:k, :k]`` equal (bit for bit) to this factor's
@@ -131,10 +155,10 @@ class Factor:
             self.__init__(H)
             return n
         if same_size:  # in place: the leading blocks stay (and the zeros below the diagonal)
-            R, Rinv = self.R, self.Rinv
+            R, Rinv = self._R, self.Rinv
         else:
             R, Rinv = np.zeros((n, n)), np.zeros((n, n))
-            R[:k, :k], Rinv[:k, :k] = self.R[:k, :k], self.Rinv[:k, :k]
+            R[:k, :k], Rinv[:k, :k] = self._R[:k, :k], self.Rinv[:k, :k]
         if not H.flags.writeable:
             self.H = H
         elif same_size and self.H.flags.writeable:
@@ -142,13 +166,12 @@ class Factor:
         else:
             self.H = H.copy()
         if k < n:
-            R11inv = Rinv[:k, :k]
-            R12 = R11inv.T @ H[:k, k:]
-            R22 = np.linalg.cholesky(H[k:, k:] - R12.T @ R12).T
+            T = self._inverse_11(k) @ H[:k, k:]  # H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂
+            R22 = np.linalg.cholesky(H[k:, k:] - H[:k, k:].T @ T).T
             R22inv = np.linalg.inv(R22)
-            R[:k, k:], R[k:, k:] = R12, R22
-            Rinv[:k, k:], Rinv[k:, k:] = -(R11inv @ R12) @ R22inv, R22inv
-        self.R, self.Rinv, self.k = R, Rinv, k
+            R[k:, k:] = R22
+            Rinv[:k, k:], Rinv[k:, k:] = -T @ R22inv, R22inv
+        self._R, self.Rinv, self.k, self._R12 = R, Rinv, k, k < n
         if self.X1 is not None and self.X1.shape[1] > k:
             self.C1, self.X1 = self.C1[:, :k], self.X1[:, :k]
         return k
