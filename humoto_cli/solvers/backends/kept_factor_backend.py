@@ -130,8 +130,8 @@ class Factor:
         one within it; 0 when it is less than ``least`` (then only that block is compared)."""
         n, last = H.shape[0], self.H
         p = min(self.k, n, last.shape[0])
-        if p >= least and np.array_equal(H[:p, :p], last[:p, :p]):
-            if n == last.shape[0] and np.array_equal(H[p:], last[p:]) and np.array_equal(H[:p, p:], last[:p, p:]):
+        if p >= least and (H[:p, :p] == last[:p, :p]).all():  # (blocks of one shape: no np.array_equal's checks)
+            if n == last.shape[0] and (H[p:] == last[p:]).all() and (H[:p, p:] == last[:p, p:]).all():
                 return n
             return p
         if n == last.shape[0] and np.array_equal(H, last):
