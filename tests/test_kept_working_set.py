@@ -72,7 +72,8 @@ def test_dependent_working_rows_give_the_optimum_or_nothing():
     H = spd(rng, n)
     c = rng.standard_normal(n)
     C = np.vstack([c, c, rng.standard_normal(n)])  # a row twice
-    qp = QP(H, 10 * c + rng.standard_normal(n), C, np.full(3, -0.1), np.full(3, 0.1), np.full(n, -np.inf), np.full(n, np.inf))
+    qp = QP(H, 10 * c + rng.standard_normal(n), C, np.full(3, -0.1), np.full(3, 0.1),
+            np.full(n, -np.inf), np.full(n, np.inf))
     ref = DaqpBackend().solve(qp)
     codes = np.array([-1, -1, 0], dtype=np.int8)  # both copies held at their lower side
     out = working_set_answer(qp, inverse_factor(H), codes, np.zeros(n, dtype=np.int8), DEFAULT_TOLERANCES)

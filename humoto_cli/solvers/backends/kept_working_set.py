@@ -69,12 +69,13 @@ def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_co
     bounds, b_bounds, side_bounds = bounds_held
     n, nb = qp.n, bounds.size
     Cw = qp.C[rows]
-    X = Cw @ Rinv
-    if nb:
-        X = np.vstack([Rinv[bounds], X])
+    if not rows.size:  # (bounds alone: their rows of R⁻¹)
+        X, b, side = Rinv[bounds], b_bounds, side_bounds
+    elif nb:
+        X = np.vstack([Rinv[bounds], Cw @ Rinv])
         b, side = np.concatenate([b_bounds, b_rows]), np.concatenate([side_bounds, side_rows])
     else:
-        b, side = b_rows, side_rows
+        X, b, side = Cw @ Rinv, b_rows, side_rows
     h = Rinv.T @ qp.g
     if b.size:
         try:
@@ -84,20 +85,23 @@ def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_co
         y = Rinv @ (X.T @ mu - h)
     else:
         mu, y = b, -(Rinv @ h)
-    # primal: the rows (the working ones at their targets) and the bounds
+    # primal: the rows and the bounds, the working ones at their targets
     r = qp.C @ y
-    scale = tol.rounding * (1.0 + np.abs(y).max())
-    if max((qp.l - r).max(initial=0.0), (r - qp.u).max(initial=0.0), (qp.lb - y).max(), (y - qp.ub).max()) > scale:
+    if max((qp.l - r).max(initial=0.0), (r - qp.u).max(initial=0.0), (qp.lb - y).max(), (y - qp.ub).max()) \
+            > tol.rounding * (1.0 + np.abs(y).max()):
         return None
-    Ew_y = np.concatenate([y[bounds], r[rows]]) if nb else r[rows]
-    if b.size and (np.abs(Ew_y - b) > tol.rounding * (1.0 + np.abs(b))).any():
-        return None
-    # dual: the multipliers' signs
-    if b.size and ((side * mu) > tol.rounding * (1.0 + np.abs(mu).max())).any():
-        return None  # (side -1 wants mu >= 0, side +1 mu <= 0)
+    if b.size:
+        held = np.concatenate([y[bounds], r[rows]]) if rows.size and nb else (r[rows] if rows.size else y[bounds])
+        if (np.abs(held - b) > tol.rounding * (1.0 + np.abs(b))).any():
+            return None
+        # dual: the multipliers' signs (side -1 wants mu >= 0, side +1 mu <= 0)
+        if ((side * mu) > tol.rounding * (1.0 + np.abs(mu).max())).any():
+            return None
     # stationarity: H y + g = Eᵀ mu
     Hy = qp.H @ y
-    residual = Hy + qp.g - Cw.T @ mu[nb:]
+    residual = Hy + qp.g
+    if rows.size:
+        residual -= Cw.T @ mu[nb:]
     if nb:
         residual[bounds] -= mu[:nb]
     if np.abs(residual).max() > tol.kkt_residual * (1.0 + np.abs(qp.g).max() + np.abs(Hy).max()):
