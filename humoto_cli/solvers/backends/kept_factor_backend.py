@@ -23,6 +23,10 @@ factor is kept per slot (:class:`Factor`) and, when the new ``H`` shares its lea
     R₁₂ = R₁₁⁻ᵀ H₁₂,   R₂₂ = chol(H₂₂ - R₁₂ᵀ R₁₂),
     R⁻¹ = [[R₁₁⁻¹, -R₁₁⁻¹ R₁₂ R₂₂⁻¹], [0, R₂₂⁻¹]]
 
+(computed as ``T = H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂`` with ``H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ`` kept with the block,
+``R₁₂ᵀ R₁₂ = H₁₂ᵀ T`` and ``(R⁻¹)₁₂ = -T R₂₂⁻¹``: one product of the size of ``H₁₂`` by the
+leading block per update; ``R₁₂`` itself only when ``R`` is read)
+
 and ``C R⁻¹ = [C₁ R₁₁⁻¹, C₁ (R⁻¹)₁₂ + C₂ R₂₂⁻¹]``, whose first block is kept while ``C₁``
 (the rows' first ``k`` columns) repeats (the leading block of the inverse of an upper
 triangular matrix is the inverse of its leading block: a smaller ``k`` only slices it).
@@ -37,6 +41,15 @@ computes ``R`` differs).  DAQP stops when the rows hold to its own tolerance in 
 more than ``Tolerances.rounding (1 + max |y|)`` is replaced by DAQP's on the QP itself (the
 base class's workspaces), so that this backend is exact wherever DAQP is.  A Hessian that
 is not positive definite fails (as DAQP fails: ``non-convex``).
+
+Before the LDP, with the factor updated, the QP is solved on a guessed working set: the
+caller's codes, else the final working set of this backend's last own answer in the slot
+(a receding horizon's next step mostly keeps it: WPG v.04 at N = 64, 21 steps of 26),
+by one KKT solve through ``R⁻¹`` (:func:`.kept_working_set.working_set_answer`,
+``O(|W| n²)`` against the LDP's ``O(m n²)`` rows and DAQP's pass over them).  Its answer is
+taken only when the KKT conditions are checked to hold on it (rows and bounds, the working
+rows at their targets, the multipliers' signs, stationarity), i.e. when it is the QP's
+unique optimum, the point DAQP returns to rounding; otherwise the LDP decides as above.
 """
 
 from __future__ import annotations
@@ -51,6 +64,7 @@ from ..qp import QP, QPResult
 from ..tolerances import DEFAULT_TOLERANCES
 from .base import fingerprint
 from .daqp_backend import HESSIANS_PER_SLOT, DaqpBackend
+from .kept_working_set import codes_of, working_set_answer
 
 _IDENTITY: dict[int, np.ndarray] = {}
 _FREE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -80,26 +94,48 @@ class Factor:
     (:meth:`shared`).  Raises
     ``numpy.linalg.LinAlgError`` when ``H`` is not positive definite."""
 
-    __slots__ = ("H", "R", "Rinv", "k", "C1", "X1")
+    __slots__ = ("H", "_R", "Rinv", "k", "C1", "X1", "_R12", "_H11inv")
 
     def __init__(self, H: np.ndarray) -> None:
-        self.H = H.copy()
-        self.R = np.linalg.cholesky(H).T
-        self.Rinv = np.linalg.inv(self.R)
+        self.H = H if not H.flags.writeable else H.copy()
+        self._R = np.linalg.cholesky(H).T
+        self.Rinv = np.linalg.inv(self._R)
         self.k = H.shape[0]  # the leading block kept by the last update
         self.C1 = self.X1 = None  # the rows' first k columns and C₁ R₁₁⁻¹ (k = X1's width)
+        self._R12 = False  # whether R's block R₁₂ of the last update is still to be made
+        self._H11inv = None  # (k, H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ) of the leading k x k block
+
+    @property
+    def R(self) -> np.ndarray:
+        """``R``; its block ``R₁₂ = R₁₁⁻ᵀ H₁₂`` of the last update made when first read (the
+        solves read only ``R⁻¹``)."""
+        if self._R12:
+            k = self.k
+            self._R[:k, k:] = self.Rinv[:k, :k].T @ self.H[:k, k:]
+            self._R12 = False
+        return self._R
+
+    def _inverse_11(self, k: int) -> np.ndarray:
+        """``H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ`` of the leading ``k x k`` block (kept while that block is)."""
+        kept = self._H11inv
+        if kept is None or kept[0] != k:
+            R11inv = self.Rinv[:k, :k]
+            kept = self._H11inv = (k, R11inv @ R11inv.T)
+        return kept[1]
 
     def shared(self, H: np.ndarray, least: int) -> int:
         """The size ``k`` of a leading block ``H[:k, :k]`` equal (bit for bit) to this factor's
         Hessian's: ``H.shape[0]`` when ``H`` is that Hessian, else the last update's ``k``
-        when that block is equal (one comparison of it), else the largest one within it;
-        0 when it is less than ``least`` (then only that block is compared)."""
+        when that block is equal (one comparison of it, then of the rest), else the largest
+        one within it; 0 when it is less than ``least`` (then only that block is compared)."""
         n, last = H.shape[0], self.H
+        p = min(self.k, n, last.shape[0])
+        if p >= least and (H[:p, :p] == last[:p, :p]).all():  # (blocks of one shape: no np.array_equal's checks)
+            if n == last.shape[0] and (H[p:] == last[p:]).all() and (H[:p, p:] == last[:p, p:]).all():
+                return n
+            return p
         if n == last.shape[0] and np.array_equal(H, last):
             return n
-        p = min(self.k, n, last.shape[0])
-        if p >= least and np.array_equal(H[:p, :p], last[:p, :p]):
-            return p
         if least > p or not np.array_equal(H[:least, :least], last[:least, :least]):
             return 0
         rows, cols = np.nonzero(H[:p, :p] != last[:p, :p])
@@ -109,7 +145,8 @@ class Factor:
         """Make this the factor of ``H``, which shares its leading ``k x k`` block with this
         factor's Hessian (:meth:`shared`); returns the size of the leading block kept for
         :meth:`rows` (``H.shape[0]`` when nothing was kept: every block is new, and so is
-        the rows' cache)."""
+        the rows' cache).  A read-only ``H`` is kept by reference (its maker's, never
+        written: :attr:`.QP.kept_H`), another one copied."""
         n = H.shape[0]
         same_size = n == self.H.shape[0]
         if k == n and same_size:
@@ -118,20 +155,23 @@ class Factor:
             self.__init__(H)
             return n
         if same_size:  # in place: the leading blocks stay (and the zeros below the diagonal)
-            R, Rinv = self.R, self.Rinv
-            np.copyto(self.H, H)
+            R, Rinv = self._R, self.Rinv
         else:
             R, Rinv = np.zeros((n, n)), np.zeros((n, n))
-            R[:k, :k], Rinv[:k, :k] = self.R[:k, :k], self.Rinv[:k, :k]
+            R[:k, :k], Rinv[:k, :k] = self._R[:k, :k], self.Rinv[:k, :k]
+        if not H.flags.writeable:
+            self.H = H
+        elif same_size and self.H.flags.writeable:
+            np.copyto(self.H, H)
+        else:
             self.H = H.copy()
         if k < n:
-            R11inv = Rinv[:k, :k]
-            R12 = R11inv.T @ H[:k, k:]
-            R22 = np.linalg.cholesky(H[k:, k:] - R12.T @ R12).T
+            T = self._inverse_11(k) @ H[:k, k:]  # H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂
+            R22 = np.linalg.cholesky(H[k:, k:] - H[:k, k:].T @ T).T
             R22inv = np.linalg.inv(R22)
-            R[:k, k:], R[k:, k:] = R12, R22
-            Rinv[:k, k:], Rinv[k:, k:] = -(R11inv @ R12) @ R22inv, R22inv
-        self.R, self.Rinv, self.k = R, Rinv, k
+            R[k:, k:] = R22
+            Rinv[:k, k:], Rinv[k:, k:] = -T @ R22inv, R22inv
+        self._R, self.Rinv, self.k, self._R12 = R, Rinv, k, k < n
         if self.X1 is not None and self.X1.shape[1] > k:
             self.C1, self.X1 = self.C1[:, :k], self.X1[:, :k]
         return k
@@ -158,7 +198,9 @@ class KeptFactorBackend(DaqpBackend):
     first QP (whose factor is then kept), a Hessian seen among the slot's last :data:`HESSIANS_PER_SLOT` (a gait that repeats its footstep
     patterns: DAQP's workspace is then cheaper than the LDP's rows, transformed at every
     call), one that shares less than half of its leading block with the kept factor's (its
-    update would cost about DAQP's factorisation), and a QP whose LDP answer is not exact."""
+    update would cost about DAQP's factorisation), and a QP whose LDP answer is not exact.
+    The others are solved first on the guessed working set (:meth:`_guess`), then, when its
+    answer is not certified, on the LDP."""
 
     name = "daqp_kept_factor"
 
@@ -167,6 +209,8 @@ class KeptFactorBackend(DaqpBackend):
         self._ldp = DaqpBackend(tolerances)
         self._factors: dict[int, Factor] = {}
         self._seen: dict[int, OrderedDict[tuple, None]] = {}  # per slot: the recent Hessians' keys
+        #: per slot, the final working set of this backend's last own answer (row codes, bound codes)
+        self._working: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _repeats(self, H: np.ndarray, slot: int) -> bool:
         """Whether ``H`` is among the slot's recent Hessians (and else makes it the latest),
@@ -184,27 +228,46 @@ class KeptFactorBackend(DaqpBackend):
             seen.popitem(last=False)
         return False
 
+    def _guess(self, slot: int, qp: QP, active) -> tuple[np.ndarray, np.ndarray] | None:
+        """The working set to try first (row codes, bound codes): the caller's, else the final
+        one of this backend's last own answer in ``slot`` (its bounds' only when the variables
+        are as many), ``None`` when the rows are not as many."""
+        rows, bounds = active if active is not None else self._working.get(slot, (None, None))
+        if rows is None or rows.size != qp.m:
+            return None
+        return rows, bounds if bounds.size == qp.n else np.zeros(qp.n, dtype=np.int8)
+
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n = qp.n
+        H = qp.H
+        if qp.kept_H and H.flags.writeable:  # (read-only: the factor keeps it by reference, not a copy)
+            H = H.view()
+            H.flags.writeable = False
         factor = self._factors.get(slot)
-        repeated = self._repeats(qp.H, slot)
+        repeated = self._repeats(H, slot)
         if factor is None:  # the slot's first QP: DAQP's, and the factor kept for the next ones
             try:
-                self._factors[slot] = Factor(qp.H)
+                self._factors[slot] = Factor(H)
             except np.linalg.LinAlgError:
                 pass
-        k = 0 if repeated or factor is None else factor.shared(qp.H, (n + 1) // 2)
+        k = 0 if repeated or factor is None else factor.shared(H, (n + 1) // 2)
         if 2 * k < n:  # DAQP's own factor: kept in its workspace, made anew, or no costlier than an update
             return super().solve(qp, slot=slot, y0=y0, active=active, max_iter=max_iter, time_limit=time_limit)
         t0 = time.perf_counter()
         self._factors.pop(slot)
         try:
-            k = factor.update(qp.H, k)
+            k = factor.update(H, k)
         except np.linalg.LinAlgError:
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0,
                             "daqp_kept_factor: the Hessian is not positive definite (its Cholesky factorisation failed)")
         self._factors[slot] = factor
         Rinv = factor.Rinv
+        guess = self._guess(slot, qp, active)
+        found = None if guess is None else working_set_answer(qp, Rinv, *guess, self.tolerances)
+        if found is not None:  # one solve on the guessed working set, its KKT conditions checked
+            self._working[slot] = (codes_of(found[1][n:]), codes_of(found[1][:n]))
+            return QPResult(found[0], Status.OPTIMAL, 1, time.perf_counter() - t0, multipliers=found[1])
+        self._working.pop(slot, None)
         bounded = np.flatnonzero((qp.lb > -np.inf) | (qp.ub < np.inf))
         X = factor.rows(qp.C, k)
         if bounded.size:  # the bounds' rows e_iᵀ R⁻¹
@@ -218,7 +281,13 @@ class KeptFactorBackend(DaqpBackend):
         if res.y is None:
             return QPResult(None, res.status, res.iterations, time.perf_counter() - t0, res.message)
         y = Rinv @ res.y
-        if qp.infeasibility(y) > self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0))):
+        exact = qp.infeasibility(y) <= self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0)))
+        if exact and res.multipliers is not None:  # the LDP's rows: the void bounds, the bounds', the rows'
+            lam = res.multipliers
+            bound_codes = np.zeros(n, dtype=np.int8)
+            bound_codes[bounded] = codes_of(lam[n:n + bounded.size])
+            self._working[slot] = (codes_of(lam[n + bounded.size:]), bound_codes)
+        if not exact:
             # DAQP on the QP itself, with what is left of the caller's limits
             left = None if not time_limit else time_limit - (time.perf_counter() - t0)
             iters = None if not max_iter else max_iter - res.iterations
