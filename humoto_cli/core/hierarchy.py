@@ -226,11 +226,13 @@ class Solution:
         return r
 
     def _violation(self, k: int, level: Level) -> np.ndarray:
-        """The violations (2.2) of level ``k``'s rows at ``chi``: ``r - lower`` for a level of
-        equalities (what ``r - clip(r, lower, upper)`` is there, to the bit)."""
+        """The violations (2.2) of level ``k``'s rows at ``chi``: ``r - clip(r, lower, upper)``;
+        ``r - lower`` for a level known to be of equalities (what the clip gives there, to the
+        bit).  Whether it is, is not asked when unknown (:attr:`Level.equalities` would compare
+        every row's bounds: more than the clip costs)."""
         _, lo, hi, _ = level.stacked
         r = self._row_values(k)
-        return r - lo if level.equalities else violation(r, lo, hi)
+        return r - lo if level.__dict__.get("equalities") else violation(r, lo, hi)
 
     @property
     def levels(self) -> list[LevelResult]:
