@@ -219,10 +219,11 @@ class Solution:
 
     # -- what is computed from chi when first asked -----------------------------------------
     def _row_values(self, k: int) -> np.ndarray:
-        """``M chi`` of level ``k`` (from 0), computed once."""
+        """``M chi`` of level ``k`` (from 0), computed once (``np.dot``: the BLAS product
+        ``@`` makes, without the matmul ufunc's dispatch)."""
         r = self._values[k]
         if r is None:
-            r = self._values[k] = self._hierarchy.levels[k].stacked[0] @ self.chi
+            r = self._values[k] = np.dot(self._hierarchy.levels[k].stacked[0], self.chi)
         return r
 
     def _violation(self, k: int, level: Level) -> np.ndarray:
@@ -257,7 +258,7 @@ class Solution:
                 out = []
                 for k, lv in enumerate(self._hierarchy.levels):
                     v = self._violation(k, lv)
-                    out.append(float(lv.stacked[3] @ (v * v)))
+                    out.append(float(np.dot(lv.stacked[3], v * v)))
                 self._objectives = out
             else:
                 self._objectives = [lv.objective for lv in self.levels]

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 from functools import cache
-from itertools import chain
 
 from foxglove_schemas_protobuf.CylinderPrimitive_pb2 import CylinderPrimitive
 from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
@@ -65,8 +64,9 @@ class PepperSceneEncoder:
         qz, qw = fg.yaw_zw(yaw)
         v = [x, y, qz, qw, x, y, x + r * math.cos(yaw), y + r * math.sin(yaw), *body["position"], cop[0], cop[1]]
         v += (x - h, y - h, x + h, y - h, x + h, y + h, x - h, y + h)  # fg.rectangle((x, y), 0.0, (-h, -h), (h, h)), exactly
-        if preview is not None:
-            v += chain.from_iterable(preview["base"])
+        if preview is not None:  # (a loop of ``+=``: half the cost of ``chain.from_iterable`` on these short points)
+            for point in preview["base"]:
+                v += point
         return self._tf.encode(t, (x, y, qz, qw)), scene.encode(t, v)
 
     def _template(self, plan: int | None) -> fg.SceneTemplate:
