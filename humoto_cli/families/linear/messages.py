@@ -10,7 +10,7 @@ controls over it).
 
 from __future__ import annotations
 
-from ...log.messages import lazy_models, with_step
+from ...log.messages import lazy_models, solve_parts, with_solve
 from .model import LinearRecord
 from .system import split
 
@@ -50,18 +50,44 @@ __getattr__ = lazy_models(__name__, MODELS, _models)
 
 
 def state_message(r: LinearRecord) -> dict:
-    system = r.plant.system
-    return with_step({"t": r.t, "step": r.step, "states": split(r.x, system.states), "controls": split(r.u, system.controls),
-                        "outputs": split(system.output(r.x, r.u), system.outputs)}, r)
+    return state_from(state_parts(r))
 
 
 def preview_message(r: LinearRecord) -> dict | None:
+    return preview_from(preview_parts(r))
+
+
+def state_parts(r: LinearRecord) -> tuple:
+    """What the ``/hmt/state`` message of ``r`` is made of, taken at its step: its state and
+    control (arrays a later step does not change), the system, the solve and the disturbance
+    (:func:`humoto_cli.log.messages.solve_parts`), so that the message can be made after the
+    step (:func:`state_from`; the log makes it with its batch, ``humoto_cli.sim.run.BATCH``)."""
+    return r.t, r.step, r.plant.system, r.x, r.u, *solve_parts(r)
+
+
+def preview_parts(r: LinearRecord) -> tuple | None:
+    """What the ``/hmt/preview`` message of ``r`` is made of, taken at its step: the plan of
+    its solve (none without one) and the plant."""
     if r.solution is None:
         return None
-    system = r.plant.system
-    plan = r.program_step.plan(r.solution.chi)
+    return r.t, r.step, r.plant, r.program_step.plan(r.solution.chi)
+
+
+def state_from(parts: tuple) -> dict:
+    """The ``/hmt/state`` message of :func:`state_parts`."""
+    t, step, system, x, u, solver, disturbance = parts
+    return with_solve({"t": t, "step": step, "states": split(x, system.states), "controls": split(u, system.controls),
+                       "outputs": split(system.output(x, u), system.outputs)}, solver, disturbance)
+
+
+def preview_from(parts: tuple | None) -> dict | None:
+    """The ``/hmt/preview`` message of :func:`preview_parts` (none without a plan)."""
+    if parts is None:
+        return None
+    t, step, plant, plan = parts
+    system = plant.system
     pick = lambda sigs: {s.name: plan[s.name].tolist() for s in sigs}  # noqa: E731
-    return {"t": r.t, "step": r.step, "T": r.plant.T_ms / 1000, "states": pick(system.states), "controls": pick(system.controls),
+    return {"t": t, "step": step, "T": plant.T_ms / 1000, "states": pick(system.states), "controls": pick(system.controls),
             "outputs": pick(system.outputs)}
 
 
