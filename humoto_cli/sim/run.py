@@ -85,7 +85,7 @@ class Summary:
 #: steps whose messages the MCAP log encodes and writes together: a step builds its messages
 #: (the record does not outlive it), or only takes their parts when the family's messages
 #: module says what they are (``state_parts(record)``, ``preview_parts(record)``, made into
-#: the messages by ``state_from(parts)``, ``preview_from(parts)``: walking, Pepper; the
+#: the messages by ``state_from(parts)``, ``preview_from(parts)``: walking, Pepper, linear; the
 #: control steps between then run with their caches less disturbed, ~0.7-1.4 ms less per
 #: walk_forward run), and the batch makes and encodes them (JSON, the Foxglove
 #: scene) while the encoders' code is in the caches, which a control step between them evicts
