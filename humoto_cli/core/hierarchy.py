@@ -219,18 +219,21 @@ class Solution:
 
     # -- what is computed from chi when first asked -----------------------------------------
     def _row_values(self, k: int) -> np.ndarray:
-        """``M chi`` of level ``k`` (from 0), computed once."""
+        """``M chi`` of level ``k`` (from 0), computed once (``np.dot``: the BLAS product
+        ``@`` makes, without the matmul ufunc's dispatch)."""
         r = self._values[k]
         if r is None:
-            r = self._values[k] = self._hierarchy.levels[k].stacked[0] @ self.chi
+            r = self._values[k] = np.dot(self._hierarchy.levels[k].stacked[0], self.chi)
         return r
 
     def _violation(self, k: int, level: Level) -> np.ndarray:
-        """The violations (2.2) of level ``k``'s rows at ``chi``: ``r - lower`` for a level of
-        equalities (what ``r - clip(r, lower, upper)`` is there, to the bit)."""
+        """The violations (2.2) of level ``k``'s rows at ``chi``: ``r - clip(r, lower, upper)``;
+        ``r - lower`` for a level known to be of equalities (what the clip gives there, to the
+        bit).  Whether it is, is not asked when unknown (:attr:`Level.equalities` would compare
+        every row's bounds: more than the clip costs)."""
         _, lo, hi, _ = level.stacked
         r = self._row_values(k)
-        return r - lo if level.equalities else violation(r, lo, hi)
+        return r - lo if level.__dict__.get("equalities") else violation(r, lo, hi)
 
     @property
     def levels(self) -> list[LevelResult]:
@@ -255,7 +258,7 @@ class Solution:
                 out = []
                 for k, lv in enumerate(self._hierarchy.levels):
                     v = self._violation(k, lv)
-                    out.append(float(lv.stacked[3] @ (v * v)))
+                    out.append(float(np.dot(lv.stacked[3], v * v)))
                 self._objectives = out
             else:
                 self._objectives = [lv.objective for lv in self.levels]
