@@ -36,6 +36,23 @@ def test_a_chunk_of_horizons_is_the_plan_s_horizon_at_each_step(Ts_ms):
     assert np.array_equal(other[0], PLAN.horizon((t_ms - Ts_ms) / 1000, yaw + 0.1, N, T)[0])
 
 
+
+@pytest.mark.parametrize("Ts_ms", [100, 7])
+def test_a_horizon_s_row_is_the_row_of_its_chunk(Ts_ms):
+    """``Horizons.row`` (the model's) gives the numbers of ``row(*Horizons.horizon(...))``,
+    foreseen headings and not, and after a refill."""
+    N, T = 15, 0.1
+    table, other = Horizons(PLAN, N, T, Ts_ms, chunk=8), Horizons(PLAN, N, T, Ts_ms, chunk=8)
+    t_ms, yaw = 0, 0.25
+    while t_ms < 2000:
+        for y in (yaw, yaw + 0.1) if t_ms % (5 * Ts_ms) == 0 else (yaw,):
+            got, ref = table.row(t_ms, y), row(*other.horizon(t_ms, y), True)
+            assert len(got) == len(ref) == 5
+            for a, b in zip(got, ref):
+                assert a.shape == b.shape and np.array_equal(a, b), t_ms
+        yaw += PLAN.turned(t_ms / 1000, (t_ms + Ts_ms) / 1000)
+        t_ms += Ts_ms
+
 def test_what_does_not_change_is_the_same_read_only_array_at_every_step():
     """The matrices of the model's expressions (but the body offset's, which turns with the
     heading), the regions, the variables and their layouts are made once: a step brings only

@@ -250,20 +250,40 @@ class Structure:
         self.gains = None if all(g == 1.0 for g in gains) else _frozen(np.tile(np.concatenate(  # (of [lower; upper])
             [np.full(t.rows, g) for (t, _), g in zip(self.stacked, gains)]), 2))
         ends = np.cumsum([lv.M.shape[0] for lv in self.levels]).tolist()
-        self.ranges = [(slice(e - lv.M.shape[0], e), lv) for e, lv in zip(ends, self.levels)]
+        self.slices = [slice(e - lv.M.shape[0], e) for e, lv in zip(ends, self.levels)]  # each level's in the stacked rows
+        self.ranges = list(zip(self.slices, self.levels))
         #: :meth:`_plan` per set of leaves with new matrices (shared by the restacked copies; at
         #: most :data:`KEPT`, in practice the one or two sets a model changes)
         self.plans: dict[frozenset[int], list] = {}
 
-    def restacked(self, leaves: list[Affine]) -> Structure:
+    def changes(self, step, leaves: list[Affine]) -> frozenset[int] | None:
+        """The leaves (indices) whose matrices are not this structure's (by identity) when
+        ``step`` has this structure's variables and every leaf this structure's layout (the
+        same object) and shape, else ``None``: then :meth:`restacked` makes the step's
+        structure."""
+        if list(self.variables.items()) != list(step.variables.items()):
+            return None
+        changed = []
+        for j, (a, (M, layout)) in enumerate(zip(leaves, self.leaves)):
+            if a.layout is not layout:
+                return None
+            if a.M is not M:
+                if a.M.shape != M.shape:
+                    return None
+                changed.append(j)
+        return frozenset(changed)
+
+    def restacked(self, leaves: list[Affine], changed: frozenset[int] | None = None) -> Structure:
         """This structure on leaves of the same shapes and layouts of which some matrices
-        differ: the rows ``gain * M`` of the tasks that use a leaf whose matrix is not this
-        structure's (by identity) are made by their maps from the leaves (the operations of
-        :class:`Affine` on the matrices, as its offset from the offsets), checked finite and
-        stacked with the other tasks' rows of their level; a level none of whose tasks uses
-        such a leaf keeps its rows (the same read-only object), and the rest is shared."""
+        differ (``changed``, their indices, when the caller knows them): the rows
+        ``gain * M`` of the tasks that use a leaf whose matrix is not this structure's (by
+        identity) are made by their maps from the leaves (the operations of :class:`Affine`
+        on the matrices, as its offset from the offsets), checked finite and stacked with the
+        other tasks' rows of their level; a level none of whose tasks uses such a leaf keeps
+        its rows (the same read-only object), and the rest is shared."""
         Ms = [a.M for a in leaves]
-        changed = frozenset([j for j, (M, (old, _)) in enumerate(zip(Ms, self.leaves)) if M is not old])
+        if changed is None:
+            changed = frozenset([j for j, (M, (old, _)) in enumerate(zip(Ms, self.leaves)) if M is not old])
         plan = self.plans.get(changed)
         if plan is None:
             if len(self.plans) >= KEPT:
@@ -272,6 +292,8 @@ class Structure:
         out = object.__new__(Structure)
         out.__dict__.update(self.__dict__)
         out.leaves = [(a.M, a.layout) for a in leaves]
+        if not plan:  # (no task on a new matrix: the same levels)
+            return out
         levels = list(self.levels)
         for k, parts in plan:
             lv = levels[k]
@@ -287,7 +309,7 @@ class Structure:
                 blocks.append(A if g == 1.0 else g * A)
             levels[k] = lv.restacked(_frozen(np.concatenate(blocks)))
         out.levels = levels
-        out.ranges = [(r, new) for (r, _), new in zip(self.ranges, levels)]
+        out.ranges = list(zip(self.slices, levels))
         return out
 
     def _plan(self, changed: frozenset[int]) -> list[tuple[int, list]]:
@@ -396,9 +418,9 @@ class Structures:
         shapes and layouts (the same objects), else a structure of their shapes restacked, or
         compiled."""
         last = self.last
-        if (last is not None and list(last.variables.items()) == list(step.variables.items())
-                and all(a.layout is L and a.M.shape == M.shape for a, (M, L) in zip(leaves, last.leaves))):
-            return last.restacked(leaves)
+        changed = None if last is None else last.changes(step, leaves)
+        if changed is not None:
+            return last.restacked(leaves, changed)
         shape = (tuple([(a.M.shape, a.layout) for a in leaves]), tuple(step.variables.items()))
         template = self.shapes.get(shape)
         if template is not None:

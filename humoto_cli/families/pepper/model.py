@@ -26,7 +26,7 @@ from ...core.hierarchy import Hierarchy, Solution
 from ...errors import NonFiniteData
 from ...mpc.triple_integrator import acceleration_response, jerk_matrices
 from ..base import Forcing
-from .motion_plan import Horizons, MotionPlan, row
+from .motion_plan import Horizons, MotionPlan
 from .two_point_mass import Condensed, Horizon, Limits, PepperStep, TwoPointMass, condensed, regions, state_vector
 from .wheels import saturated, wheel_speeds
 
@@ -145,8 +145,7 @@ class PepperModel:
         if not np.isfinite(x).all():
             raise NonFiniteData(f"step {self.k} (t = {self.t:g} s): the state is not finite")
         T = self._T
-        grid, j = self._horizons.horizon(self.t_ms, st.yaw)
-        thetas, vel, pos, _, headings = row(grid, j, True)
+        thetas, vel, pos, _, headings = self._horizons.row(self.t_ms, st.yaw)
         horizon = Horizon(T, thetas, vel, pos, headings)
         tables = self._condensed if self._condensed is not None else Condensed(cfg.version, cfg.model, T, cfg.N, thetas)  # v2: per step
         return tables.form_step(horizon, x, self._regions)
@@ -167,11 +166,14 @@ class PepperModel:
     def advance(self, record: PepperRecord, command: dict | None = None, forcing: tuple[Forcing, ...] = ()) -> None:
         """Move by ``T_s`` under ``command`` (default: the record's, :meth:`command`); an
         external force on the base adds :func:`acceleration_response` to it."""
-        command = self.command(record) if command is None else command
         Ts = self._Ts
         # integrate_jerk over T_s of both masses, one product [x | j] [A(T_s)ᵀ; B(T_s)ᵀ]
         xj = self._xj
-        xj[:2, :3], xj[2:, :3], xj[:2, 3], xj[2:, 3] = self.state.base, self.state.body, command["base_jerk"], command["body_jerk"]
+        xj[:2, :3], xj[2:, :3] = self.state.base, self.state.body
+        if command is None:  # the record's: [base; body] jerks [x, y], as :meth:`command` splits them
+            xj[:, 3] = record.jerks()
+        else:
+            xj[:2, 3], xj[2:, 3] = command["base_jerk"], command["body_jerk"]
         new = xj @ self._advance
         base, body = new[:2], new[2:]
         for f in forcing:

@@ -234,6 +234,7 @@ class Horizons:
         self._t0_ms: int | None = None
         self._yaws: list[float] = []
         self._grid: tuple[np.ndarray, ...] = ()
+        self._rows: tuple[np.ndarray, ...] = ()  # the grid as :func:`row` gives its rows, (K, N[, 2]) each
 
     def horizon(self, t_ms: int, yaw: float) -> tuple[tuple[np.ndarray, ...], int]:
         """The horizon at ``t = t_ms / 1000`` from ``yaw``: the horizons it was made with
@@ -245,6 +246,11 @@ class Horizons:
         self._fill(t_ms, yaw)
         return self._grid, 0
 
+    def row(self, t_ms: int, yaw: float) -> tuple[np.ndarray, ...]:
+        """``row(*self.horizon(t_ms, yaw), True)`` (the same arrays' views), one index per array."""
+        grid, j = self.horizon(t_ms, yaw)
+        return tuple([a[j] for a in self._rows])
+
     def _fill(self, t_ms: int, yaw: float) -> None:
         plan, Ts, step = self.plan, self.Ts_ms / 1000, self.Ts_ms
         count = self.chunk
@@ -255,4 +261,6 @@ class Horizons:
         for t in times[:-1]:
             yaws.append(yaws[-1] + plan.turned(t, t + Ts))
         self._t0_ms, self._yaws = t_ms, yaws
-        self._grid = plan.horizons(np.array(times), np.array(yaws), self.N, self.T)
+        self._grid = thetas, omegas, z, vel, pos = plan.horizons(np.array(times), np.array(yaws), self.N, self.T)
+        pairs = lambda a: a.view(float).reshape(len(times), self.N, 2)  # noqa: E731  (complex as [re, im])
+        self._rows = (thetas, pairs(vel), pairs(pos), omegas, pairs(z))

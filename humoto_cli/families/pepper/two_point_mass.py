@@ -393,18 +393,23 @@ class Condensed:
         self.rotated = version != "v2"
         if self.rotated:
             # rows (k, axis) of [M | G] of r = c_d - c_s: R(θ)ᵀ r = cos θ r + sin θ (r_y, -r_x) per
-            # interval, one product [cos θ_k, sin θ_k] [r_k; (r_y, -r_x)_k] per interval
+            # interval, one product [cos θ_k, sin θ_k] [r_k; (r_y, -r_x)_k] per interval (the
+            # controls' columns and the state's apart, each contiguous)
             U = C[self.slices["body_offset"]].reshape(N, 2, -1)
             UV = np.empty((N, 2) + U.shape[1:])
             UV[:, 0], UV[:, 1, 0], UV[:, 1, 1] = U, U[:, 1], -U[:, 0]
-            self._UV = _readonly(UV.reshape(N, 2, -1))
+            self._UV_M = _readonly(np.ascontiguousarray(UV[..., :n]).reshape(N, 2, -1))
+            self._UV_G = _readonly(np.ascontiguousarray(UV[..., n:]).reshape(N, 2, -1))
         self.variables = _variables(version, N)
         self.layouts = {name: Layout(INTERVAL, size // N) for name, size in self.variables.items()}
 
-    def rotate(self, headings: np.ndarray) -> np.ndarray:
-        """``[M | G]`` of the body offset ``R(θ_{k+1})ᵀ (c_d - c_s)`` at the ``headings``
-        ``[cos θ_{k+1}, sin θ_{k+1}]`` (N, 2): ``(2N, n + 12)``."""
-        return np.matmul(headings.reshape(self.N, 1, 2), self._UV).reshape(2 * self.N, -1)
+    def rotate(self, headings: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``M`` ``(2N, n)`` and ``G`` ``(2N, 12)`` of the body offset ``R(θ_{k+1})ᵀ (c_d - c_s)``
+        at the ``headings`` ``[cos θ_{k+1}, sin θ_{k+1}]`` (N, 2), read-only and each
+        contiguous (a compiled structure copies ``M`` into its rows)."""
+        h, rows = headings.reshape(self.N, 1, 2), 2 * self.N
+        return (_readonly(np.matmul(h, self._UV_M)).reshape(rows, -1),
+                _readonly(np.matmul(h, self._UV_G)).reshape(rows, -1))
 
     def form_step(self, horizon: Horizon, x: np.ndarray, regions: dict[str, tuple[np.ndarray, np.ndarray]]) -> PepperStep:
         """The step from the state ``x`` (:data:`STATE_SIZE`) over ``horizon`` with the
@@ -412,8 +417,8 @@ class Condensed:
         m = self.G @ x
         body_offset = None
         if self.rotated:
-            B = _readonly(self.rotate(horizon.rotation()))
-            body_offset = (B[:, :self.n], B[:, self.n:] @ x)
+            M, G = self.rotate(horizon.rotation())
+            body_offset = (M, G @ x)
         return PepperStep(self.N, self.version, self.variables, _StepExpressions(self, m, body_offset),
                           {"base_velocity_ref": horizon.velocity_ref.ravel(), "base_position_ref": horizon.position_ref.ravel()},
                           regions, horizon, self, m, _ROTATED if self.rotated else _ALL)
