@@ -246,7 +246,8 @@ class PepperStep:
     The expressions' matrices ``M`` that do not change from step to step (all but v2's and
     the body offset's, which turn with the heading) are the same read-only arrays at every
     step, as are the regions, ``variables`` and ``layouts``; per step only the offsets ``m``
-    (a product of the state), the body offset's rotation and the references are new.
+    (a product of the state), the body offset's rotation (made when asked for) and the
+    references are new.
     ``fresh`` names the expressions whose matrices are new arrays at every step (v2: all of
     them), never seen again: :mod:`humoto_cli.spec.structure` keeps no structure of them by
     identity."""
@@ -415,32 +416,33 @@ class Condensed:
         """The step from the state ``x`` (:data:`STATE_SIZE`) over ``horizon`` with the
         tasks' ``regions`` (:func:`regions`)."""
         m = self.G @ x
-        body_offset = None
-        if self.rotated:
-            M, G = self.rotate(horizon.rotation())
-            body_offset = (M, G @ x)
-        return PepperStep(self.N, self.version, self.variables, _StepExpressions(self, m, body_offset),
+        turned = (horizon.rotation(), x) if self.rotated else None
+        return PepperStep(self.N, self.version, self.variables, _StepExpressions(self, m, turned),
                           {"base_velocity_ref": horizon.velocity_ref.ravel(), "base_position_ref": horizon.position_ref.ravel()},
                           regions, horizon, self, m, _ROTATED if self.rotated else _ALL)
 
 
 class _StepExpressions(Mapping):
-    """A step's expressions, each an :class:`Affine` made when first asked for."""
+    """A step's expressions, each an :class:`Affine` made when first asked for.  The body
+    offset's (when it turns: ``turned``, the headings and the state) is made anew at every
+    ask and not kept: the step's structure copies its rows into its level
+    (:mod:`humoto_cli.spec.structure`), and a run's records, which keep their steps, do not
+    keep them twice."""
 
-    __slots__ = ("_c", "_m", "_body_offset", "_made")
+    __slots__ = ("_c", "_m", "_turned", "_made")
 
-    def __init__(self, condensed: Condensed, m: np.ndarray, body_offset: tuple[np.ndarray, np.ndarray] | None) -> None:
-        self._c, self._m, self._body_offset, self._made = condensed, m, body_offset, {}
+    def __init__(self, condensed: Condensed, m: np.ndarray, turned: tuple[np.ndarray, np.ndarray] | None) -> None:
+        self._c, self._m, self._turned, self._made = condensed, m, turned, {}
 
     def __getitem__(self, name: str) -> Affine:
+        if name == "body_offset" and self._turned is not None:
+            headings, x = self._turned
+            M, G = self._c.rotate(headings)
+            return Affine(M, G @ x, XY_INTERVALS)
         made = self._made.get(name)
         if made is None:
-            if name == "body_offset" and self._body_offset is not None:
-                made = Affine(*self._body_offset, XY_INTERVALS)
-            else:
-                sl = self._c.slices[name]
-                made = Affine(self._c.M[name], self._m[sl], XY_INTERVALS)
-            self._made[name] = made
+            sl = self._c.slices[name]
+            made = self._made[name] = Affine(self._c.M[name], self._m[sl], XY_INTERVALS)
         return made
 
     def __contains__(self, name) -> bool:
