@@ -356,8 +356,9 @@ class Structure:
                     lo = per_row(lo, t.rows, t.layout)
                 lo_parts.append(lo)
                 hi_parts.append(lo)
-        # lower and upper in one vector: [lo; hi] - [m; m], times the gains
-        bounds = np.concatenate(lo_parts + hi_parts) - np.concatenate(m_parts + m_parts)
+        # lower and upper in one vector: [lo; hi] - [m; m], times the gains (in place)
+        bounds = np.concatenate(lo_parts + hi_parts)
+        bounds -= np.concatenate(m_parts + m_parts)
         if self.gains is not None:
             bounds *= self.gains
         bounds.setflags(write=False)
