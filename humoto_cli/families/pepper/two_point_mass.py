@@ -246,7 +246,8 @@ class PepperStep:
     The expressions' matrices ``M`` that do not change from step to step (all but v2's and
     the body offset's, which turn with the heading) are the same read-only arrays at every
     step, as are the regions, ``variables`` and ``layouts``; per step only the offsets ``m``
-    (a product of the state), the body offset's rotation and the references are new.
+    (a product of the state), the body offset's rotation (made when asked for) and the
+    references are new.
     ``fresh`` names the expressions whose matrices are new arrays at every step (v2: all of
     them), never seen again: :mod:`humoto_cli.spec.structure` keeps no structure of them by
     identity."""
@@ -393,49 +394,55 @@ class Condensed:
         self.rotated = version != "v2"
         if self.rotated:
             # rows (k, axis) of [M | G] of r = c_d - c_s: R(θ)ᵀ r = cos θ r + sin θ (r_y, -r_x) per
-            # interval, one product [cos θ_k, sin θ_k] [r_k; (r_y, -r_x)_k] per interval
+            # interval, one product [cos θ_k, sin θ_k] [r_k; (r_y, -r_x)_k] per interval (the
+            # controls' columns and the state's apart, each contiguous)
             U = C[self.slices["body_offset"]].reshape(N, 2, -1)
             UV = np.empty((N, 2) + U.shape[1:])
             UV[:, 0], UV[:, 1, 0], UV[:, 1, 1] = U, U[:, 1], -U[:, 0]
-            self._UV = _readonly(UV.reshape(N, 2, -1))
+            self._UV_M = _readonly(np.ascontiguousarray(UV[..., :n]).reshape(N, 2, -1))
+            self._UV_G = _readonly(np.ascontiguousarray(UV[..., n:]).reshape(N, 2, -1))
         self.variables = _variables(version, N)
         self.layouts = {name: Layout(INTERVAL, size // N) for name, size in self.variables.items()}
 
-    def rotate(self, headings: np.ndarray) -> np.ndarray:
-        """``[M | G]`` of the body offset ``R(θ_{k+1})ᵀ (c_d - c_s)`` at the ``headings``
-        ``[cos θ_{k+1}, sin θ_{k+1}]`` (N, 2): ``(2N, n + 12)``."""
-        return np.matmul(headings.reshape(self.N, 1, 2), self._UV).reshape(2 * self.N, -1)
+    def rotate(self, headings: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``M`` ``(2N, n)`` and ``G`` ``(2N, 12)`` of the body offset ``R(θ_{k+1})ᵀ (c_d - c_s)``
+        at the ``headings`` ``[cos θ_{k+1}, sin θ_{k+1}]`` (N, 2), read-only and each
+        contiguous (a compiled structure copies ``M`` into its rows)."""
+        h, rows = headings.reshape(self.N, 1, 2), 2 * self.N
+        return (_readonly(np.matmul(h, self._UV_M)).reshape(rows, -1),
+                _readonly(np.matmul(h, self._UV_G)).reshape(rows, -1))
 
     def form_step(self, horizon: Horizon, x: np.ndarray, regions: dict[str, tuple[np.ndarray, np.ndarray]]) -> PepperStep:
         """The step from the state ``x`` (:data:`STATE_SIZE`) over ``horizon`` with the
         tasks' ``regions`` (:func:`regions`)."""
         m = self.G @ x
-        body_offset = None
-        if self.rotated:
-            B = _readonly(self.rotate(horizon.rotation()))
-            body_offset = (B[:, :self.n], B[:, self.n:] @ x)
-        return PepperStep(self.N, self.version, self.variables, _StepExpressions(self, m, body_offset),
+        turned = (horizon.rotation(), x) if self.rotated else None
+        return PepperStep(self.N, self.version, self.variables, _StepExpressions(self, m, turned),
                           {"base_velocity_ref": horizon.velocity_ref.ravel(), "base_position_ref": horizon.position_ref.ravel()},
                           regions, horizon, self, m, _ROTATED if self.rotated else _ALL)
 
 
 class _StepExpressions(Mapping):
-    """A step's expressions, each an :class:`Affine` made when first asked for."""
+    """A step's expressions, each an :class:`Affine` made when first asked for.  The body
+    offset's (when it turns: ``turned``, the headings and the state) is made anew at every
+    ask and not kept: the step's structure copies its rows into its level
+    (:mod:`humoto_cli.spec.structure`), and a run's records, which keep their steps, do not
+    keep them twice."""
 
-    __slots__ = ("_c", "_m", "_body_offset", "_made")
+    __slots__ = ("_c", "_m", "_turned", "_made")
 
-    def __init__(self, condensed: Condensed, m: np.ndarray, body_offset: tuple[np.ndarray, np.ndarray] | None) -> None:
-        self._c, self._m, self._body_offset, self._made = condensed, m, body_offset, {}
+    def __init__(self, condensed: Condensed, m: np.ndarray, turned: tuple[np.ndarray, np.ndarray] | None) -> None:
+        self._c, self._m, self._turned, self._made = condensed, m, turned, {}
 
     def __getitem__(self, name: str) -> Affine:
+        if name == "body_offset" and self._turned is not None:
+            headings, x = self._turned
+            M, G = self._c.rotate(headings)
+            return Affine(M, G @ x, XY_INTERVALS)
         made = self._made.get(name)
         if made is None:
-            if name == "body_offset" and self._body_offset is not None:
-                made = Affine(*self._body_offset, XY_INTERVALS)
-            else:
-                sl = self._c.slices[name]
-                made = Affine(self._c.M[name], self._m[sl], XY_INTERVALS)
-            self._made[name] = made
+            sl = self._c.slices[name]
+            made = self._made[name] = Affine(self._c.M[name], self._m[sl], XY_INTERVALS)
         return made
 
     def __contains__(self, name) -> bool:
