@@ -43,7 +43,8 @@ def exitflag_words(flag: int) -> str:
 
 class _Workspace:
     """A ``daqp.Model`` and what was last written into it (``H`` and ``A`` as :class:`Bits`,
-    so that an update passes only what changed: an unchanged ``A`` is not transformed again)."""
+    so that an update passes only what changed: an unchanged ``A`` is not transformed again;
+    ``eq`` the bytes of the mask of the rows and bounds of equal sides)."""
 
     __slots__ = ("model", "shape", "eq", "H", "A", "settings", "__weakref__")
 
@@ -83,24 +84,23 @@ class DaqpBackend(Backend):
             return None
         return known[1], ws
 
-    def _find(self, slot: int, H: np.ndarray, n: int, m: int) -> tuple[tuple, _Workspace | None]:
-        """The key of ``H``'s numbers in ``slot`` (with ``m`` rows) and their workspace, or
-        ``None``: a kept Hessian recognised before by its identity (:attr:`QP.kept_H`: its
-        numbers do not change), any other by its fingerprint and then its numbers."""
+    def _find(self, slot: int, H: np.ndarray, n: int, m: int) -> tuple[tuple, _Workspace | None, bool]:
+        """The key of ``H``'s numbers in ``slot`` (with ``m`` rows), their workspace or
+        ``None``, and whether ``H`` was recognised: a kept Hessian recognised before by its
+        identity (:attr:`QP.kept_H`: its numbers do not change), any other by its fingerprint
+        and then its numbers."""
         recalled = self._recalled(slot, H)
         if recalled is not None and recalled[0][1] == m:
-            return recalled
+            return (*recalled, True)
         key = (n, m, fingerprint(H))
         ws = self._models.get(slot, {}).get(key)
         if ws is not None and not ws.H.matches(H):
             ws = None  # a hash collision
-        return key, ws
+        return key, ws, False
 
     def _recognise(self, slot: int, H: np.ndarray, key: tuple, ws: _Workspace) -> None:
-        """Keep kept Hessian ``H`` as recognised: ``ws`` under ``key`` holds its numbers
-        (nothing to do when it is already)."""
-        if self._recalled(slot, H) == (key, ws):
-            return
+        """Keep kept Hessian ``H`` as recognised: ``ws`` under ``key`` holds its numbers (the
+        callers call it when :meth:`_find` did not recall it so)."""
         kept = self._kept.setdefault(slot, {})
         if len(kept) >= 2 * HESSIANS_PER_SLOT:
             del kept[next(iter(kept))]  # the oldest
@@ -109,34 +109,30 @@ class DaqpBackend(Backend):
     def has_working_set(self, slot: int, H: np.ndarray, m: int) -> bool:
         if not self._models.get(slot):
             return False
-        key, ws = self._find(slot, H, H.shape[0], max(m, 1))  # (an empty A is one void row)
+        key, ws, recalled = self._find(slot, H, H.shape[0], max(m, 1))  # (an empty A is one void row)
         if ws is None:
             return False
-        self._recognise(slot, H, key, ws)  # (H is a kept Hessian: the solve finds it by its identity)
+        if not recalled:
+            self._recognise(slot, H, key, ws)  # (H is a kept Hessian: the solve finds it by its identity)
         return True
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
-        n, m = qp.n, qp.m
-        C, l, u = qp.C, qp.l, qp.u
+        n, C = qp.g.size, qp.C
+        m = C.shape[0]
         if m == 0:  # daqp 0.11 cannot update an empty A in place: keep one void row 0 y in R
             C = _VOID_ROWS.get(n)
             if C is None:
                 C = _VOID_ROWS[n] = np.zeros((1, n))
-            l, u = _VOID_LOW, _VOID_HIGH
+            b = np.concatenate((qp.lb, _VOID_LOW, qp.ub, _VOID_HIGH))
             active = None if active is None else (_VOID_CODE, active[1])
             m = 1
-        b = np.concatenate([qp.lb, l, qp.ub, u])  # [lower; upper] of [bounds; rows], in one array
+        else:
+            b = np.concatenate((qp.lb, qp.l, qp.ub, qp.u))  # [lower; upper] of [bounds; rows], in one array
         np.maximum(b, -_DAQP_INF, out=b)  # (np.clip costs twice as much)
         np.minimum(b, _DAQP_INF, out=b)
         bl, bu = b[:n + m], b[n + m:]
         eq = bl == bu
-        sense = None
-        if active is not None:
-            sense = _SENSE_OF_CODE[np.concatenate([active[1], active[0]]) + 1]
-            sense[eq] = _ACTIVE | _IMMUTABLE
-        elif eq.any():
-            sense = np.zeros(n + m, dtype=_SENSE)
-            sense[eq] = _ACTIVE | _IMMUTABLE
+        equalities = eq.tobytes()  # (bytes: compared and searched at C speed)
         if not C.flags.c_contiguous:
             C = np.ascontiguousarray(C)
         # eps_prox = 0: no automatic proximal iterations.  They bias an ill-conditioned but
@@ -147,13 +143,23 @@ class DaqpBackend(Backend):
         if models is None:
             models = self._models[slot] = OrderedDict()
         H = qp.H if qp.H.flags.c_contiguous else np.ascontiguousarray(qp.H)
-        key, ws = self._find(slot, H, n, m)
+        key, ws, recalled = self._find(slot, H, n, m)
         if ws is None and len(models) >= HESSIANS_PER_SLOT:
             _, ws = models.popitem(last=False)  # the least recently used one, refactorised
             if ws.shape != (n, m):
                 ws = None
             else:
                 ws.H = None
+        # the working set to start from: the guessed activations (rows of equal sides active
+        # and immutable whatever their code), else the workspace's last one when it had the
+        # same equalities, else none but the equalities
+        if active is None and ws is not None and ws.eq == equalities:
+            sense = None
+        else:
+            sense = np.zeros(n + m, dtype=_SENSE) if active is None else \
+                _SENSE_OF_CODE[np.concatenate((active[1], active[0])) + 1]
+            if b"\x01" in equalities:
+                sense[eq] = _ACTIVE | _IMMUTABLE
         if ws is not None:
             model = ws.model
             if ws.settings != settings:
@@ -161,32 +167,28 @@ class DaqpBackend(Backend):
                 ws.settings = settings
             new_H = ws.H is None
             A = None if ws.A.matches(C) else C
-            if sense is None and ws.eq.any():
-                sense = np.zeros(n + m, dtype=_SENSE)  # equalities gone: clear their bits
-            elif sense is not None and active is None and np.array_equal(ws.eq, eq):
-                sense = None  # the same equalities: keep the working set of the last solve
             warm = sense is None
             flag = model.update(H=H if new_H else None, f=qp.g, A=A, bupper=bu, blower=bl, sense=sense)
             if new_H:
                 ws.H = Bits(H)
             if A is not None:
                 ws.A = Bits(A)
-            ws.eq = eq
+            ws.eq = equalities
         else:
             model = daqp.Model()
             model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
             kw = {"primal_start": np.asarray(y0, dtype=float)} if (y0 is not None and active is None) else {}
-            flag, _ = model.setup(H, qp.g, C, bu, bl, np.zeros(n + m, dtype=_SENSE) if sense is None else sense, **kw)
-            ws = _Workspace(model, (n, m), eq, Bits(H), Bits(C), settings)
+            flag, _ = model.setup(H, qp.g, C, bu, bl, sense, **kw)
+            ws = _Workspace(model, (n, m), equalities, Bits(H), Bits(C), settings)
             warm = False
         models.pop(key, None)
         if flag < 0:
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0, f"daqp setup failed: {exitflag_words(flag)}")
         models[key] = ws  # the most recently used
-        if qp.kept_H and H is qp.H:
+        if qp.kept_H and H is qp.H and not recalled:
             self._recognise(slot, H, key, ws)
         x, _, exitflag, info = model.solve()
-        iterations = int(info["iterations"])
+        iterations = info["iterations"]
         if exitflag <= 0 and warm and exitflag not in _LIMITS:
             # from the working set of the last solve: try once from none (not after the
             # caller's iteration or time limit: that would spend it twice)
@@ -194,7 +196,7 @@ class DaqpBackend(Backend):
             cold[eq] = _ACTIVE | _IMMUTABLE
             if model.update(sense=cold) >= 0:
                 x, _, exitflag, info = model.solve()
-                iterations += int(info["iterations"])
+                iterations += info["iterations"]
         dt = time.perf_counter() - t0
         if exitflag > 0:
             # (DAQP's multipliers: [bounds; rows], negative at a lower side, as QPResult's)
