@@ -172,11 +172,10 @@ class Expressions(Mapping):
         self._made: dict[str, Affine] = {}
 
     def __getitem__(self, name: str) -> Affine:
-        try:
-            return self._made[name]
-        except KeyError:
+        made = self._made.get(name)  # (a miss is the common case: no KeyError raised for it)
+        if made is None:
             made = self._made[name] = self._factories[name](self)
-            return made
+        return made
 
     def __contains__(self, name) -> bool:
         return name in self._factories

@@ -63,11 +63,11 @@ class Monitor:
             event, m = self.criteria.check(record), self.criteria.measures(record)
         margin, error, tracking = m.get("cop_margin"), m.get("capture_point_error"), m.get("tracking_error")
         if _finite(margin):
-            self.cop_margin = min(margin, self.cop_margin if self.cop_margin is not None else math.inf)
+            self.cop_margin = margin if self.cop_margin is None else min(margin, self.cop_margin)
         if _finite(error):
             self.capture_point_error = max(error, self.capture_point_error or 0.0)
         if _finite(tracking):
-            self.tracking[0] += float(sum(e * e for e in tracking))
+            self.tracking[0] += float(sum([e * e for e in tracking]))
             self.tracking[1] += 1
         return None if event is None else Event(*event)
 
@@ -80,6 +80,8 @@ class Monitor:
 
 def _finite(value) -> bool:
     """Whether a measure (a float, a tuple of floats or an array) is given and finite."""
+    if type(value) is float:
+        return math.isfinite(value)
     if value is None:
         return False
     if isinstance(value, float):

@@ -60,14 +60,15 @@ class ByIdentity:
 
     def get(self, arrays: tuple[np.ndarray, ...], extra: tuple = ()) -> Any:
         """The value kept for ``arrays`` (and the hashable ``extra``), or ``None``."""
-        entry = self._entries.get((*map(id, arrays), *extra))
+        key = (*map(id, arrays), *extra)
+        entry = self._entries.get(key)
         if entry is None:
             return None
         refs, value = entry
         for ref, a in zip(refs, arrays):
             if ref() is not a or not frozen(a):
                 return None
-        self._entries.move_to_end((*map(id, arrays), *extra))  # the most recently used
+        self._entries.move_to_end(key)  # the most recently used
         return value
 
     def derive(self, arrays: tuple[np.ndarray, ...], make: Callable[[], Any], extra: tuple = ()) -> Any:

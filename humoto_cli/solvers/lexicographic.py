@@ -460,7 +460,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     y = res.y
     x = x0 + y
     outside = qp.infeasibility(y) if gen.size else float(np.maximum(lb - x, x - ub).max())
-    if outside > tol.rounding * (1.0 + float(np.abs(y).max())):
+    if outside > tol.rounding and outside > tol.rounding * (1.0 + float(np.abs(y).max())):  # (1 + |y| >= 1)
         return None  # a vertex outside the bounds or rows by more than rounding: the general route polishes it
     r1 = None
     if gen.size or outside * pattern.gain_max > tol.rounding:  # (else every row g x holds to rounding (1 + |r|))

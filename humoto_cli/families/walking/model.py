@@ -20,6 +20,7 @@ milliseconds inside, as the state machine counts).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Callable
@@ -188,9 +189,8 @@ class WalkingModel:
     def form(self) -> WalkingStep | None:
         """The preview and condensed model of this control step; ``None`` when the walk is over."""
         st = self.state
-        if not np.isfinite(st.cstate).all():
+        if not all(map(math.isfinite, st.cstate.tolist())):  # (6 floats: cheaper than np.isfinite(...).all())
             raise NonFiniteData(f"step {self.k} (t = {self.t:g} s): the CoM state is not finite")
-        cfg = self.config
         preview = self._previews(self.fsm, st.feet["left"].yaw, st.feet["right"].yaw, self.references(self.t))
         return None if preview is None else self._condense(preview)
 

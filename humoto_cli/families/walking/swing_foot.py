@@ -66,37 +66,44 @@ class SwingState:
         self.__dict__.update(position=position, velocity=velocity, acceleration=acceleration, jerk=jerk)
 
 
-def swing_step(position, velocity, landing_xy, elapsed: float, ss_duration: float, step_height: float,
+def swing_step(position, velocity, landing_xy: np.ndarray, elapsed: float, ss_duration: float, step_height: float,
                ground: float, dt: float) -> tuple[SwingState, list[float], list[float]]:
     """The swing state now (with the desired acceleration and jerk of the plan) and the
-    position and velocity ``dt`` later (lists [x, y, z]).  A step across the apex switches
-    the z target at half of the single support, as (2.54) prescribes.
+    position and velocity ``dt`` later (lists [x, y, z]) from the ``position`` and
+    ``velocity`` now ([x, y, z], floats) towards ``landing_xy`` (an array [x, y]).  A step
+    across the apex switches the z target at half of the single support, as (2.54)
+    prescribes.
 
     The cubic (x, y to ``landing_xy`` in the remaining time; z to ``ground + step_height`` at
     half of the single support, to ``ground`` after it) is evaluated axis by axis on Python
-    floats, by the operations of :class:`Cubic`: three-element arrays cost more in calls
-    than in arithmetic."""
+    floats, by the operations of :class:`Cubic` (:func:`_to_rest_at`): three-element arrays
+    cost more in calls than in arithmetic."""
     remaining = ss_duration - elapsed
     half = ss_duration / 2
+    ground = float(ground)
     if elapsed < half:
         t_z, z_f = half - elapsed, ground + step_height
     else:
         t_z, z_f = remaining, ground
-    y_i, v_i = [float(x) for x in position], [float(x) for x in velocity]
-    y_f = (float(landing_xy[0]), float(landing_xy[1]), float(z_f))
+    (x, y, z), (vx, vy, vz) = position, velocity
+    fx, fy = landing_xy.tolist()
     dt = min(dt, remaining)
-    a, b, p, v = [0.0] * 3, [0.0] * 3, [0.0] * 3, [0.0] * 3
-    for k, tf in enumerate((remaining, remaining, t_z)):  # Cubic.to_rest, then evaluated at dt
-        t2 = tf * tf
-        delta = y_f[k] - y_i[k]
-        a[k] = ak = v_i[k] / t2 - 2 * delta / (t2 * tf)
-        b[k] = bk = 3 * delta / t2 - 2 * v_i[k] / tf
-        p[k] = ((ak * dt + bk) * dt + v_i[k]) * dt + y_i[k]
-        v[k] = (3 * ak * dt + 2 * bk) * dt + v_i[k]
-    now = SwingState(np.array(y_i), np.array(v_i), np.array([2 * b[0], 2 * b[1], 2 * b[2]]),
-                     np.array([6 * a[0], 6 * a[1], 0.0]))
+    ax, bx, px, wx = _to_rest_at(x, vx, fx, remaining, dt)
+    ay, by, py, wy = _to_rest_at(y, vy, fy, remaining, dt)
+    az, bz, pz, wz = _to_rest_at(z, vz, z_f, t_z, dt)
+    rows = np.array([x, y, z, vx, vy, vz, 2 * bx, 2 * by, 2 * bz, 6 * ax, 6 * ay, 0.0]).reshape(4, 3)
+    now = SwingState(*rows)  # (views of one array: one allocation for the four vectors)
     to_apex = half - elapsed
     if 0 < to_apex < dt:
         descent = Cubic.to_rest(ground + step_height, 0.0, ground, remaining - to_apex)
-        p[2], v[2] = float(descent.position(dt - to_apex)), float(descent.velocity(dt - to_apex))
-    return now, p, v
+        pz, wz = float(descent.position(dt - to_apex)), float(descent.velocity(dt - to_apex))
+    return now, [px, py, pz], [wx, wy, wz]
+
+
+def _to_rest_at(y_i: float, v_i: float, y_f: float, t_f: float, dt: float) -> tuple[float, float, float, float]:
+    """One axis of :meth:`Cubic.to_rest` (``a``, ``b``) and its position and velocity at ``dt``."""
+    t2 = t_f * t_f
+    delta = y_f - y_i
+    a = v_i / t2 - 2 * delta / (t2 * t_f)
+    b = 3 * delta / t2 - 2 * v_i / t_f
+    return a, b, ((a * dt + b) * dt + v_i) * dt + y_i, (3 * a * dt + 2 * b) * dt + v_i
