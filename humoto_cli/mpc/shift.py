@@ -114,9 +114,9 @@ class HotStart:
 
     mode: str
     _chi: np.ndarray | None = None  # the last solution, then a zero
-    _variables: dict[str, int] | None = None
+    _variables: tuple = ()  # the last solution's blocks (name, size)
     _solution = None  # the last solution (its codes are made when a guess asks for them)
-    _spans: tuple = ()  # the spans of the last hierarchy's levels
+    _hierarchy: Hierarchy | None = None  # the last solution's (its levels' spans are read when a guess asks for them)
     _maps: OrderedDict = field(default_factory=OrderedDict)  # code maps (see _map)
     _solution_maps: OrderedDict = field(default_factory=OrderedDict)  # see _solution_index
 
@@ -146,12 +146,12 @@ class HotStart:
     def _solution_index(self, variables: dict[str, int], layouts: dict[str, Layout]) -> np.ndarray:
         """The :func:`solution_map` from the last solution's blocks to ``variables`` (kept by
         the blocks' names and sizes, for the layouts it was made with)."""
-        key = (tuple(self._variables.items()), tuple(variables.items()))
+        key = (self._variables, tuple(variables.items()))
         entry = self._solution_maps.get(key)
         if entry is not None and entry[0] == layouts:
             self._solution_maps.move_to_end(key)
             return entry[1]
-        idx = solution_map(self._variables, variables, layouts)
+        idx = solution_map(dict(self._variables), variables, layouts)
         self._solution_maps[key] = (dict(layouts), idx)
         if len(self._solution_maps) > MAPS_KEPT:
             self._solution_maps.popitem(last=False)
@@ -160,13 +160,14 @@ class HotStart:
     def _map(self, spans: tuple, layouts: dict[str, Layout]) -> np.ndarray:
         """The :func:`code_map` from the last hierarchy's rows to those of levels ``spans``
         (an entry holds the spans it was made for: their ids cannot be reused while it is kept)."""
-        key = (*map(id, self._spans), None, *map(id, spans), id(layouts))
+        old = tuple([level.spans for level in self._hierarchy.levels])
+        key = (*map(id, old), None, *map(id, spans), id(layouts))
         entry = self._maps.get(key)
         if entry is not None and entry[1] == layouts:
             self._maps.move_to_end(key)
             return entry[3]
-        idx = code_map(self._spans, spans, layouts)
-        self._maps[key] = (self._spans, dict(layouts), spans, idx)
+        idx = code_map(old, spans, layouts)
+        self._maps[key] = (old, dict(layouts), spans, idx)
         if len(self._maps) > MAPS_KEPT:
             self._maps.popitem(last=False)
         return idx
@@ -176,7 +177,6 @@ class HotStart:
         it, the solution of ``hierarchy`` whose active set, the backend's working set or the
         rows within tolerance of a side (:attr:`Solution.working_codes`,
         :attr:`Solution.stacked_codes`), is made when the next step's solve asks for it)."""
-        self._chi, self._variables = np.concatenate((solution.chi, _ZERO)), dict(step.variables)
+        self._chi, self._variables = np.concatenate((solution.chi, _ZERO)), tuple(step.variables.items())
         if self._active_set:
-            self._solution = solution
-            self._spans = tuple([level.spans for level in hierarchy.levels])
+            self._solution, self._hierarchy = solution, hierarchy

@@ -450,14 +450,14 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     res = solver.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
                        max_iter=max_iterations, time_limit=time_limit)
     ws.spent = (ws.spent[0] + res.iterations, ws.spent[1] + res.time_s)  # (counted when the answer is not taken)
-    out = LevelOutcome(None, res.status, res.iterations, res.time_s, res.status == Status.OPTIMAL, res.message)
-    if res.status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None):
-        if gen.size:
-            return None  # the point after level 1 is not known without its rows' QP: the general route
-        return x0, out, None, False, None  # the caller's limit, in level 2: the answer is the point after level 1
-    if res.status != Status.OPTIMAL or res.y is None:
+    status, y = res.status, res.y
+    if status is not Status.OPTIMAL or y is None:
+        if status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None) \
+                and not gen.size:  # (with general rows the point after level 1 is not known without their QP)
+            # the caller's limit, in level 2: the answer is the point after level 1
+            return x0, LevelOutcome(None, status, res.iterations, res.time_s, False, res.message), None, False, None
         return None
-    y = res.y
+    out = LevelOutcome(None, status, res.iterations, res.time_s, True, res.message)
     x = x0 + y
     outside = qp.infeasibility(y) if gen.size else float(np.maximum(lb - x, x - ub).max())
     if outside > tol.rounding and outside > tol.rounding * (1.0 + float(np.abs(y).max())):  # (1 + |y| >= 1)
@@ -562,7 +562,7 @@ def solve_lexicographic(
         return codes
 
     levels = hierarchy.levels
-    common = dict(time_limit=time_limit, method="lexicographic", backend=backend.name)
+    common = {"time_limit": time_limit, "method": "lexicographic", "backend": backend.name}
 
     def remaining() -> float | None:
         return None if time_limit is None else time_limit - (time.perf_counter() - t0)
@@ -571,7 +571,7 @@ def solve_lexicographic(
     fs, first, all_rows = None, 0, None  # first: the first level the general path solves
     prefix = None  # M x of the levels a candidate certified, when the solve goes on from it
     if ws.shortcuts and (time_limit is None or remaining() > 0):
-        limit = remaining() if backend.supports_time_limit else None
+        limit = remaining() if time_limit is not None and backend.supports_time_limit else None
         ws.spent = (0, 0.0)
         fast = _fast_one_qp(hierarchy, backend, tol, ws, start, asked, max_iterations, limit, guess is not None,
                             offered=lazy) if len(levels) == 2 else None

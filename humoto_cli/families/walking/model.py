@@ -73,13 +73,20 @@ class WalkingState:
         self.__dict__.update(cstate=cstate, com_height=com_height, feet=feet, stance=stance, next_stance=next_stance)
 
     def support_position(self) -> np.ndarray:
-        """The support foot (SS), midway between the feet (DS), the coming support (TDS)."""
-        s = self.next_stance if self.stance is StanceType.TDS else self.stance
-        if s is StanceType.LSS:
-            return self.feet["left"].position[:2].copy()
-        if s is StanceType.RSS:
-            return self.feet["right"].position[:2].copy()
-        return (self.feet["left"].position[:2] + self.feet["right"].position[:2]) / 2
+        """The support foot (SS), midway between the feet (DS), the coming support (TDS):
+        made once per state (a step's form and advance both ask), read-only."""
+        made = self.__dict__.get("_support")
+        if made is None:
+            s = self.next_stance if self.stance is StanceType.TDS else self.stance
+            if s is StanceType.LSS:
+                made = self.feet["left"].position[:2].copy()
+            elif s is StanceType.RSS:
+                made = self.feet["right"].position[:2].copy()
+            else:
+                made = (self.feet["left"].position[:2] + self.feet["right"].position[:2]) / 2
+            made.setflags(write=False)
+            self.__dict__["_support"] = made
+        return made
 
 
 @dataclass(frozen=True)
@@ -197,7 +204,8 @@ class WalkingModel:
     def record(self, step: WalkingStep, solution: Solution) -> StepRecord:
         if hasattr(step, "spec_record"):  # solved in the DCM (.dcm): recorded in the spec's variables
             return step.spec_record(self, solution)
-        return StepRecord(self.k, self.t, self.state, self.cop.copy(), self._support_now(step.preview), None, solution, step)
+        # (the CoP array is the model's until the advance replaces it, never written: shared)
+        return StepRecord(self.k, self.t, self.state, self.cop, self._support_now(step.preview), None, solution, step)
 
     def advance(self, record: StepRecord, command: dict | None = None, forcing: tuple[Forcing, ...] = ()) -> None:
         """Move by ``T_s`` under ``command`` (default: the record's, :meth:`command`) and the

@@ -25,7 +25,7 @@ term three blocks for the two of ``X = [Z; P]`` (it is ``diag(I, 0)``).  The wei
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -138,6 +138,8 @@ class _Shape:
     #: ``footsteps`` and ``com_position`` in ``P chi + Q [p_0; ĉ_0]`` (their offsets
     #: ``1_N ⊗ p_0``, ``1_M ⊗ p_0`` and ``K`` of the positions as ``Q``'s rows)
     plan: tuple[np.ndarray, np.ndarray]
+    #: the expressions that do not depend on the state (:func:`_local`), made when first asked for
+    constants: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 @lru_cache(maxsize=256)
@@ -200,9 +202,14 @@ def _repeat(p: np.ndarray, k: int) -> np.ndarray:
 
 
 def _local(name: str, layout: Layout):
+    """The factory of an expression that is variables themselves (zero offset): the same
+    (immutable) :class:`Affine` for every step of a shape, kept with the shape."""
     def made(e: Expressions) -> Affine:
         S = e.context[0]
-        return Affine(S.matrices[name], S.zeros[name], layout)
+        a = S.constants.get(name)
+        if a is None:
+            a = S.constants[name] = Affine(S.matrices[name], S.zeros[name], layout)
+        return a
     return made
 
 
@@ -222,8 +229,7 @@ def form_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float,
     support position ``p_0`` (world, m)."""
     w = omega(com_height, g)
     S = preview.derive(("cop_position", w), lambda: _shape(preview.shape, w))
-    x0 = np.empty(8)  # [p_0; ĉ_0]
-    x0[:2], x0[2:] = support_position, cstate
+    x0 = np.concatenate((support_position, cstate))  # [p_0; ĉ_0]
     references, regions = walk_bounds_and_references(preview)
     return WalkingStep(S.N, S.M, Expressions(_FACTORIES, (S, x0, x0[:2])), references, regions, w,
                        {"cop": 2 * S.N, "footsteps": 2 * S.M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview, (*S.plan, x0))

@@ -25,6 +25,7 @@ _WORDS = {
     -6: "overdetermined initial working set", -7: "time limit reached",
 }
 _DAQP_INF = 1e30
+_NO_LIMITS = (10000, 0.0)  # (iteration limit, time limit: none) of a call that sets neither
 _SENSE = np.intc  # DAQP's sense array: C ints (numpy's own type: converting ctypes.c_int costs more than the array)
 #: the sense of a guessed activation code (LOWER, INACTIVE, UPPER, EQUALITY at index code + 1):
 #: active at the lower or the upper side; an equality code on a row whose sides differ is
@@ -33,7 +34,9 @@ _SENSE_OF_CODE = np.zeros(4, dtype=_SENSE)
 _SENSE_OF_CODE[LOWER + 1], _SENSE_OF_CODE[UPPER + 1] = _ACTIVE | _LOWER, _ACTIVE
 _VOID_LOW, _VOID_HIGH = np.array([-np.inf]), np.array([np.inf])
 _VOID_CODE = np.zeros(1, dtype=np.int8)
-_VOID_ROWS: dict[int, np.ndarray] = {}
+#: per n, the void row of an empty A (never written) and its Bits, which a workspace holding it
+#: keeps as its A: recognised by identity
+_VOID_ROWS: dict[int, tuple[np.ndarray, Bits]] = {}
 
 
 def exitflag_words(flag: int) -> str:
@@ -119,10 +122,13 @@ class DaqpBackend(Backend):
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n, C = qp.g.size, qp.C
         m = C.shape[0]
+        void = None
         if m == 0:  # daqp 0.11 cannot update an empty A in place: keep one void row 0 y in R
-            C = _VOID_ROWS.get(n)
-            if C is None:
-                C = _VOID_ROWS[n] = np.zeros((1, n))
+            void = _VOID_ROWS.get(n)
+            if void is None:
+                C = np.zeros((1, n))
+                void = _VOID_ROWS[n] = (C, Bits(C))
+            C = void[0]
             b = np.concatenate((qp.lb, _VOID_LOW, qp.ub, _VOID_HIGH))
             active = None if active is None else (_VOID_CODE, active[1])
             m = 1
@@ -137,7 +143,7 @@ class DaqpBackend(Backend):
             C = np.ascontiguousarray(C)
         # eps_prox = 0: no automatic proximal iterations.  They bias an ill-conditioned but
         # regular H (a 1e-6 weight beside a 1e6 one); hmt regularises singular levels itself.
-        settings = (int(max_iter) if max_iter else 10000, float(time_limit or 0.0))
+        settings = (int(max_iter) if max_iter else 10000, float(time_limit or 0.0)) if max_iter or time_limit else _NO_LIMITS
         t0 = time.perf_counter()
         models = self._models.get(slot)
         if models is None:
@@ -166,20 +172,20 @@ class DaqpBackend(Backend):
                 model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
                 ws.settings = settings
             new_H = ws.H is None
-            A = None if ws.A.matches(C) else C
+            A = None if (void is not None and ws.A is void[1]) or ws.A.matches(C) else C
             warm = sense is None
             flag = model.update(H=H if new_H else None, f=qp.g, A=A, bupper=bu, blower=bl, sense=sense)
             if new_H:
                 ws.H = Bits(H)
             if A is not None:
-                ws.A = Bits(A)
+                ws.A = Bits(A) if void is None else void[1]
             ws.eq = equalities
         else:
             model = daqp.Model()
             model.settings = {"iter_limit": settings[0], "time_limit": settings[1], "eps_prox": 0.0}
             kw = {"primal_start": np.asarray(y0, dtype=float)} if (y0 is not None and active is None) else {}
             flag, _ = model.setup(H, qp.g, C, bu, bl, sense, **kw)
-            ws = _Workspace(model, (n, m), equalities, Bits(H), Bits(C), settings)
+            ws = _Workspace(model, (n, m), equalities, Bits(H), Bits(C) if void is None else void[1], settings)
             warm = False
         models.pop(key, None)
         if flag < 0:
