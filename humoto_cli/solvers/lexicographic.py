@@ -206,6 +206,7 @@ class _BoundsPattern:
         self.gain_max = float(np.max(np.abs(self.gains), initial=0.0))
         self._w: Bits | None = None  # the weights of the last weights_ok, its ratio and its verdict
         self._w_ratio, self._w_ok = 0.0, False
+        self._w_frozen: np.ndarray | None = None  # those weights when read-only (recognised by identity)
 
     def matches(self, M: np.ndarray) -> bool:
         """Whether ``M`` has this pattern: the same non-zeros, the same numbers in its simple
@@ -254,6 +255,8 @@ class _BoundsPattern:
     def weights_ok(self, w: np.ndarray, ratio: float) -> bool:
         """Whether the effective weights ``w_i g_i^2`` of the simple rows span at most
         ``ratio`` (kept for the last ``w``)."""
+        if w is self._w_frozen and self._w_ratio == ratio and frozen(w):  # (a structure's weights: one object)
+            return self._w_ok
         if self._w is None or not self._w.matches(w):
             eff = w[self.rows] * self.gains2
             self._w, self._w_ok = Bits(w), bool(not eff.size or eff.max() <= ratio * eff.min())
@@ -261,6 +264,7 @@ class _BoundsPattern:
         elif self._w_ratio != ratio:
             self._w = None
             return self.weights_ok(w, ratio)
+        self._w_frozen = w if frozen(w) else None
         return self._w_ok
 
     def feasible_set(self, rows: LevelRows, x: np.ndarray) -> FeasibleSet:
