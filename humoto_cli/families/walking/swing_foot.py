@@ -53,17 +53,37 @@ class Cubic:
         return 6 * self.a
 
 
-@dataclass(frozen=True)
 class SwingState:
-    position: np.ndarray  # [x, y, z] world (m)
-    velocity: np.ndarray
-    acceleration: np.ndarray  # desired acceleration now, 2b (2.59)-(2.60)
-    jerk: np.ndarray  # initial jerk of x, y (2.61)-(2.62); z is not penalised (0)
+    """The swing foot now: ``position``, ``velocity`` ([x, y, z] world, m and m/s), the desired
+    ``acceleration`` now (2b, 2.59-2.60) and the initial ``jerk`` of x, y (2.61-2.62; z is not
+    penalised: 0), the rows of one read-only (4, 3) array made in one allocation, each row
+    given when read (a step makes one; most are never read but by the log)."""
 
-    def __init__(self, position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, jerk: np.ndarray) -> None:
-        # (frozen: the fields are written once, here, without the generated __init__'s
-        # object.__setattr__ per field: a single support makes one per control step)
-        self.__dict__.update(position=position, velocity=velocity, acceleration=acceleration, jerk=jerk)
+    __slots__ = ("rows",)
+
+    def __init__(self, rows: np.ndarray) -> None:
+        rows.setflags(write=False)
+        self.rows = rows
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.rows[0]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.rows[1]
+
+    @property
+    def acceleration(self) -> np.ndarray:
+        return self.rows[2]
+
+    @property
+    def jerk(self) -> np.ndarray:
+        return self.rows[3]
+
+    def __repr__(self) -> str:
+        return (f"SwingState(position={self.position!r}, velocity={self.velocity!r}, "
+                f"acceleration={self.acceleration!r}, jerk={self.jerk!r})")
 
 
 def swing_step(position, velocity, landing_xy: np.ndarray, elapsed: float, ss_duration: float, step_height: float,
@@ -91,8 +111,7 @@ def swing_step(position, velocity, landing_xy: np.ndarray, elapsed: float, ss_du
     ax, bx, px, wx = _to_rest_at(x, vx, fx, remaining, dt)
     ay, by, py, wy = _to_rest_at(y, vy, fy, remaining, dt)
     az, bz, pz, wz = _to_rest_at(z, vz, z_f, t_z, dt)
-    rows = np.array([x, y, z, vx, vy, vz, 2 * bx, 2 * by, 2 * bz, 6 * ax, 6 * ay, 0.0]).reshape(4, 3)
-    now = SwingState(*rows)  # (views of one array: one allocation for the four vectors)
+    now = SwingState(np.array([x, y, z, vx, vy, vz, 2 * bx, 2 * by, 2 * bz, 6 * ax, 6 * ay, 0.0]).reshape(4, 3))
     to_apex = half - elapsed
     if 0 < to_apex < dt:
         descent = Cubic.to_rest(ground + step_height, 0.0, ground, remaining - to_apex)

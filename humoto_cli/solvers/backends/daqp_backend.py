@@ -134,8 +134,7 @@ class DaqpBackend(Backend):
             m = 1
         else:
             b = np.concatenate((qp.lb, qp.l, qp.ub, qp.u))  # [lower; upper] of [bounds; rows], in one array
-        np.maximum(b, -_DAQP_INF, out=b)  # (np.clip costs twice as much)
-        np.minimum(b, _DAQP_INF, out=b)
+        b = b.clip(-_DAQP_INF, _DAQP_INF)  # (the method: the function np.clip costs twice as much)
         bl, bu = b[:n + m], b[n + m:]
         eq = bl == bu
         equalities = eq.tobytes()  # (bytes: compared and searched at C speed)
