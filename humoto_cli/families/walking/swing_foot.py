@@ -65,21 +65,7 @@ class SwingState:
         rows.setflags(write=False)
         self.rows = rows
 
-    @property
-    def position(self) -> np.ndarray:
-        return self.rows[0]
-
-    @property
-    def velocity(self) -> np.ndarray:
-        return self.rows[1]
-
-    @property
-    def acceleration(self) -> np.ndarray:
-        return self.rows[2]
-
-    @property
-    def jerk(self) -> np.ndarray:
-        return self.rows[3]
+    position, velocity, acceleration, jerk = (property(lambda self, k=k: self.rows[k]) for k in range(4))
 
     def __repr__(self) -> str:
         return (f"SwingState(position={self.position!r}, velocity={self.velocity!r}, "
