@@ -20,6 +20,7 @@ milliseconds inside, as the state machine counts).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Callable
@@ -72,13 +73,20 @@ class WalkingState:
         self.__dict__.update(cstate=cstate, com_height=com_height, feet=feet, stance=stance, next_stance=next_stance)
 
     def support_position(self) -> np.ndarray:
-        """The support foot (SS), midway between the feet (DS), the coming support (TDS)."""
-        s = self.next_stance if self.stance is StanceType.TDS else self.stance
-        if s is StanceType.LSS:
-            return self.feet["left"].position[:2].copy()
-        if s is StanceType.RSS:
-            return self.feet["right"].position[:2].copy()
-        return (self.feet["left"].position[:2] + self.feet["right"].position[:2]) / 2
+        """The support foot (SS), midway between the feet (DS), the coming support (TDS):
+        made once per state (a step's form and advance both ask), read-only."""
+        made = self.__dict__.get("_support")
+        if made is None:
+            s = self.next_stance if self.stance is StanceType.TDS else self.stance
+            if s is StanceType.LSS:
+                made = self.feet["left"].position[:2].copy()
+            elif s is StanceType.RSS:
+                made = self.feet["right"].position[:2].copy()
+            else:
+                made = (self.feet["left"].position[:2] + self.feet["right"].position[:2]) / 2
+            made.setflags(write=False)
+            self.__dict__["_support"] = made
+        return made
 
 
 @dataclass(frozen=True)
@@ -188,16 +196,16 @@ class WalkingModel:
     def form(self) -> WalkingStep | None:
         """The preview and condensed model of this control step; ``None`` when the walk is over."""
         st = self.state
-        if not np.isfinite(st.cstate).all():
+        if not all(map(math.isfinite, st.cstate.tolist())):  # (6 floats: cheaper than np.isfinite(...).all())
             raise NonFiniteData(f"step {self.k} (t = {self.t:g} s): the CoM state is not finite")
-        cfg = self.config
         preview = self._previews(self.fsm, st.feet["left"].yaw, st.feet["right"].yaw, self.references(self.t))
         return None if preview is None else self._condense(preview)
 
     def record(self, step: WalkingStep, solution: Solution) -> StepRecord:
         if hasattr(step, "spec_record"):  # solved in the DCM (.dcm): recorded in the spec's variables
             return step.spec_record(self, solution)
-        return StepRecord(self.k, self.t, self.state, self.cop.copy(), self._support_now(step.preview), None, solution, step)
+        # (the CoP array is the model's until the advance replaces it, never written: shared)
+        return StepRecord(self.k, self.t, self.state, self.cop, self._support_now(step.preview), None, solution, step)
 
     def advance(self, record: StepRecord, command: dict | None = None, forcing: tuple[Forcing, ...] = ()) -> None:
         """Move by ``T_s`` under ``command`` (default: the record's, :meth:`command`) and the
