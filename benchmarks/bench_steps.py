@@ -177,7 +177,7 @@ def walk_baselines(walk, repeat: int) -> None:
         print("| C++ Humoto (QuadProg++) | not run: needs g++, libeigen3-dev, libboost-dev | | |")
     else:
         print(f"| C++ Humoto (QuadProg++) | {cpp['step (all)']:.1f} | {cpp['solve (QuadProg++)']:.1f} "
-              f"| {cpp['step (all)'] / US / t_hmt:.3f} (hmt {t_hmt * US / cpp['step (all)']:.0f}x slower) |")
+              f"| {cpp['step (all)'] / US / t_hmt:.3f} (hmt {t_hmt * US / cpp['step (all)']:.2f}x slower) |")
         TARGETS.measured("wpg04/walk_forward step / C++ Humoto's", t_hmt * US / cpp['step (all)'])
         print(f"|   C++ phases | update (preview + condensing) {cpp['update (preview+condense)']:.1f}, "
               f"form {cpp['form (tasks -> QP)']:.1f}, advance {cpp['advance']:.1f} | | |")
