@@ -45,7 +45,7 @@ is not positive definite fails (as DAQP fails: ``non-convex``).
 Before the LDP, with the factor updated, the QP is solved on a guessed working set: the
 caller's codes, else the final working set of this backend's last own answer in the slot
 (a receding horizon's next step mostly keeps it: WPG v.04 at N = 64, 21 steps of 26),
-by one KKT solve through ``R⁻¹`` (:func:`.kept_working_set.working_set_answer`,
+by one KKT solve through ``R⁻¹`` (:func:`.kept_working_set.answer`,
 ``O(|W| n²)`` against the LDP's ``O(m n²)`` rows and DAQP's pass over them).  Its answer is
 taken only when the KKT conditions are checked to hold on it (rows and bounds, the working
 rows at their targets, the multipliers' signs, stationarity), i.e. when it is the QP's
@@ -55,6 +55,7 @@ unique optimum, the point DAQP returns to rounding; otherwise the LDP decides as
 from __future__ import annotations
 
 import time
+import weakref
 from collections import OrderedDict
 
 import numpy as np
@@ -64,7 +65,7 @@ from ..qp import QP, QPResult
 from ..tolerances import DEFAULT_TOLERANCES
 from .base import fingerprint
 from .daqp_backend import HESSIANS_PER_SLOT, DaqpBackend
-from .kept_working_set import codes_of, working_set_answer
+from .kept_working_set import WorkingSet, answer, codes_of
 
 _IDENTITY: dict[int, np.ndarray] = {}
 _FREE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -124,16 +125,22 @@ class Factor:
         return kept[1]
 
     def shared(self, H: np.ndarray, least: int) -> int:
-        """The size ``k`` of a leading block ``H[:k, :k]`` equal (bit for bit) to this factor's
-        Hessian's: ``H.shape[0]`` when ``H`` is that Hessian, else the last update's ``k``
-        when that block is equal (one comparison of it, then of the rest), else the largest
-        one within it; 0 when it is less than ``least`` (then only that block is compared)."""
+        """The size ``k`` of a leading block ``H[:k, :k]`` equal to this factor's Hessian's:
+        ``H.shape[0]`` when ``H`` is that Hessian, else the last update's ``k`` when that
+        block is equal (one comparison of it, then of the rest), else the largest one within
+        it; 0 when it is less than ``least`` (then only that block is compared)."""
         n, last = H.shape[0], self.H
         p = min(self.k, n, last.shape[0])
-        if p >= least and (H[:p, :p] == last[:p, :p]).all():  # (blocks of one shape: no np.array_equal's checks)
-            if n == last.shape[0] and (H[p:] == last[p:]).all() and (H[:p, p:] == last[:p, p:]).all():
-                return n
-            return p
+        if p >= least:
+            if n == last.shape[0]:  # the first p rows at once (contiguous: twice as fast as the block alone)
+                top = H[:p] == last[:p]
+                same = top[:, :p].all()
+                if same and top[:, p:].all() and (H[p:] == last[p:]).all():
+                    return n
+            else:
+                same = (H[:p, :p] == last[:p, :p]).all()
+            if same:
+                return p
         if n == last.shape[0] and np.array_equal(H, last):
             return n
         if least > p or not np.array_equal(H[:least, :least], last[:least, :least]):
@@ -209,42 +216,49 @@ class KeptFactorBackend(DaqpBackend):
         self._ldp = DaqpBackend(tolerances)
         self._factors: dict[int, Factor] = {}
         self._seen: dict[int, OrderedDict[tuple, None]] = {}  # per slot: the recent Hessians' keys
-        #: per slot, the final working set of this backend's last own answer (row codes, bound codes)
-        self._working: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        #: per slot, the final working set of this backend's last own answer
+        self._working: dict[int, WorkingSet] = {}
 
-    def _repeats(self, H: np.ndarray, slot: int) -> bool:
-        """Whether ``H`` is among the slot's recent Hessians (and else makes it the latest),
-        by its :func:`.base.fingerprint` alone: a collision sends the QP to DAQP itself,
-        which compares the numbers (exact either way)."""
+    def _repeats(self, H: np.ndarray, slot: int, kept: bool) -> bool:
+        """Whether ``H`` is among the slot's recent Hessians (and else makes it the latest):
+        a kept one (:attr:`.QP.kept_H`: its numbers never change) by its identity, another by
+        its :func:`.base.fingerprint` alone (a collision sends the QP to DAQP itself, which
+        compares the numbers: exact either way)."""
         seen = self._seen.get(slot)
         if seen is None:
             seen = self._seen[slot] = OrderedDict()
-        key = (H.shape[0], fingerprint(H))
-        if key in seen:
+        key = ("kept", id(H)) if kept else (H.shape[0], fingerprint(H))
+        known = seen.get(key, False)
+        if known is not False and (known is None or known() is H):
             seen.move_to_end(key)
             return True
-        seen[key] = None
+        seen[key] = weakref.ref(H) if kept else None  # (an id outlives its array: checked by the reference)
         if len(seen) > HESSIANS_PER_SLOT:
             seen.popitem(last=False)
         return False
 
-    def _guess(self, slot: int, qp: QP, active) -> tuple[np.ndarray, np.ndarray] | None:
-        """The working set to try first (row codes, bound codes): the caller's, else the final
-        one of this backend's last own answer in ``slot`` (its bounds' only when the variables
-        are as many), ``None`` when the rows are not as many."""
-        rows, bounds = active if active is not None else self._working.get(slot, (None, None))
-        if rows is None or rows.size != qp.m:
+    def _guess(self, slot: int, qp: QP, active) -> WorkingSet | None:
+        """The working set to try first: the caller's codes, else the final one of this
+        backend's last own answer in ``slot`` (its bounds' only when the variables are as
+        many), ``None`` when the rows are not as many."""
+        if active is not None:
+            rows, bounds = active
+            if rows.size != qp.m:
+                return None
+            return WorkingSet.of_codes(rows, bounds if bounds.size == qp.n else np.zeros(qp.n, dtype=np.int8))
+        kept = self._working.get(slot)
+        if kept is None or kept.m != qp.m:
             return None
-        return rows, bounds if bounds.size == qp.n else np.zeros(qp.n, dtype=np.int8)
+        return kept if kept.n == qp.n else kept.without_bounds(qp.n)
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n = qp.n
         H = qp.H
+        repeated = self._repeats(H, slot, qp.kept_H)
         if qp.kept_H and H.flags.writeable:  # (read-only: the factor keeps it by reference, not a copy)
             H = H.view()
             H.flags.writeable = False
         factor = self._factors.get(slot)
-        repeated = self._repeats(H, slot)
         if factor is None:  # the slot's first QP: DAQP's, and the factor kept for the next ones
             try:
                 self._factors[slot] = Factor(H)
@@ -263,9 +277,9 @@ class KeptFactorBackend(DaqpBackend):
         self._factors[slot] = factor
         Rinv = factor.Rinv
         guess = self._guess(slot, qp, active)
-        found = None if guess is None else working_set_answer(qp, Rinv, *guess, self.tolerances)
+        found = None if guess is None else answer(qp, Rinv, guess, self.tolerances)
         if found is not None:  # one solve on the guessed working set, its KKT conditions checked
-            self._working[slot] = (codes_of(found[1][n:]), codes_of(found[1][:n]))
+            self._working[slot] = found[2]
             return QPResult(found[0], Status.OPTIMAL, 1, time.perf_counter() - t0, multipliers=found[1])
         self._working.pop(slot, None)
         bounded = np.flatnonzero((qp.lb > -np.inf) | (qp.ub < np.inf))
@@ -286,7 +300,7 @@ class KeptFactorBackend(DaqpBackend):
             lam = res.multipliers
             bound_codes = np.zeros(n, dtype=np.int8)
             bound_codes[bounded] = codes_of(lam[n:n + bounded.size])
-            self._working[slot] = (codes_of(lam[n + bounded.size:]), bound_codes)
+            self._working[slot] = WorkingSet.of_codes(codes_of(lam[n + bounded.size:]), bound_codes)
         if not exact:
             # DAQP on the QP itself, with what is left of the caller's limits
             left = None if not time_limit else time_limit - (time.perf_counter() - t0)

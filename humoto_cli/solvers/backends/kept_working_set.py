@@ -25,91 +25,134 @@ conditions hold, and it is taken only when they are checked to hold on the answe
 The multipliers returned are in :class:`.QPResult`'s convention: ``-μ`` (negative at a lower
 side), bounds then rows, zero off ``W``.  Activation codes (:mod:`.qp`): ``-1`` lower, ``+1``
 upper, ``2`` equality (held only on a row whose sides are equal, as DAQP reads it), ``0`` off.
+A :class:`WorkingSet` holds them as the indices of the held rows and their codes; the one
+an answer ends on (:func:`answer`: the working rows with a non-zero multiplier, coded by its
+sign) is the next step's guess as it is, decoded once.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..qp import EQUALITY, QP, UPPER
+from ..qp import EQUALITY, QP
 from ..tolerances import Tolerances
 
 _EMPTY = np.zeros(0)
 _EMPTY_CODES = np.zeros(0, dtype=np.int8)
 
 
-def _held(codes: np.ndarray, lo: np.ndarray, hi: np.ndarray):
-    """The rows ``codes`` hold (indices), their targets and their sides (``-1`` lower, ``+1``
-    upper, ``0`` both sides equal); ``None`` when a target is infinite (no such working set)."""
-    rows = np.flatnonzero(codes)
-    if not rows.size:
-        return rows, _EMPTY, _EMPTY_CODES
-    side, lo, hi = codes[rows], lo[rows], hi[rows]
+class WorkingSet:
+    """The rows a working set holds: ``bounds`` and ``rows`` (indices of the bounds and of
+    the general rows) with their activation codes ``bound_codes`` and ``row_codes``, of a
+    QP of ``n`` variables and ``m`` general rows."""
+
+    __slots__ = ("bounds", "bound_codes", "rows", "row_codes", "n", "m")
+
+    def __init__(self, bounds, bound_codes, rows, row_codes, n: int, m: int) -> None:
+        self.bounds, self.bound_codes, self.rows, self.row_codes = bounds, bound_codes, rows, row_codes
+        self.n, self.m = n, m
+
+    @classmethod
+    def of_codes(cls, row_codes: np.ndarray, bound_codes: np.ndarray) -> WorkingSet:
+        """The working set of activation codes per general row and per bound."""
+        rows, bounds = np.flatnonzero(row_codes), np.flatnonzero(bound_codes)
+        return cls(bounds, bound_codes[bounds], rows, row_codes[rows], bound_codes.size, row_codes.size)
+
+    def without_bounds(self, n: int) -> WorkingSet:
+        """Its general rows alone, for a QP of ``n`` variables."""
+        return WorkingSet(self.bounds[:0], self.bound_codes[:0], self.rows, self.row_codes, n, self.m)
+
+
+def _targets(held: np.ndarray, codes: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """The rows ``held`` with ``codes`` as held (indices), their targets and their sides
+    (``-1`` lower, ``+1`` upper, ``0`` both sides equal); ``None`` when a target is infinite
+    (no such working set)."""
+    if not held.size:
+        return held, _EMPTY, _EMPTY_CODES
+    lo, hi = lo[held], hi[held]
     eq = lo == hi
-    if (side == EQUALITY).any():  # (an equality code holds only a row whose sides are equal)
-        rows, side, lo, hi, eq = (a[(side != EQUALITY) | eq] for a in (rows, side, lo, hi, eq))
-    b = np.where(side == UPPER, hi, lo)
+    if codes.max() == EQUALITY:  # (an equality code holds only a row whose sides are equal)
+        keep = (codes != EQUALITY) | eq
+        held, codes, lo, hi, eq = held[keep], codes[keep], lo[keep], hi[keep], eq[keep]
+    b = np.where(codes > 0, hi, lo)  # (upper: its upper side; equal sides: either)
     if not np.isfinite(b).all():
         return None
-    if eq.any():
-        side = np.where(eq, 0, side)
-    return rows, b, side
+    return held, b, np.where(eq, 0, codes) if eq.any() else codes
 
 
-def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_codes: np.ndarray,
-                       tol: Tolerances) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(y, multipliers)`` of ``qp`` on the working set of ``row_codes`` (its general rows)
-    and ``bound_codes`` (its bounds), ``Rinv`` the inverse of the upper Cholesky factor of
-    ``qp.H``; ``None`` unless the KKT conditions hold (see the module docstring)."""
-    rows_held = _held(row_codes, qp.l, qp.u)
-    bounds_held = _held(bound_codes, qp.lb, qp.ub)
+def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
+    """``(y, multipliers, final)`` of ``qp`` on the working set ``ws``, ``Rinv`` the inverse of
+    the upper Cholesky factor of ``qp.H``, ``final`` the working set of the multipliers' signs
+    (:func:`codes_of`); ``None`` unless the KKT conditions hold (see the module docstring)."""
+    rows_held = _targets(ws.rows, ws.row_codes, qp.l, qp.u)
+    bounds_held = _targets(ws.bounds, ws.bound_codes, qp.lb, qp.ub)
     if rows_held is None or bounds_held is None:
         return None
     rows, b_rows, side_rows = rows_held
-    bounds, b_bounds, side_bounds = bounds_held
-    n, nb = qp.n, bounds.size
-    Cw = qp.C[rows]
-    if not rows.size:  # (bounds alone: their rows of R⁻¹)
-        X, b, side = Rinv[bounds], b_bounds, side_bounds
-    elif nb:
-        X = np.vstack([Rinv[bounds], Cw @ Rinv])
-        b, side = np.concatenate([b_bounds, b_rows]), np.concatenate([side_bounds, side_rows])
+    bounds, b, side = bounds_held
+    nb, nr = bounds.size, rows.size
+    g = qp.g
+    h = g @ Rinv  # R⁻ᵀ g
+    if nr:  # X = E R⁻¹: the bounds' rows of R⁻¹ over the rows' C_W R⁻¹
+        Cw = qp.C[rows]
+        X = Cw @ Rinv
+        if nb:
+            X = np.concatenate([Rinv[bounds], X])
+            b, side = np.concatenate([b, b_rows]), np.concatenate([side, side_rows])
+        else:
+            b, side = b_rows, side_rows
     else:
-        X, b, side = Cw @ Rinv, b_rows, side_rows
-    h = Rinv.T @ qp.g
+        X = Rinv[bounds]
     if b.size:
         try:
             mu = np.linalg.solve(X @ X.T, b + X @ h)
         except np.linalg.LinAlgError:
             return None  # dependent working rows
-        y = Rinv @ (X.T @ mu - h)
+        y = Rinv @ (mu @ X - h)
     else:
         mu, y = b, -(Rinv @ h)
     # primal: the rows and the bounds, the working ones at their targets
+    outside = tol.rounding * (1.0 + np.abs(y).max())
+    if (qp.lb - y).max() > outside or (y - qp.ub).max() > outside:
+        return None
     r = qp.C @ y
-    if max((qp.l - r).max(initial=0.0), (r - qp.u).max(initial=0.0), (qp.lb - y).max(), (y - qp.ub).max()) \
-            > tol.rounding * (1.0 + np.abs(y).max()):
+    if r.size and ((qp.l - r).max() > outside or (r - qp.u).max() > outside):
         return None
     if b.size:
-        held = np.concatenate([y[bounds], r[rows]]) if rows.size and nb else (r[rows] if rows.size else y[bounds])
-        if (np.abs(held - b) > tol.rounding * (1.0 + np.abs(b))).any():
+        held = (r[rows] if not nb else y[bounds] if not nr else np.concatenate([y[bounds], r[rows]])) - b
+        if (np.abs(held) - tol.rounding * np.abs(b)).max() > tol.rounding:
             return None
         # dual: the multipliers' signs (side -1 wants mu >= 0, side +1 mu <= 0)
-        if ((side * mu) > tol.rounding * (1.0 + np.abs(mu).max())).any():
+        if (side * mu).max() > tol.rounding * (1.0 + np.abs(mu).max()):
             return None
     # stationarity: H y + g = Eᵀ mu
     Hy = qp.H @ y
-    residual = Hy + qp.g
-    if rows.size:
-        residual -= Cw.T @ mu[nb:]
+    residual = Hy + g
+    if nr:
+        residual -= mu[nb:] @ Cw
     if nb:
         residual[bounds] -= mu[:nb]
-    if np.abs(residual).max() > tol.kkt_residual * (1.0 + np.abs(qp.g).max() + np.abs(Hy).max()):
+    if np.abs(residual).max() > tol.kkt_residual * (1.0 + np.abs(g).max() + np.abs(Hy).max()):
         return None
+    n, lam = qp.n, -mu
     multipliers = np.zeros(n + qp.m)
-    multipliers[bounds] = -mu[:nb]
-    multipliers[n + rows] = -mu[nb:]
-    return y, multipliers
+    multipliers[bounds] = lam[:nb]
+    multipliers[n + rows] = lam[nb:]
+    codes = codes_of(lam)
+    if codes.all():  # (every working row's multiplier non-zero: the same rows)
+        final = WorkingSet(bounds, codes[:nb], rows, codes[nb:], n, qp.m)
+    else:
+        kept = codes != 0
+        final = WorkingSet(bounds[kept[:nb]], codes[:nb][kept[:nb]], rows[kept[nb:]], codes[nb:][kept[nb:]], n, qp.m)
+    return y, multipliers, final
+
+
+def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_codes: np.ndarray,
+                       tol: Tolerances) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(y, multipliers)`` of :func:`answer` on the working set of ``row_codes`` (its general
+    rows) and ``bound_codes`` (its bounds); ``None`` unless the KKT conditions hold."""
+    found = answer(qp, Rinv, WorkingSet.of_codes(row_codes, bound_codes), tol)
+    return None if found is None else found[:2]
 
 
 def codes_of(multipliers: np.ndarray) -> np.ndarray:
