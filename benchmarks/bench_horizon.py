@@ -67,7 +67,7 @@ LEVEL_QP_PARTS = [
     ("DAQP with a kept factor (its DAQP on the least-distance form within)", 2,
      [("backends/kept_factor_backend.py", "solve")]),
     ("the factor updated (R, R⁻¹ from the shared leading block)", 3, [("backends/kept_factor_backend.py", "update")]),
-    ("the last working set's KKT solve and check", 3, [("backends/kept_working_set.py", "working_set_answer")]),
+    ("the last working set's KKT solve and check", 3, [("backends/kept_working_set.py", "answer")]),
     ("the rows C R⁻¹ (their leading block kept)", 3, [("backends/kept_factor_backend.py", "rows")]),
 ]
 #: the suffix of a parametrisation run with the kept-factor route closed (``--daqp-alone``)

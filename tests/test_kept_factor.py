@@ -244,3 +244,56 @@ def test_the_fall_back_to_daqp_gets_what_is_left_of_the_time_limit(monkeypatch):
     kept.solve(qp, time_limit=0.05, max_iter=20)
     assert [on_qp for on_qp, _, _ in limits] == [False, True]  # the least-distance QP, then DAQP on the QP
     assert limits[1][1] < 0.05 - 0.03 + 1e-3 and limits[1][2] < 20, limits
+
+
+def test_the_shared_block_is_the_largest_equal_leading_block():
+    """:meth:`Factor.shared` against the block found entry by entry: the same Hessian (all of
+    it), one changed from column ``j`` on (``j``, after an update that kept ``j`` too), one
+    changed inside the kept block at ``i`` (``i``), one of another size (its leading ``j``)."""
+    rng = np.random.default_rng(7)
+    n, j = 14, 9
+
+    def largest(A, B):
+        p = min(A.shape[0], B.shape[0])
+        diff = np.nonzero(A[:p, :p] != B[:p, :p])
+        return p if not diff[0].size else int(np.maximum(*diff).min())
+
+    H = spd(rng, n)
+    f = Factor(H)
+    H2 = changed_trailing(rng, H, j)
+    assert f.shared(H2, 1) == largest(H2, H) == j
+    f.update(H2, j)
+    assert f.shared(H2.copy(), 1) == n
+    H3 = changed_trailing(rng, H2, j)
+    assert f.shared(H3, 1) == largest(H3, H2) == j
+    H4 = H2.copy()
+    H4[5, 5] += 1.0
+    assert f.shared(H4, 1) == largest(H4, H2) == 5
+    assert f.shared(H4, 6) == 0
+    H5 = changed_trailing(rng, H2, j, n + 3)
+    assert f.shared(H5, 1) == largest(H5, H2) == j
+
+
+def test_a_kept_hessian_is_recognised_by_its_identity_another_by_its_numbers(monkeypatch):
+    """A repeated Hessian goes to DAQP itself: a kept one (``QP.kept_H``, never written) when it
+    is the same array, another one when its numbers repeat those of another that is not kept;
+    the others are solved with the factor updated.  The answers stay DAQP's."""
+    kept, daqp = KeptFactorBackend(), DaqpBackend()
+    own = []
+    solve = DaqpBackend.solve
+    monkeypatch.setattr(DaqpBackend, "solve", lambda self, qp, **kw: (own.append(self is kept) or True) and solve(self, qp, **kw))
+    qps = random_qps(4, steps=3)
+    copies = [QP(qp.H.copy(), qp.g, qp.C, qp.l, qp.u, qp.lb, qp.ub, kept_H=kept_H) for kept_H in (True, False) for qp in qps]
+    copies += [QP(qp.H.copy(), qp.g, qp.C, qp.l, qp.u, qp.lb, qp.ub) for qp in qps]
+    routes = []
+    for qp in qps + qps + copies:
+        own.clear()
+        a, b = kept.solve(qp, slot=1), daqp.solve(qp, slot=1)
+        assert a.status is b.status is Status.OPTIMAL
+        assert np.abs(a.y - b.y).max() <= 1e-10 * (1 + np.abs(b.y).max())
+        routes.append(bool(own) and own[0])  # DAQP itself on the QP (else the kept factor's LDP or working set)
+    assert routes[:3] == [True, False, False]  # the slot's first QP, then new Hessians
+    assert routes[3:6] == [True, True, True]  # the same arrays again
+    assert routes[6:9] == [False, False, False]  # kept, in new arrays: the factor updated
+    assert routes[9:12] == [False, False, False]  # not kept, numbers seen only in kept arrays: the factor updated
+    assert routes[12:] == [True, True, True]  # not kept, numbers seen in arrays not kept: DAQP itself

@@ -10,7 +10,7 @@ import pytest
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
 from humoto_cli.solvers.backends.kept_factor_backend import KeptFactorBackend
-from humoto_cli.solvers.backends.kept_working_set import codes_of, working_set_answer
+from humoto_cli.solvers.backends.kept_working_set import WorkingSet, answer, codes_of, working_set_answer
 from humoto_cli.solvers.backends.piqp_backend import PiqpBackend
 from humoto_cli.solvers.qp import QP
 from humoto_cli.solvers.tolerances import DEFAULT_TOLERANCES
@@ -111,3 +111,22 @@ def test_the_backend_takes_the_last_working_set_when_it_holds(seed, monkeypatch)
         assert np.abs(a.y - b.y).max() <= 1e-10 * (1 + np.abs(b.y).max())
         assert qp.infeasibility(a.y) <= 1e-12 * (1 + np.abs(a.y).max())
     assert len(ldp) == 1  # the first QP is DAQP's own, the second the LDP's, the others the working set's
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_final_working_set_is_that_of_the_multipliers_signs(seed):
+    """:func:`answer`'s final working set is the one its multipliers' signs code
+    (:func:`codes_of`, as the least-distance answer's is read), and on it, decoded once, the
+    next QP of the receding horizon has DAQP's answer."""
+    qps = receding(seed)
+    for qp, nxt in zip(qps, qps[1:]):
+        ref, rows, bounds = daqps_working_set(qp)
+        y, lam, final = answer(qp, inverse_factor(qp.H), WorkingSet.of_codes(rows, bounds), DEFAULT_TOLERANCES)
+        expected = WorkingSet.of_codes(codes_of(lam[qp.n:]), codes_of(lam[:qp.n]))
+        for name in ("bounds", "bound_codes", "rows", "row_codes"):
+            assert np.array_equal(getattr(final, name), getattr(expected, name))
+        assert (final.n, final.m) == (qp.n, qp.m)
+        again = answer(nxt, inverse_factor(nxt.H), final, DEFAULT_TOLERANCES)
+        if again is not None:
+            b = DaqpBackend().solve(nxt)
+            assert np.abs(again[0] - b.y).max() <= 1e-10 * (1 + np.abs(b.y).max())

@@ -240,6 +240,9 @@ _FACTORIES = {
     "footsteps_local": _local("footsteps_local", XY_STEPS), "footsteps": _footsteps,
     "capture_point_velocity_end": _of_state("capture_point_velocity_end", XY),
 }
+#: the public step's expressions (:meth:`DcmStep.public`): each that of the step formed in the
+#: spec's variables, which the mapping's ``context`` forms when first called
+_PUBLIC_FACTORIES = {name: (lambda e, name=name: e.context()[name]) for name in _FACTORIES}
 
 
 @dataclass
@@ -414,7 +417,7 @@ def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float
                     formed.append(form_step(preview, c0, com_height, p0, g).expressions)
                 return formed[0]
 
-            lazy = Expressions({name: (lambda e, name=name: cop_expressions()[name]) for name in expressions})
+            lazy = Expressions(_PUBLIC_FACTORIES, cop_expressions)
             made.append(WalkingStep(N, M, lazy, references, regions, w, {"cop": 2 * N, "footsteps": 2 * M},
                                     {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview))
         return made[0]

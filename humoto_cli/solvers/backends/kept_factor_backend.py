@@ -174,10 +174,9 @@ class Factor:
             self.H = H.copy()
         if k < n:
             T = self._inverse_11(k) @ H[:k, k:]  # H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂
-            R22 = np.linalg.cholesky(H[k:, k:] - H[:k, k:].T @ T).T
-            R22inv = np.linalg.inv(R22)
-            R[k:, k:] = R22
-            Rinv[:k, k:], Rinv[k:, k:] = -T @ R22inv, R22inv
+            R[k:, k:] = R22 = np.linalg.cholesky(H[k:, k:] - H[:k, k:].T @ T).T
+            Rinv[k:, k:] = R22inv = np.linalg.inv(R22)
+            np.matmul(T, -R22inv, out=Rinv[:k, k:])
         self._R, self.Rinv, self.k, self._R12 = R, Rinv, k, k < n
         if self.X1 is not None and self.X1.shape[1] > k:
             self.C1, self.X1 = self.C1[:, :k], self.X1[:, :k]
