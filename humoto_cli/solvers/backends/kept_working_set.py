@@ -32,6 +32,8 @@ sign) is the next step's guess as it is, decoded once.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..qp import EQUALITY, QP
@@ -46,36 +48,39 @@ class WorkingSet:
     the general rows) with their activation codes ``bound_codes`` and ``row_codes``, of a
     QP of ``n`` variables and ``m`` general rows."""
 
-    __slots__ = ("bounds", "bound_codes", "rows", "row_codes", "n", "m")
+    __slots__ = ("bounds", "bound_codes", "rows", "row_codes", "n", "m", "equalities")
 
-    def __init__(self, bounds, bound_codes, rows, row_codes, n: int, m: int) -> None:
+    def __init__(self, bounds, bound_codes, rows, row_codes, n: int, m: int, equalities: bool = False) -> None:
         self.bounds, self.bound_codes, self.rows, self.row_codes = bounds, bound_codes, rows, row_codes
         self.n, self.m = n, m
+        self.equalities = equalities  # whether a code is EQUALITY (else they are -1 and +1)
 
     @classmethod
     def of_codes(cls, row_codes: np.ndarray, bound_codes: np.ndarray) -> WorkingSet:
         """The working set of activation codes per general row and per bound."""
         rows, bounds = np.flatnonzero(row_codes), np.flatnonzero(bound_codes)
-        return cls(bounds, bound_codes[bounds], rows, row_codes[rows], bound_codes.size, row_codes.size)
+        held_rows, held_bounds = row_codes[rows], bound_codes[bounds]
+        equalities = bool((held_rows == EQUALITY).any() or (held_bounds == EQUALITY).any())
+        return cls(bounds, held_bounds, rows, held_rows, bound_codes.size, row_codes.size, equalities)
 
     def without_bounds(self, n: int) -> WorkingSet:
         """Its general rows alone, for a QP of ``n`` variables."""
-        return WorkingSet(self.bounds[:0], self.bound_codes[:0], self.rows, self.row_codes, n, self.m)
+        return WorkingSet(self.bounds[:0], self.bound_codes[:0], self.rows, self.row_codes, n, self.m, self.equalities)
 
 
-def _targets(held: np.ndarray, codes: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+def _targets(held: np.ndarray, codes: np.ndarray, lo: np.ndarray, hi: np.ndarray, equalities: bool):
     """The rows ``held`` with ``codes`` as held (indices), their targets and their sides
     (``-1`` lower, ``+1`` upper, ``0`` both sides equal); ``None`` when a target is infinite
-    (no such working set)."""
+    (no such working set).  ``equalities``: whether a code may be ``EQUALITY``."""
     if not held.size:
         return held, _EMPTY, _EMPTY_CODES
     lo, hi = lo[held], hi[held]
     eq = lo == hi
-    if codes.max() == EQUALITY:  # (an equality code holds only a row whose sides are equal)
+    if equalities:  # (an equality code holds only a row whose sides are equal)
         keep = (codes != EQUALITY) | eq
         held, codes, lo, hi, eq = held[keep], codes[keep], lo[keep], hi[keep], eq[keep]
     b = np.where(codes > 0, hi, lo)  # (upper: its upper side; equal sides: either)
-    if not np.isfinite(b).all():
+    if not math.isfinite(b.sum()):  # (an infinite target, or finite ones beyond double precision: none taken)
         return None
     return held, b, np.where(eq, 0, codes) if eq.any() else codes
 
@@ -84,8 +89,8 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
     """``(y, multipliers, final)`` of ``qp`` on the working set ``ws``, ``Rinv`` the inverse of
     the upper Cholesky factor of ``qp.H``, ``final`` the working set of the multipliers' signs
     (:func:`codes_of`); ``None`` unless the KKT conditions hold (see the module docstring)."""
-    rows_held = _targets(ws.rows, ws.row_codes, qp.l, qp.u)
-    bounds_held = _targets(ws.bounds, ws.bound_codes, qp.lb, qp.ub)
+    rows_held = _targets(ws.rows, ws.row_codes, qp.l, qp.u, ws.equalities)
+    bounds_held = _targets(ws.bounds, ws.bound_codes, qp.lb, qp.ub, ws.equalities)
     if rows_held is None or bounds_held is None:
         return None
     rows, b_rows, side_rows = rows_held
