@@ -214,7 +214,7 @@ class KeptFactorBackend(DaqpBackend):
         super().__init__(tolerances)
         self._ldp = DaqpBackend(tolerances)
         self._factors: dict[int, Factor] = {}
-        self._seen: dict[int, OrderedDict[tuple, None]] = {}  # per slot: the recent Hessians' keys
+        self._seen: dict[int, OrderedDict[tuple, weakref.ref | None]] = {}  # per slot: the recent Hessians' keys
         #: per slot, the final working set of this backend's last own answer
         self._working: dict[int, WorkingSet] = {}
 
