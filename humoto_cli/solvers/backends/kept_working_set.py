@@ -117,11 +117,8 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
     else:
         mu, y = b, -(Rinv @ h)
     # primal: the rows and the bounds, the working ones at their targets
-    outside = tol.rounding * (1.0 + np.abs(y).max())
-    if (qp.lb - y).max() > outside or (y - qp.ub).max() > outside:
-        return None
     r = qp.C @ y
-    if r.size and ((qp.l - r).max() > outside or (r - qp.u).max() > outside):
+    if np.concatenate((qp.lb - y, y - qp.ub, qp.l - r, r - qp.u)).max() > tol.rounding * (1.0 + np.abs(y).max()):
         return None
     if b.size:
         held = (r[rows] if not nb else y[bounds] if not nr else np.concatenate([y[bounds], r[rows]])) - b
