@@ -121,7 +121,7 @@ def test_the_final_working_set_is_that_of_the_multipliers_signs(seed):
     qps = receding(seed)
     for qp, nxt in zip(qps, qps[1:]):
         ref, rows, bounds = daqps_working_set(qp)
-        y, lam, final = answer(qp, inverse_factor(qp.H), WorkingSet.of_codes(rows, bounds), DEFAULT_TOLERANCES)
+        y, lam, final, _ = answer(qp, inverse_factor(qp.H), WorkingSet.of_codes(rows, bounds), DEFAULT_TOLERANCES)
         expected = WorkingSet.of_codes(codes_of(lam[qp.n:]), codes_of(lam[:qp.n]))
         for name in ("bounds", "bound_codes", "rows", "row_codes"):
             assert np.array_equal(getattr(final, name), getattr(expected, name))
@@ -130,3 +130,34 @@ def test_the_final_working_set_is_that_of_the_multipliers_signs(seed):
         if again is not None:
             b = DaqpBackend().solve(nxt)
             assert np.abs(again[0] - b.y).max() <= 1e-10 * (1 + np.abs(b.y).max())
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_answers_violation_it_reports_is_the_one_at_its_answer(seed, monkeypatch):
+    """The kept factor reports the largest violation of a row or a bound it measured at its
+    answer (the caller's feasibility test reads it instead of measuring again): on both its
+    routes, the working set's KKT solve and the least-distance form, it is the one measured
+    directly at the answer returned (a QP it hands to DAQP itself reports none)."""
+    from humoto_cli.solvers.backends import kept_factor_backend
+
+    taken = []
+    real = kept_factor_backend.answer
+
+    def spy(*args):
+        found = real(*args)
+        taken.append(found is not None)
+        return found
+
+    monkeypatch.setattr(kept_factor_backend, "answer", spy)
+    kept, routes = KeptFactorBackend(), set()
+    for qp in random_qps(seed, steps=4) + receding(seed):
+        taken.clear()
+        res = kept.solve(qp, slot=-1)
+        assert res.status is Status.OPTIMAL
+        if res.infeasibility is None:
+            continue
+        r = qp.C @ res.y
+        direct = max(0.0, float(np.max(np.concatenate([qp.l - r, r - qp.u, qp.lb - res.y, res.y - qp.ub]))))
+        assert res.infeasibility == direct
+        routes.add(any(taken))
+    assert routes == {True, False}  # (the working set's, the least-distance form's)

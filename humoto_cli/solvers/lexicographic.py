@@ -463,7 +463,10 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         return None
     out = LevelOutcome(None, status, res.iterations, res.time_s, True, res.message)
     x = x0 + y
-    outside = qp.infeasibility(y) if gen.size else float(np.maximum(lb - x, x - ub).max())
+    if res.infeasibility is not None:  # (measured on this y by the backend's own check)
+        outside = res.infeasibility
+    else:
+        outside = qp.infeasibility(y) if gen.size else float(np.maximum(lb - x, x - ub).max())
     if outside > tol.rounding and outside > tol.rounding * (1.0 + float(np.abs(y).max())):  # (1 + |y| >= 1)
         return None  # a vertex outside the bounds or rows by more than rounding: the general route polishes it
     r1 = None

@@ -92,3 +92,7 @@ class QPResult:
     #: set: negative where a bound or row is in it at its lower side, positive at its upper
     #: side, zero off it (rows with equal sides are always in it, at either side)
     multipliers: np.ndarray | None = None
+    #: the largest violation of a row or a bound at ``y`` (:meth:`QP.infeasibility`) when the
+    #: backend measured it on the answer (the kept factor's checks), else ``None``: the caller
+    #: measures it itself
+    infeasibility: float | None = None

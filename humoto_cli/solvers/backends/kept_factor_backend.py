@@ -279,7 +279,8 @@ class KeptFactorBackend(DaqpBackend):
         found = None if guess is None else answer(qp, Rinv, guess, self.tolerances)
         if found is not None:  # one solve on the guessed working set, its KKT conditions checked
             self._working[slot] = found[2]
-            return QPResult(found[0], Status.OPTIMAL, 1, time.perf_counter() - t0, multipliers=found[1])
+            return QPResult(found[0], Status.OPTIMAL, 1, time.perf_counter() - t0, multipliers=found[1],
+                            infeasibility=found[3])
         self._working.pop(slot, None)
         bounded = np.flatnonzero((qp.lb > -np.inf) | (qp.ub < np.inf))
         X = factor.rows(qp.C, k)
@@ -294,7 +295,8 @@ class KeptFactorBackend(DaqpBackend):
         if res.y is None:
             return QPResult(None, res.status, res.iterations, time.perf_counter() - t0, res.message)
         y = Rinv @ res.y
-        exact = qp.infeasibility(y) <= self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0)))
+        outside = qp.infeasibility(y)
+        exact = outside <= self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0)))
         if exact and res.multipliers is not None:  # the LDP's rows: the void bounds, the bounds', the rows'
             lam = res.multipliers
             bound_codes = np.zeros(n, dtype=np.int8)
@@ -311,4 +313,4 @@ class KeptFactorBackend(DaqpBackend):
             again = super().solve(qp, slot=slot, y0=y0, active=active, max_iter=iters, time_limit=left)
             return QPResult(again.y, again.status, res.iterations + again.iterations, time.perf_counter() - t0,
                             again.message)
-        return QPResult(y, res.status, res.iterations, time.perf_counter() - t0)
+        return QPResult(y, res.status, res.iterations, time.perf_counter() - t0, infeasibility=outside)

@@ -86,9 +86,11 @@ def _targets(held: np.ndarray, codes: np.ndarray, lo: np.ndarray, hi: np.ndarray
 
 
 def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
-    """``(y, multipliers, final)`` of ``qp`` on the working set ``ws``, ``Rinv`` the inverse of
-    the upper Cholesky factor of ``qp.H``, ``final`` the working set of the multipliers' signs
-    (:func:`codes_of`); ``None`` unless the KKT conditions hold (see the module docstring)."""
+    """``(y, multipliers, final, outside)`` of ``qp`` on the working set ``ws``, ``Rinv`` the
+    inverse of the upper Cholesky factor of ``qp.H``, ``final`` the working set of the
+    multipliers' signs (:func:`codes_of`), ``outside`` the largest violation of a row or a
+    bound at ``y`` (:meth:`.QP.infeasibility`, measured by the primal check); ``None`` unless
+    the KKT conditions hold (see the module docstring)."""
     rows_held = _targets(ws.rows, ws.row_codes, qp.l, qp.u, ws.equalities)
     bounds_held = _targets(ws.bounds, ws.bound_codes, qp.lb, qp.ub, ws.equalities)
     if rows_held is None or bounds_held is None:
@@ -118,7 +120,8 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         mu, y = b, -(Rinv @ h)
     # primal: the rows and the bounds, the working ones at their targets
     r = qp.C @ y
-    if np.concatenate((qp.lb - y, y - qp.ub, qp.l - r, r - qp.u)).max() > tol.rounding * (1.0 + np.abs(y).max()):
+    outside = max(0.0, float(np.concatenate((qp.lb - y, y - qp.ub, qp.l - r, r - qp.u)).max()))
+    if outside > tol.rounding * (1.0 + np.abs(y).max()):
         return None
     if b.size:
         held = (r[rows] if not nb else y[bounds] if not nr else np.concatenate([y[bounds], r[rows]])) - b
@@ -146,7 +149,7 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
     else:
         kept = codes != 0
         final = WorkingSet(bounds[kept[:nb]], codes[:nb][kept[:nb]], rows[kept[nb:]], codes[nb:][kept[nb:]], n, qp.m)
-    return y, multipliers, final
+    return y, multipliers, final, outside
 
 
 def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_codes: np.ndarray,
