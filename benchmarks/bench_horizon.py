@@ -48,6 +48,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
+from closed_loop import Timings
 from profile_step import _matches, breakdown
 
 from humoto_cli.core.hierarchy import Status
@@ -98,17 +99,29 @@ def route(parametrisation: str):
         lexicographic.KEPT_FACTOR_N = saved
 
 
-def once(s) -> tuple[list[tuple[float, float]], list]:
-    """One run: per step (step time, backend time), and the records."""
+def once(s) -> list:
+    """One run's records (the warm-up's: the conditioning and the solves' outcomes)."""
     keep = Collect()
     run(s, [keep])
-    return [(r.step_s, r.solution.backend_time_s) for r in keep.records], keep.records
+    return keep.records
 
 
-def summary(N: int, parametrisation: str, s, runs: list[list[tuple[float, float]]], records: list) -> dict:
-    """The row of one configuration: ``runs`` its per-step (step, backend) times of every timed run."""
+def timed(s) -> Timings:
+    """One timed run: per step its times and whether it was certified, the records dropped
+    (:class:`closed_loop.Timings`: a sink that kept them would time the benchmark's own
+    memory)."""
+    keep = Timings()
+    run(s, [keep])
+    return keep
+
+
+def summary(N: int, parametrisation: str, s, runs: list[Timings], records: list) -> dict:
+    """The row of one configuration: ``runs`` its timed runs, ``records`` its warm-up run's
+    (a step counts as certified when it was in the warm-up and in every timed run)."""
     solved_in = "dcm" if type(s.model()).__name__ == "DcmWalkingModel" else "cop"
-    steps, backend = np.min(np.array(runs), axis=0).T
+    steps = np.min([r.step_s for r in runs], axis=0)
+    backend = np.min([r.backend_s for r in runs], axis=0)
+    certified = np.all([r.certified for r in runs], axis=0) & [r.solution.status is Status.OPTIMAL for r in records]
     own = [(weight_span(r.hierarchy), condition_numbers(r.hierarchy)[0]) for r in records]
     if solved_in == "dcm":  # the same states in the CoP's variables
         cop = [s.program.hierarchy(r.program_step)[0] for r in records]
@@ -118,7 +131,7 @@ def summary(N: int, parametrisation: str, s, runs: list[list[tuple[float, float]
     return {"N": N, "asked": parametrisation, "solved_in": solved_in, "steps": len(records),
             "median": float(np.median(steps)), "max": float(np.max(steps)), "runs": len(runs),
             "backend": float(np.median(backend)),
-            "certified": sum(r.solution.status is Status.OPTIMAL for r in records),
+            "certified": int(np.count_nonzero(certified)),
             "warned": sum(bool(r.solution.warnings) for r in records),
             "afresh": sum(any("solved afresh" in w for w in r.solution.warnings) for r in records),
             "iterations": float(np.mean([r.solution.iterations for r in records])),
@@ -134,12 +147,11 @@ def measure(configs: list[tuple[int, str]], repeat: int) -> list[dict]:
     records: dict = {}
     for c in configs:
         with route(c[1]):
-            _, records[c] = once(scenarios[c])
+            records[c] = once(scenarios[c])
     for _ in range(repeat):
         for c in configs:
             with route(c[1]):
-                times, records[c] = once(scenarios[c])
-            runs[c].append(times)
+                runs[c].append(timed(scenarios[c]))
     return [summary(*c, scenarios[c], runs[c], records[c]) for c in configs]
 
 
@@ -164,7 +176,7 @@ def profile(N: int, repeat: int, step_s: float) -> None:
     profiler, steps = cProfile.Profile(), 0
     for _ in range(repeat):
         profiler.enable()
-        steps += len(once(s)[1])
+        steps += len(timed(s).step_s)
         profiler.disable()
     stats = pstats.Stats(profiler)
     phases = breakdown(stats, steps)

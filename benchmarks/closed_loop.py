@@ -14,22 +14,26 @@ import time
 
 import numpy as np
 
+from humoto_cli.core.hierarchy import Status
 from humoto_cli.sim.loop import run
 
 
 class Timings:
-    """A sink that keeps, per control step, its time, the backend's time inside it (s) and the
-    backend's iterations, and nothing else of the record."""
+    """A sink that keeps, per control step, its time, the backend's time inside it (s), the
+    backend's iterations and whether the solve was certified (status ``optimal``), and
+    nothing else of the record."""
 
     def __init__(self) -> None:
         self.step_s: list[float] = []
         self.backend_s: list[float] = []
         self.iterations: list[int] = []
+        self.certified: list[bool] = []
 
     def step(self, record) -> None:
         self.step_s.append(record.step_s)
         self.backend_s.append(record.solution.backend_time_s)
         self.iterations.append(record.solution.iterations)
+        self.certified.append(record.solution.status is Status.OPTIMAL)
 
     def finish(self, last, outcome) -> None:
         pass
