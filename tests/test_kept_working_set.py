@@ -111,3 +111,24 @@ def test_the_backend_takes_the_last_working_set_when_it_holds(seed, monkeypatch)
         assert np.abs(a.y - b.y).max() <= 1e-10 * (1 + np.abs(b.y).max())
         assert qp.infeasibility(a.y) <= 1e-12 * (1 + np.abs(a.y).max())
     assert len(ldp) == 1  # the first QP is DAQP's own, the second the LDP's, the others the working set's
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_factor_of_another_hessian_is_refused(seed):
+    """The answer through ``R⁻¹`` of a Hessian 1e-10 (relative) away from ``qp.H`` is the
+    optimum of another QP: its stationarity residual on ``qp`` is above the rounding level
+    that an optimum is certified at (:func:`.polish.polish`: ``Tolerances.rounding (1 +
+    max(|H| |y| + |g|)) sqrt(n)``), so the working-set route must refuse it (the LDP and
+    DAQP decide) rather than report it optimal."""
+    rng = np.random.default_rng(100 + seed)
+    for qp in random_qps(seed, steps=3):
+        _, rows, bounds = daqps_working_set(qp)
+        E = rng.standard_normal(qp.H.shape)
+        Hp = qp.H + 1e-10 * np.abs(qp.H).max() * (E + E.T) / 2
+        out = working_set_answer(qp, inverse_factor(Hp), rows, bounds, DEFAULT_TOLERANCES)
+        if out is None:
+            continue
+        y, lam = out
+        residual = np.abs(qp.H @ y + qp.g + lam[:qp.n] + qp.C.T @ lam[qp.n:]).max()
+        scale = 1 + (np.abs(qp.H) @ np.abs(y) + np.abs(qp.g)).max()
+        assert residual <= DEFAULT_TOLERANCES.rounding * scale * np.sqrt(qp.n)

@@ -19,8 +19,9 @@ conditions hold, and it is taken only when they are checked to hold on the answe
   ``rounding (1 + |b|)``;
 * dual: ``μ >= 0`` for a row held at its lower side, ``μ <= 0`` at its upper side (rows with
   ``l = u`` either), within ``rounding (1 + max |μ|)``;
-* stationarity: ``H y + g = Eᵀ μ`` within ``Tolerances.kkt_residual (1 + max |g| + max |H y|)``
-  (it holds by construction up to how far the kept ``R⁻¹`` is from ``H``'s).
+* stationarity: ``H y + g = Eᵀ μ`` within ``Tolerances.rounding (1 + max(|H| |y| + |g|)) sqrt(n)``
+  (the polish certificate's, :func:`.polish.polish`: it holds by construction up to how far
+  the kept ``R⁻¹`` is from ``H``'s; one 1e-10 away gives an answer 1e-9 away, refused).
 
 The multipliers returned are in :class:`.QPResult`'s convention: ``-μ`` (negative at a lower
 side), bounds then rows, zero off ``W``.  Activation codes (:mod:`.qp`): ``-1`` lower, ``+1``
@@ -98,13 +99,13 @@ def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_co
         if ((side * mu) > tol.rounding * (1.0 + np.abs(mu).max())).any():
             return None
     # stationarity: H y + g = Eᵀ mu
-    Hy = qp.H @ y
-    residual = Hy + qp.g
+    residual = qp.H @ y + qp.g
     if rows.size:
         residual -= Cw.T @ mu[nb:]
     if nb:
         residual[bounds] -= mu[:nb]
-    if np.abs(residual).max() > tol.kkt_residual * (1.0 + np.abs(qp.g).max() + np.abs(Hy).max()):
+    if np.abs(residual).max() > tol.rounding * (1.0 + float((np.abs(qp.H) @ np.abs(y) + np.abs(qp.g)).max())) \
+            * np.sqrt(max(n, 1)):
         return None
     multipliers = np.zeros(n + qp.m)
     multipliers[bounds] = -mu[:nb]
