@@ -132,3 +132,17 @@ def test_a_factor_of_another_hessian_is_refused(seed):
         residual = np.abs(qp.H @ y + qp.g + lam[:qp.n] + qp.C.T @ lam[qp.n:]).max()
         scale = 1 + (np.abs(qp.H) @ np.abs(y) + np.abs(qp.g)).max()
         assert residual <= DEFAULT_TOLERANCES.rounding * scale * np.sqrt(qp.n)
+
+
+def test_a_factor_that_is_not_finite_is_refused():
+    """NaN or an overflow in ``R⁻¹`` (``np.linalg.cholesky`` of a matrix with a NaN returns
+    NaN, it does not raise) makes ``y`` not finite; a NaN fails no test of the form "residual
+    > tolerance", so it must be refused before them, not reported optimal."""
+    qp = random_qps(0, steps=1)[0]
+    _, rows, bounds = daqps_working_set(qp)
+    Rinv = inverse_factor(qp.H)
+    for value in (np.nan, 1e308):
+        bad = Rinv.copy()
+        bad[0, 0] = value
+        with np.errstate(all="ignore"):
+            assert working_set_answer(qp, bad, rows, bounds, DEFAULT_TOLERANCES) is None

@@ -30,6 +30,8 @@ upper, ``2`` equality (held only on a row whose sides are equal, as DAQP reads i
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..qp import EQUALITY, QP, UPPER
@@ -61,7 +63,7 @@ def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_co
                        tol: Tolerances) -> tuple[np.ndarray, np.ndarray] | None:
     """``(y, multipliers)`` of ``qp`` on the working set of ``row_codes`` (its general rows)
     and ``bound_codes`` (its bounds), ``Rinv`` the inverse of the upper Cholesky factor of
-    ``qp.H``; ``None`` unless the KKT conditions hold (see the module docstring)."""
+    ``qp.H``; ``None`` unless the KKT conditions hold (see the module docstring) on finite ``y`` and multipliers."""
     rows_held = _held(row_codes, qp.l, qp.u)
     bounds_held = _held(bound_codes, qp.lb, qp.ub)
     if rows_held is None or bounds_held is None:
@@ -86,6 +88,8 @@ def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_co
         y = Rinv @ (X.T @ mu - h)
     else:
         mu, y = b, -(Rinv @ h)
+    if not math.isfinite(y.sum() + mu.sum()):  # (a NaN passes every test below: each asks whether a residual is too large)
+        return None
     # primal: the rows and the bounds, the working ones at their targets
     r = qp.C @ y
     if max((qp.l - r).max(initial=0.0), (r - qp.u).max(initial=0.0), (qp.lb - y).max(), (y - qp.ub).max()) \
