@@ -161,3 +161,38 @@ def test_the_answers_violation_it_reports_is_the_one_at_its_answer(seed, monkeyp
         assert res.infeasibility == direct
         routes.add(any(taken))
     assert routes == {True, False}  # (the working set's, the least-distance form's)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_factor_of_another_hessian_is_refused(seed):
+    """The answer through ``R⁻¹`` of a Hessian 1e-10 (relative) away from ``qp.H`` is the
+    optimum of another QP: its stationarity residual on ``qp`` is above the rounding level
+    that an optimum is certified at (:func:`.polish.polish`: ``Tolerances.rounding (1 +
+    max(|H| |y| + |g|)) sqrt(n)``), so the working-set route must refuse it (the LDP and
+    DAQP decide) rather than report it optimal."""
+    rng = np.random.default_rng(100 + seed)
+    for qp in random_qps(seed, steps=3):
+        _, rows, bounds = daqps_working_set(qp)
+        E = rng.standard_normal(qp.H.shape)
+        Hp = qp.H + 1e-10 * np.abs(qp.H).max() * (E + E.T) / 2
+        out = working_set_answer(qp, inverse_factor(Hp), rows, bounds, DEFAULT_TOLERANCES)
+        if out is None:
+            continue
+        y, lam = out
+        residual = np.abs(qp.H @ y + qp.g + lam[:qp.n] + qp.C.T @ lam[qp.n:]).max()
+        scale = 1 + (np.abs(qp.H) @ np.abs(y) + np.abs(qp.g)).max()
+        assert residual <= DEFAULT_TOLERANCES.rounding * scale * np.sqrt(qp.n)
+
+
+def test_a_factor_that_is_not_finite_is_refused():
+    """NaN or an overflow in ``R⁻¹`` (``np.linalg.cholesky`` of a matrix with a NaN returns
+    NaN, it does not raise) makes ``y`` not finite; a NaN fails no test of the form "residual
+    > tolerance", so it must be refused before them, not reported optimal."""
+    qp = random_qps(0, steps=1)[0]
+    _, rows, bounds = daqps_working_set(qp)
+    Rinv = inverse_factor(qp.H)
+    for value in (np.nan, 1e308):
+        bad = Rinv.copy()
+        bad[0, 0] = value
+        with np.errstate(all="ignore"):
+            assert working_set_answer(qp, bad, rows, bounds, DEFAULT_TOLERANCES) is None

@@ -19,8 +19,9 @@ conditions hold, and it is taken only when they are checked to hold on the answe
   ``rounding (1 + |b|)``;
 * dual: ``μ >= 0`` for a row held at its lower side, ``μ <= 0`` at its upper side (rows with
   ``l = u`` either), within ``rounding (1 + max |μ|)``;
-* stationarity: ``H y + g = Eᵀ μ`` within ``Tolerances.kkt_residual (1 + max |g| + max |H y|)``
-  (it holds by construction up to how far the kept ``R⁻¹`` is from ``H``'s).
+* stationarity: ``H y + g = Eᵀ μ`` within ``Tolerances.rounding (1 + max(|H| |y| + |g|)) sqrt(n)``
+  (the polish certificate's, :func:`.polish.polish`: it holds by construction up to how far
+  the kept ``R⁻¹`` is from ``H``'s; one 1e-10 away gives an answer 1e-9 away, refused).
 
 The multipliers returned are in :class:`.QPResult`'s convention: ``-μ`` (negative at a lower
 side), bounds then rows, zero off ``W``.  Activation codes (:mod:`.qp`): ``-1`` lower, ``+1``
@@ -90,7 +91,7 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
     inverse of the upper Cholesky factor of ``qp.H``, ``final`` the working set of the
     multipliers' signs (:func:`codes_of`), ``outside`` the largest violation of a row or a
     bound at ``y`` (:meth:`.QP.infeasibility`, measured by the primal check); ``None`` unless
-    the KKT conditions hold (see the module docstring)."""
+    the KKT conditions hold (see the module docstring) on finite ``y`` and multipliers."""
     rows_held = _targets(ws.rows, ws.row_codes, qp.l, qp.u, ws.equalities)
     bounds_held = _targets(ws.bounds, ws.bound_codes, qp.lb, qp.ub, ws.equalities)
     if rows_held is None or bounds_held is None:
@@ -118,6 +119,8 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         y = Rinv @ (mu @ X - h)
     else:
         mu, y = b, -(Rinv @ h)
+    if not math.isfinite(y.sum() + mu.sum()):  # (a NaN passes every test below: each asks whether a residual is too large)
+        return None
     # primal: the rows and the bounds, the working ones at their targets
     r = qp.C @ y
     outside = max(0.0, float(np.concatenate((qp.lb - y, y - qp.ub, qp.l - r, r - qp.u)).max()))
@@ -137,7 +140,8 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         residual -= mu[nb:] @ Cw
     if nb:
         residual[bounds] -= mu[:nb]
-    if np.abs(residual).max() > tol.kkt_residual * (1.0 + np.abs(g).max() + np.abs(Hy).max()):
+    if np.abs(residual).max() > tol.rounding * (1.0 + float((np.abs(qp.H) @ np.abs(y) + np.abs(g)).max())) \
+            * np.sqrt(max(qp.n, 1)):
         return None
     n, lam = qp.n, -mu
     multipliers = np.zeros(n + qp.m)
