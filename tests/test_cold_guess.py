@@ -31,10 +31,11 @@ class _SlowModel(daqp.Model):
 def test_the_hierarchical_guess_counts_in_the_backend_time(monkeypatch):
     h = terminal_like(0)
     monkeypatch.setattr(daqp, "Model", _SlowModel)
-    codes, seconds = hierarchical_guess(_all_rows(h), h.n)
-    assert codes is not None and seconds >= DELAY
+    codes, seconds, iterations = hierarchical_guess(_all_rows(h), h.n)
+    assert codes is not None and seconds >= DELAY and iterations > 0
     cold = Solver().solve(h)  # no guess: DAQP's hierarchical mode guesses the active set
-    assert cold.status == Status.OPTIMAL and cold.iterations == 0  # the candidate certified, no level QP
+    # the candidate certified, no level QP: the iterations are those of DAQP's hierarchical mode
+    assert cold.status == Status.OPTIMAL and cold.iterations == iterations
     assert DELAY <= cold.backend_time_s <= cold.time_s
     monkeypatch.undo()
     np.testing.assert_allclose(cold.chi, general(h).chi, atol=1e-9)

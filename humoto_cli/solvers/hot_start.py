@@ -560,12 +560,12 @@ class _SmallestFeasible:
 
 
 def hierarchical_guess(levels: list[LevelRows], n: int, tol: float = 1e-7,
-                       time_limit: float | None = None) -> tuple[np.ndarray | None, float]:
-    """``(codes, seconds)``: an active-set guess for a cold start, the rows at or beyond a
-    bound (within ``tol`` relative) at the answer of DAQP's own hierarchical mode on the same
-    levels (each level soft, rows scaled by the square roots of their weights; ``time_limit``
-    in seconds), and the time DAQP took to set up and solve (a backend's time: the
-    solution's ``backend_time_s`` counts it).  That answer is approximate (its levels are
+                       time_limit: float | None = None) -> tuple[np.ndarray | None, float, int]:
+    """``(codes, seconds, iterations)``: an active-set guess for a cold start, the rows at or
+    beyond a bound (within ``tol`` relative) at the answer of DAQP's own hierarchical mode on
+    the same levels (each level soft, rows scaled by the square roots of their weights;
+    ``time_limit`` in seconds), the time DAQP took to set up and solve and its iterations (a
+    backend's work: the solution's ``backend_time_s`` and ``iterations`` count them).  That answer is approximate (its levels are
     weighted least squares with finite weights); only its active set is used, and
     :class:`Candidate` decides.  ``codes`` is ``None`` when DAQP fails or has no
     hierarchical mode."""
@@ -574,7 +574,7 @@ def hierarchical_guess(levels: list[LevelRows], n: int, tol: float = 1e-7,
     import daqp
 
     if not levels or not hasattr(daqp.Model, "soft_weights"):
-        return None, 0.0
+        return None, 0.0, 0
     scale = [np.sqrt(rows.w) for rows in levels]
     bounds = _as_simple_bounds(levels[0], n)
     general = levels[1:] if bounds is not None else levels
@@ -596,16 +596,16 @@ def hierarchical_guess(levels: list[LevelRows], n: int, tol: float = 1e-7,
         model.settings = {"iter_limit": 50 * (bu.size + n), "time_limit": float(time_limit or 0.0)}
         flag, _ = model.setup(np.eye(n), np.zeros(n), np.ascontiguousarray(A), bu, bl, sense, break_points=breaks)
         if flag < 0:
-            return None, time.perf_counter() - t0
+            return None, time.perf_counter() - t0, 0
         rho = np.full(bu.size, model.settings["rho_soft"])
         model.soft_weights(rho_l=rho, rho_u=rho)
         model.update(sense=sense)
-        x, _, exitflag, _ = model.solve()
+        x, _, exitflag, info = model.solve()
     except (RuntimeError, ValueError, TypeError):
-        return None, time.perf_counter() - t0
-    seconds = time.perf_counter() - t0
+        return None, time.perf_counter() - t0, 0
+    seconds, iterations = time.perf_counter() - t0, int(info.get("iterations", 0))
     if exitflag <= 0 or not np.all(np.isfinite(x)):
-        return None, seconds
+        return None, seconds, iterations
     if bounds is not None:  # back to the rows of level 1 (in their order), then the others
         _, _, perm = bounds
         first = levels[0]
@@ -617,7 +617,7 @@ def hierarchical_guess(levels: list[LevelRows], n: int, tol: float = 1e-7,
     with np.errstate(invalid="ignore"):
         codes[np.isfinite(lo) & (r <= lo + tol * (1.0 + np.abs(lo)))] = LOWER
         codes[(codes == 0) & np.isfinite(hi) & (r >= hi - tol * (1.0 + np.abs(hi)))] = UPPER
-    return codes, seconds
+    return codes, seconds, iterations
 
 
 def _as_simple_bounds(rows: LevelRows, n: int):

@@ -614,8 +614,9 @@ def solve_lexicographic(
             guessed = codes
             if guessed is None and backend.name == "daqp" and len(levels) > 1:
                 # a cold start: DAQP's hierarchical mode guesses the active set
-                guessed, spent = hierarchical_guess(all_rows, hierarchy.n, time_limit=remaining())
+                guessed, spent, steps = hierarchical_guess(all_rows, hierarchy.n, time_limit=remaining())
                 backend_time += spent
+                iterations += steps
             if guessed is not None:
                 candidate = Candidate(all_rows, start, guessed, tol, ws.structures)
                 first, values = candidate.certify()
