@@ -19,6 +19,7 @@ def test_the_plan_and_the_spec_solution_are_the_expressions_values():
         plan = r.plan()
         assert isinstance(plan, Plan) and list(plan) == ["cop", "footsteps", "com"]
         assert "com" not in plan.made  # (the advance reads the CoP and the footsteps; nothing here the CoM)
+        assert "com" in plan and "zmp" not in plan and "com" not in plan.made  # (asking whether it has a part makes none)
         e = step.expressions
         for key, name in (("cop", "cop"), ("footsteps", "footsteps"), ("com", "com_position")):
             dense = e[name].value(solution.chi).reshape(-1, 2)

@@ -222,8 +222,10 @@ class Structure:
         scale = max(1.0, math.sqrt(float(row_weights(f.ME, w).max(initial=0.0))))  # the largest |D_i M_i|
         P = N = left = None
         if m >= d:  # as many rows as free directions or more: full column rank?
-            # the normal equations by Cholesky (backward stable for them: what the
-            # certificate tests is their residual), when the pivots show full rank
+            # the normal equations, when their Cholesky pivots show full rank (the last
+            # level's steps then solve them by their kept inverse refined once,
+            # :meth:`_Factor.step`: a residual at rounding while cond(G) eps is small, and
+            # what the certificate tests is that residual)
             G = DB.T @ DB
             try:
                 L = np.linalg.cholesky(G)

@@ -343,6 +343,9 @@ class Plan(Mapping):
             return step.expressions["com_position"].value(chi).reshape(-1, 2)
         raise KeyError(key)
 
+    def __contains__(self, key: object) -> bool:  # (Mapping's would compute the part)
+        return key in self.KEYS
+
     def __iter__(self):
         return iter(self.KEYS)
 
