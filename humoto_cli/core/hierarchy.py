@@ -253,10 +253,16 @@ class Solution:
 
     @property
     def objectives(self) -> list[float]:
-        if self._objectives is None:
+        """Per level ``w . v^2`` (2.2) at ``chi``: those the solver handed
+        (:meth:`evaluate`'s ``objectives``) as given, the others computed when first read."""
+        known = self._objectives
+        if known is None or None in known:
             if self._levels is None and self._hierarchy is not None:  # without the per-task split
                 out = []
                 for k, lv in enumerate(self._hierarchy.levels):
+                    if known is not None and known[k] is not None:
+                        out.append(known[k])
+                        continue
                     v = self._violation(k, lv)
                     out.append(float(np.dot(lv.stacked[3], v * v)))
                 self._objectives = out
@@ -331,13 +337,17 @@ class Solution:
 
     @classmethod
     def evaluate(cls, hierarchy: Hierarchy, chi: np.ndarray, status: Status, *, active_tol: float,
-                 row_values: list[np.ndarray | None] | None = None, **info) -> Solution:
+                 row_values: list[np.ndarray | None] | None = None, objectives: list[float | None] | None = None,
+                 **info) -> Solution:
         """The solution of ``hierarchy`` at ``chi``: its violations, objectives and active set
         (within ``active_tol``, see :meth:`Hierarchy.active_set`) are computed when first
         read.  ``row_values``: ``M chi`` of the levels that the caller has already computed
-        (``None`` for the others)."""
+        (``None`` for the others); ``objectives``: the levels' objectives the caller knows
+        to the bit (``None`` for the others; e.g. ``0.0`` for a level whose rows hold exactly
+        at ``chi``)."""
         solution = cls(chi, status, **info)
         solution._hierarchy, solution._active_tol = hierarchy, active_tol
+        solution._objectives = objectives
         n_levels = len(hierarchy.levels)
         solution._values = list(row_values) if row_values is not None else [None] * n_levels
         return solution

@@ -379,11 +379,14 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     it) and level 1's rows hold at it (as :func:`_one_qp` requires): then level 1 is at its
     optimum and, ``H`` being regular, the answer is the unique lexicographic optimum.
     ``None`` whenever anything else is met (the caller then takes the general route);
-    otherwise ``(x, outcome, row_values, weights_ok, working)``, ``x`` the point after level
+    otherwise ``(x, outcome, row_values, weights_ok, working, objectives)``, ``x`` the point after level
     1 when the caller's iteration or time limit stopped the QP (``outcome`` says so; bounds
     only), ``weights_ok`` when no level can need a weight warning, ``working`` a function
     giving the backend's final working set as stacked codes of the hierarchy's rows when
-    level 1's rows are the bounds themselves (:attr:`Solution.working_codes`), else ``None``.
+    level 1's rows are the bounds themselves (:attr:`Solution.working_codes`), else ``None``,
+    ``objectives`` the levels' objectives known without a pass over their rows (level 1's
+    ``0.0`` when its rows are the bounds, of gain 1, and ``x`` lies inside them: every
+    violation is then 0 to the bit; :meth:`Solution.evaluate`), else ``None``.
 
     ``guessed()`` gives the active-set guess (stacked codes or ``None``).  A guess only
     ``offered`` (a function the caller passed: the receding-horizon loop's shifted active
@@ -459,7 +462,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         if status in (Status.MAX_ITERATIONS, Status.TIME_LIMIT) and (max_iterations is not None or time_limit is not None) \
                 and not gen.size:  # (with general rows the point after level 1 is not known without their QP)
             # the caller's limit, in level 2: the answer is the point after level 1
-            return x0, LevelOutcome(None, status, res.iterations, res.time_s, False, res.message), None, False, None
+            return x0, LevelOutcome(None, status, res.iterations, res.time_s, False, res.message), None, False, None, None
         return None
     out = LevelOutcome(None, status, res.iterations, res.time_s, True, res.message)
     x = x0 + y
@@ -494,7 +497,9 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
 
         def working() -> np.ndarray:  # (made when asked for: the next step's guess may not need it)
             return np.concatenate((np.sign(lam[:n][inverse]).astype(np.int8), _equality_codes(m2)))
-    return x, out, [r1, None], squares.weights_ok and bool(weights1), working
+    # level 1's rows the bounds themselves (gain 1) and x inside them: its violation is 0 to the bit
+    known = [0.0, None] if r1 is None and pattern.perm is not None and outside <= 0.0 else None
+    return x, out, [r1, None], squares.weights_ok and bool(weights1), working, known
 
 
 @lru_cache(maxsize=64)
@@ -582,14 +587,14 @@ def solve_lexicographic(
         if fast is None:  # the work of a one QP whose answer was not taken counts too
             iterations, backend_time = ws.spent
         else:
-            x, out, values, weights_ok, working = fast
+            x, out, values, weights_ok, working, known = fast
             status, message = Status.OPTIMAL, ""
             if out.status != Status.OPTIMAL:
                 status, message = out.status, f"level 2: {out.message or out.status.value}"
             return finish(hierarchy, x, status, tol, outcomes={2: out} if out.status == Status.OPTIMAL else {},
                           message=message, time_s=time.perf_counter() - t0, backend_time_s=out.backend_time_s,
                           iterations=out.iterations, row_values=values, weights_checked=weights_ok,
-                          working_codes=working, **common)
+                          working_codes=working, objectives=known, **common)
         codes = asked()
         if len(levels) == 2 and one_qp_shape(hierarchy, ws):
             x, out, pair = _one_qp(hierarchy, backend, tol, ws, start, codes, max_iterations, limit, guess is not None)
