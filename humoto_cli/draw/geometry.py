@@ -37,10 +37,15 @@ def loop(corners: np.ndarray, z: float) -> np.ndarray:
 
 
 def rectangle(center, yaw: float, lower, upper) -> np.ndarray:
-    """The corners (4, 2) of the box ``lower <= local <= upper`` of a frame at ``center``, ``yaw``."""
+    """The corners (4, 2) of the box ``lower <= local <= upper`` of a frame at ``center``, ``yaw``:
+    ``center + local R`` with ``R = [[cos, sin], [-sin, cos]]`` (the product by BLAS; the
+    arrays made from flat tuples, half the cost of nested ones: a walking log makes one per
+    support)."""
     c, s = math.cos(yaw), math.sin(yaw)
-    local = np.array([(lower[0], lower[1]), (upper[0], lower[1]), (upper[0], upper[1]), (lower[0], upper[1])])
-    return np.asarray(center)[:2] + local @ np.array([[c, s], [-s, c]])
+    (l0, l1), (u0, u1) = lower, upper
+    corners = np.dot(np.array((l0, l1, u0, l1, u0, u1, l0, u1)).reshape(4, 2), np.array((c, s, -s, c)).reshape(2, 2))
+    corners += np.array(center[:2])
+    return corners
 
 
 def cop_of(run) -> np.ndarray:
