@@ -36,3 +36,20 @@ def test_the_corners_are_the_doubles_of_before():
         assert rectangle(center, yaw, lower, upper).tobytes() == before.tobytes()
         assert rectangle(np.array(center + [0.3]), yaw, np.array(lower), np.array(upper)).tobytes() == before.tobytes()
         assert fg.rectangle(center, yaw, lower, upper) == [(float(x), float(y), 0.001) for x, y in before]
+
+
+def _bits(values) -> bytes:
+    return np.array(values, dtype=float).tobytes()
+
+
+def test_the_flat_corners_are_the_scene_s_doubles():
+    """:func:`fg.rectangle_xy` (numpy-free at yaw 0) against :func:`fg.rectangle`, bit for bit:
+    random frames, yaw 0 with zeros of either sign in the centre and the bounds, unbounded sides."""
+    cases = list(_cases(500)) + [(c, 0.0, lo, hi) for c, _, lo, hi in _cases(500)]
+    zeros = (0.0, -0.0, 0.25, -0.125)
+    cases += [([x, y], 0.0, [l0, -0.05], [u0, 0.0]) for x in zeros for y in zeros for l0 in zeros for u0 in zeros]
+    cases += [([0.5, 0.0], 0.0, [-math.inf, -0.1], [0.1, 0.1]), ([0.0, 0.0], 0.0, [-0.1, -0.1], [math.inf, math.nan])]
+    for center, yaw, lower, upper in cases:
+        with np.errstate(invalid="ignore"):  # (inf * 0 in the product: NaN, as the scene has it)
+            expected = [c for x, y, _ in fg.rectangle(center, yaw, lower, upper) for c in (x, y)]
+        assert _bits(fg.rectangle_xy(center, yaw, lower, upper)) == _bits(expected), (center, yaw, lower, upper)

@@ -68,6 +68,20 @@ def rectangle(center, yaw: float, lower, upper) -> list[tuple[float, float, floa
     return [(float(x), float(y), 0.001) for x, y in geometry.rectangle(center, yaw, lower, upper)]
 
 
+def rectangle_xy(center, yaw: float, lower, upper) -> list[float]:
+    """The x, y of :func:`rectangle`'s corners, flat, the very doubles.  At ``yaw == 0`` the
+    rotation's products are exact (by 1 and ±0), so the product by BLAS gives ``local`` itself
+    and the corners are ``center + local``, written here without numpy; but for the sign of a
+    zero product, which the sum with the centre erases unless both are zero (those, and
+    bounds not finite, whose product by 0 is NaN, go the way of :func:`rectangle`)."""
+    if yaw == 0.0:
+        x, y = center[0], center[1]
+        (l0, l1), (u0, u1) = lower, upper
+        if -math.inf < l0 + l1 + u0 + u1 < math.inf and (x or (l0 and u0)) and (y or (l1 and u1)):
+            return [x + l0, y + l1, x + u0, y + l1, x + u0, y + u1, x + l0, y + u1]
+    return geometry.rectangle(center, yaw, lower, upper).ravel().tolist()
+
+
 # -- serialised scenes from templates ----------------------------------------------------------
 #
 # Building a SceneUpdate from the protobuf classes costs ~130 µs a step (a hundred small

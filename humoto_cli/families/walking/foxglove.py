@@ -13,7 +13,6 @@ from foxglove_schemas_protobuf.SpherePrimitive_pb2 import SpherePrimitive
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 
 from ...draw import foxglove as fg
-from ...draw.geometry import rectangle
 
 
 def walking_scene(state: dict, preview: dict | None, foot_size: tuple[float, float]) -> tuple[FrameTransform, SceneUpdate]:
@@ -98,8 +97,7 @@ class WalkingSceneEncoder:
         key = (*frame["position"], frame["yaw"], *support["cop_lower"], *support["cop_upper"])
         last = self._support
         if last is None or last[0] != key:
-            corners = rectangle(frame["position"], frame["yaw"], support["cop_lower"], support["cop_upper"])
-            last = self._support = key, corners.ravel().tolist()  # (fg.rectangle's x, y)
+            last = self._support = key, fg.rectangle_xy(frame["position"], frame["yaw"], support["cop_lower"], support["cop_upper"])
         return last[1]
 
     def _template(self, sides: tuple[str, ...], force: bool, plan: tuple[int, int, int, float] | None) -> fg.SceneTemplate:
