@@ -121,10 +121,13 @@ def state_from(parts: tuple) -> dict:
     """The ``/hmt/state`` message of :func:`state_parts`."""
     t, step, st, cop, sup, swing, wrench, pred, solver, disturbance = parts
     x, vx, ax, y, vy, ay = _l(st.cstate)
-    feet = {side: {"position": _l(f.position), "yaw": float(f.yaw)} for side, f in st.feet.items()}
+    feet = {}
+    for side, f in st.feet.items():  # (a loop: cheaper than a comprehension's function for two feet)
+        feet[side] = {"position": _l(f.position), "yaw": float(f.yaw)}
     if swing is not None:  # the swinging foot where the swing trajectory has it (StepRecord.feet)
         side, sw = swing
-        feet[side] = {"position": _l(sw.position), "yaw": feet[side]["yaw"]}
+        position = _l(sw.position)  # (read once, copied for the swing's part: no list shared in a message)
+        feet[side] = {"position": position, "yaw": feet[side]["yaw"]}
     msg = {
         "t": t, "step": step,
         "com": {"position": [x, y, st.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
@@ -140,7 +143,7 @@ def state_from(parts: tuple) -> dict:
             msg["wrench"]["predicted"] = {"force": pred[:, :3].tolist(), "torque": pred[:, 3:].tolist()}
     if swing is not None:
         side, sw = swing
-        msg["swing"] = {"foot": side, "position": _l(sw.position), "velocity": _l(sw.velocity),
+        msg["swing"] = {"foot": side, "position": position.copy(), "velocity": _l(sw.velocity),
                         "acceleration": _l(sw.acceleration), "jerk": _l(sw.jerk)}
     return with_solve(msg, solver, disturbance)
 
