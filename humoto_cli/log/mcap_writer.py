@@ -33,7 +33,7 @@ from typing import IO, Callable
 
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
-from mcap.records import (Attachment, AttachmentIndex, Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Metadata,
+from mcap.records import (Attachment, AttachmentIndex, Channel, ChunkIndex, DataEnd, Footer, Header, Metadata,
                           MetadataIndex, Schema, Statistics, SummaryOffset)
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -45,6 +45,8 @@ CHUNK_SIZE = 128 * 1024
 _MESSAGE = struct.Struct("<BQHIQQ")  # opcode, record length, channel, sequence, log time, publish time
 _MESSAGE_HEAD = _MESSAGE.size  # 31 bytes
 _INDEX_HEAD = struct.Struct("<BQHI")  # opcode, record length, channel, length of the entries
+_CHUNK_HEAD = struct.Struct("<BQQQQI")  # opcode, record length, start and end times, uncompressed size and CRC
+_LENGTH = struct.Struct("<Q")
 
 
 def zstd(level: int = ZSTD_LEVEL) -> tuple[str, Callable[[bytes], bytes]]:
@@ -65,6 +67,8 @@ class Writer:
                  chunk_size: int = CHUNK_SIZE) -> None:
         self._stream = stream
         self._compression, self._compress = compression if compression is not None else zstd()
+        name = self._compression.encode()
+        self._compression_field = struct.pack("<I", len(name)) + name  # (a prefixed string)
         self._chunk_size = chunk_size
         self._records = RecordBuilder()
         self._schemas: dict[int, bytes] = {}  # id -> the record, serialised (in the first chunk and the summary)
@@ -113,14 +117,17 @@ class Writer:
             self._counts[channel] = self._counts.get(channel, 0) + len(entries) // 2
         self._chunk_count += 1
         compressed = self._compress(data) if self._compress is not None else data
-        chunk = Chunk(compression=self._compression, data=compressed, message_start_time=start, message_end_time=end,
-                      uncompressed_crc=zlib.crc32(data), uncompressed_size=len(data))
+        # the Chunk record (mcap.records.Chunk.write's fields), its head packed here and its
+        # data written as it is (not copied twice through a RecordBuilder)
+        name = self._compression_field
+        head = _CHUNK_HEAD.pack(Opcode.CHUNK, _CHUNK_HEAD.size - 9 + len(name) + 8 + len(compressed), start, end, len(data),
+                                zlib.crc32(data)) + name + _LENGTH.pack(len(compressed))
         self._flush()
         chunk_start = self._stream.tell()
-        chunk.write(self._records)
-        chunk_length = self._records.count
-        self._flush()
-        index_start = self._stream.tell()
+        self._stream.write(head)
+        self._stream.write(compressed)
+        chunk_length = len(head) + len(compressed)
+        index_start = chunk_start + chunk_length
         offsets, pieces, at = {}, [], 0
         for channel, entries in index.items():
             offsets[channel] = index_start + at
