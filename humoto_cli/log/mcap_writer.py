@@ -9,8 +9,10 @@ seeks of a ``BytesIO`` (3-8 µs per message as their size grows, four messages p
 step; 0.6-1 µs here).  Here a
 message is one ``struct.pack`` of its 31-byte head appended to the chunk being built with
 its data, and one ``(log_time, offset)`` pair in its channel's index; the statistics, the
-times of a chunk and the message indexes are counted when a chunk is finished.  Every other
-record is written by the library's own record classes (:mod:`mcap.records`), in the order
+times of a chunk and the message indexes are counted when a chunk is finished, and the chunk
+record's head is one ``struct.pack`` before its compressed data (the fields of
+``mcap.records.Chunk.write``).  Every other record is written by the library's own record
+classes (:mod:`mcap.records`), in the order
 its writer writes them (the code of :meth:`finish` follows ``mcap.writer.Writer.finish``,
 mcap 1.x, MIT licence).
 
