@@ -97,8 +97,7 @@ class WalkingSceneEncoder:
         key = (*frame["position"], frame["yaw"], *support["cop_lower"], *support["cop_upper"])
         last = self._support
         if last is None or last[0] != key:
-            corners = fg.rectangle(frame["position"], frame["yaw"], support["cop_lower"], support["cop_upper"])
-            last = self._support = key, [c for x, y, _ in corners for c in (x, y)]
+            last = self._support = key, fg.rectangle_xy(frame["position"], frame["yaw"], support["cop_lower"], support["cop_upper"])
         return last[1]
 
     def _template(self, sides: tuple[str, ...], force: bool, plan: tuple[int, int, int, float] | None) -> fg.SceneTemplate:
