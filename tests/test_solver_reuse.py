@@ -11,7 +11,8 @@ from humoto_cli.core.hierarchy import CODE_LOWER, CODE_UPPER, Hierarchy, Level, 
 from humoto_cli.sim.loop import Collect, run
 from humoto_cli.solvers import Solver
 from humoto_cli.solvers.derived import ByIdentity, frozen
-from humoto_cli.solvers.lexicographic import _PATTERNS, _SQUARES, _WEIGHTS, Workspace
+from humoto_cli.solvers.lexicographic import _PATTERNS, _SQUARES, Workspace
+from humoto_cli.solvers.tolerances import _WITHIN
 from test_solver_shortcuts import two_level
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
@@ -88,7 +89,7 @@ def test_read_only_levels_give_the_answers_of_writeable_copies_and_share_what_th
         assert _SQUARES.get((M2, w2), (t.singular, t.weight_ratio)) is first.workspace.last_squares
         if general_rows:  # level 1's weight verdict, kept with its rows and weights
             w1 = frozen_h.levels[0].stacked[3]
-            assert _WEIGHTS.get((M1, w1), (t.weight_ratio,)) is True
+            assert _WITHIN.get((M1, w1), (t.weight_ratio,)) is True
             assert not a.warnings and not b.warnings
 
 

@@ -50,7 +50,7 @@ from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds, tighten_simple
 from .hot_start import Candidate, hierarchical_guess
 from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
 from .qp import EQUALITY, LOWER, QP, UPPER
-from .tolerances import Tolerances, row_weights, within_ratio
+from .tolerances import Tolerances, row_weights, weights_within, within_ratio
 
 
 def level_rows(level: Level, offset: int) -> LevelRows:
@@ -287,9 +287,6 @@ SQUARES_KEPT = 32
 #: least-squares levels and level-1 bound patterns of read-only rows (compiled structures:
 #: the structures of a program are at most 256, :mod:`humoto_cli.spec.structure`)
 _SQUARES, _PATTERNS = ByIdentity(256), ByIdentity(256)
-#: whether a level 1 with general rows keeps its weights within Tolerances.weight_ratio, by
-#: its read-only rows and weights
-_WEIGHTS = ByIdentity(256)
 
 
 class _Squares:
@@ -490,8 +487,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
             return again
     out.x = x
     if gen.size:  # level 1's weights over all its rows (the general rows' numbers are not in the pattern)
-        weights1 = _WEIGHTS.derive((M1, w1), lambda: within_ratio(row_weights(M1, w1), tol.weight_ratio),
-                                   (tol.weight_ratio,))
+        weights1 = weights_within([(M1, w1)], tol.weight_ratio)
     else:
         weights1 = pattern.weights_ok(w1, tol.weight_ratio)
     working = None
