@@ -10,11 +10,18 @@ import pytest
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
 from humoto_cli.solvers.backends.kept_factor_backend import KeptFactorBackend
-from humoto_cli.solvers.backends.kept_working_set import WorkingSet, answer, codes_of, working_set_answer
+from humoto_cli.solvers.backends.kept_working_set import WorkingSet, answer, codes_of
 from humoto_cli.solvers.backends.piqp_backend import PiqpBackend
 from humoto_cli.solvers.qp import QP
 from humoto_cli.solvers.tolerances import DEFAULT_TOLERANCES
 from test_kept_factor import changed_trailing, random_qps, spd
+
+
+def working_set_answer(qp, Rinv, row_codes, bound_codes, tol):
+    """``(y, multipliers)`` of :func:`answer` on the working set of the activation codes
+    ``row_codes`` (general rows) and ``bound_codes`` (bounds); ``None`` unless it certifies."""
+    found = answer(qp, Rinv, WorkingSet.of_codes(row_codes, bound_codes), tol)
+    return None if found is None else found[:2]
 
 
 def inverse_factor(H):

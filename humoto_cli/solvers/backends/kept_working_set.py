@@ -156,14 +156,6 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
     return y, multipliers, final, outside
 
 
-def working_set_answer(qp: QP, Rinv: np.ndarray, row_codes: np.ndarray, bound_codes: np.ndarray,
-                       tol: Tolerances) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(y, multipliers)`` of :func:`answer` on the working set of ``row_codes`` (its general
-    rows) and ``bound_codes`` (its bounds); ``None`` unless the KKT conditions hold."""
-    found = answer(qp, Rinv, WorkingSet.of_codes(row_codes, bound_codes), tol)
-    return None if found is None else found[:2]
-
-
 def codes_of(multipliers: np.ndarray) -> np.ndarray:
     """Activation codes of an active-set answer's multipliers (:class:`.QPResult`'s sign:
     negative at a lower side): its final working set, ``-1`` lower, ``+1`` upper, ``0`` off."""
