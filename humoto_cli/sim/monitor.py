@@ -80,12 +80,10 @@ class Monitor:
 
 def _finite(value) -> bool:
     """Whether a measure (a float, a tuple of floats or an array) is given and finite."""
-    if type(value) is float:
+    if isinstance(value, float):  # (first: the common case, numpy's floats included)
         return math.isfinite(value)
     if value is None:
         return False
-    if isinstance(value, float):
-        return math.isfinite(value)
     if isinstance(value, tuple):
         return all(map(math.isfinite, value))
     return bool(np.isfinite(value).all())
