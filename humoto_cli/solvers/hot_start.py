@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import math
 import time
+from functools import lru_cache
 
 import numpy as np
 
@@ -267,20 +268,13 @@ class Structure:
         return Znew, Znew.shape[1]
 
 
-_EVERY_ROW: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-
+@lru_cache(maxsize=64)
 def every_row(m: int) -> tuple[np.ndarray, np.ndarray]:
     """``(E, side)`` of a level whose ``m`` rows are all equalities (shared read-only
     arrays, one pair per size: a few sizes in a run)."""
-    pair = _EVERY_ROW.get(m)
-    if pair is None:
-        if len(_EVERY_ROW) >= 64:
-            _EVERY_ROW.clear()
-        E, side = np.arange(m), np.zeros(m, dtype=np.int8)
-        E.flags.writeable = side.flags.writeable = False
-        pair = _EVERY_ROW[m] = (E, side)
-    return pair
+    E, side = np.arange(m), np.zeros(m, dtype=np.int8)
+    E.flags.writeable = side.flags.writeable = False
+    return E, side
 
 
 def working_rows(rows: LevelRows, codes: np.ndarray):

@@ -332,7 +332,6 @@ KEPT_FACTOR_N = 64
 
 _EMPTY = np.zeros(0)
 _NO_ORIGINS = np.zeros(0, dtype=int)
-_NO_ROWS: dict[int, np.ndarray] = {}
 _EMPTY_CODES = np.zeros(0, dtype=np.int8)
 #: a turned general row at least this share of its interval inside both its bounds at the
 #: start is screened by :func:`_fast_one_qp` (one active at the last answer, turned a little,
@@ -444,9 +443,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
                 C[stale], l[stale], u[stale] = old[stale], -np.inf, np.inf
         ws.rows = C
     else:
-        C = _NO_ROWS.get(n)
-        if C is None:
-            C = _NO_ROWS[n] = np.zeros((0, n))
+        C = _no_rows(n)
         l = u = _EMPTY
         row_codes = _EMPTY_CODES
     qp = QP(squares.H, g, C, l, u, lb - x0, ub - x0, kept_H=True)
@@ -499,6 +496,13 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     # level 1's rows the bounds themselves (gain 1) and x inside them: its violation is 0 to the bit
     known = [0.0, None] if r1 is None and pattern.perm is not None and outside <= 0.0 else None
     return x, out, [r1, None], squares.weights_ok and bool(weights1), working, known
+
+
+@lru_cache(maxsize=64)
+def _no_rows(n: int) -> np.ndarray:
+    """The ``0 x n`` rows of a QP without general rows (one object per size: the backend
+    recognises it)."""
+    return np.zeros((0, n))
 
 
 @lru_cache(maxsize=64)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 import weakref
 from collections import OrderedDict
+from functools import lru_cache
 import daqp
 import numpy as np
 
@@ -34,9 +35,14 @@ _SENSE_OF_CODE = np.zeros(4, dtype=_SENSE)
 _SENSE_OF_CODE[LOWER + 1], _SENSE_OF_CODE[UPPER + 1] = _ACTIVE | _LOWER, _ACTIVE
 _VOID_LOW, _VOID_HIGH = np.array([-np.inf]), np.array([np.inf])
 _VOID_CODE = np.zeros(1, dtype=np.int8)
-#: per n, the void row of an empty A (never written) and its Bits, which a workspace holding it
-#: keeps as its A: recognised by identity
-_VOID_ROWS: dict[int, tuple[np.ndarray, Bits]] = {}
+
+
+@lru_cache(maxsize=64)
+def _void_row(n: int) -> tuple[np.ndarray, Bits]:
+    """The void row of an empty A of ``n`` columns (never written) and its Bits, which a
+    workspace holding it keeps as its A: recognised by identity (one pair per size)."""
+    C = np.zeros((1, n))
+    return C, Bits(C)
 
 
 def exitflag_words(flag: int) -> str:
@@ -124,10 +130,7 @@ class DaqpBackend(Backend):
         m = C.shape[0]
         void = None
         if m == 0:  # daqp 0.11 cannot update an empty A in place: keep one void row 0 y in R
-            void = _VOID_ROWS.get(n)
-            if void is None:
-                C = np.zeros((1, n))
-                void = _VOID_ROWS[n] = (C, Bits(C))
+            void = _void_row(n)
             C = void[0]
             b = np.concatenate((qp.lb, _VOID_LOW, qp.ub, _VOID_HIGH))
             active = None if active is None else (_VOID_CODE, active[1])

@@ -57,6 +57,7 @@ from __future__ import annotations
 import time
 import weakref
 from collections import OrderedDict
+from functools import lru_cache
 
 import numpy as np
 
@@ -67,25 +68,17 @@ from .base import fingerprint
 from .daqp_backend import HESSIANS_PER_SLOT, DaqpBackend
 from .kept_working_set import WorkingSet, answer, codes_of
 
-_IDENTITY: dict[int, np.ndarray] = {}
-_FREE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-
+@lru_cache(maxsize=64)
 def _identity(n: int) -> np.ndarray:
     """The LDP's Hessian, one object per size, never written (DAQP recognises a kept ``H``;
     it takes only writable arrays)."""
-    eye = _IDENTITY.get(n)
-    if eye is None:
-        eye = _IDENTITY[n] = np.eye(n)
-    return eye
+    return np.eye(n)
 
 
+@lru_cache(maxsize=64)
 def _free(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The LDP's void simple bounds (every bound is one of its rows)."""
-    out = _FREE.get(n)
-    if out is None:
-        out = _FREE[n] = (np.full(n, -np.inf), np.full(n, np.inf))
-    return out
+    """The LDP's void simple bounds (every bound is one of its rows), one pair per size."""
+    return np.full(n, -np.inf), np.full(n, np.inf)
 
 
 class Factor:
