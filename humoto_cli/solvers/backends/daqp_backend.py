@@ -26,7 +26,8 @@ _WORDS = {
     -6: "overdetermined initial working set", -7: "time limit reached",
 }
 _DAQP_INF = 1e30
-_NO_LIMITS = (10000, 0.0)  # (iteration limit, time limit: none) of a call that sets neither
+_ITERATION_LIMIT = 10000  # DAQP's iteration limit when the caller sets none
+_NO_LIMITS = (_ITERATION_LIMIT, 0.0)  # (iteration limit, time limit: none) of a call that sets neither
 _SENSE = np.intc  # DAQP's sense array: C ints (numpy's own type: converting ctypes.c_int costs more than the array)
 #: the sense of a guessed activation code (LOWER, INACTIVE, UPPER, EQUALITY at index code + 1):
 #: active at the lower or the upper side; an equality code on a row whose sides differ is
@@ -145,7 +146,8 @@ class DaqpBackend(Backend):
             C = np.ascontiguousarray(C)
         # eps_prox = 0: no automatic proximal iterations.  They bias an ill-conditioned but
         # regular H (a 1e-6 weight beside a 1e6 one); hmt regularises singular levels itself.
-        settings = (int(max_iter) if max_iter else 10000, float(time_limit or 0.0)) if max_iter or time_limit else _NO_LIMITS
+        settings = (int(max_iter) if max_iter else _ITERATION_LIMIT, float(time_limit or 0.0)) if max_iter or time_limit \
+            else _NO_LIMITS
         t0 = time.perf_counter()
         models = self._models.get(slot)
         if models is None:
