@@ -221,13 +221,13 @@ class PhasedSink(McapSink):
         writer._finish_chunk, self._chunks = timed_finish, 0.0
 
     def step(self, record) -> None:
-        clock, parts = time.perf_counter, self._parts
+        clock = time.perf_counter
         t0 = clock()
         record.solution.objectives
         t1 = clock()
-        state = parts.state_parts(record) if parts is not None else self.family.state_message(record)
+        state = self._state_parts(record)
         t2 = clock()
-        preview = None if not self.preview else parts.preview_parts(record) if parts is not None else self.family.preview_message(record)
+        preview = self._preview_parts(record) if self.preview else None
         t3 = clock()
         self._pending.append((record.t, state, preview))
         self.times.append([t1 - t0, t2 - t1, t3 - t2] + [np.nan] * 5)
@@ -236,12 +236,11 @@ class PhasedSink(McapSink):
             self._write_pending()
 
     def _write_pending(self) -> None:
-        clock, parts, first = time.perf_counter, self._parts, len(self.times) - len(self._pending)
+        clock, first = time.perf_counter, len(self.times) - len(self._pending)
         for k, (t, state, preview) in enumerate(self._pending):
             self._chunks = 0.0
             t0 = clock()
-            if parts is not None:
-                state, preview = parts.state_from(state), None if preview is None else parts.preview_from(preview)
+            state, preview = self._state_from(state), None if preview is None else self._preview_from(preview)
             t1 = clock()
             tf, update = self.scene.encode(state, preview)
             t2 = clock()

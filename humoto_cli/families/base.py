@@ -28,7 +28,7 @@ import importlib
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Mapping, Protocol
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Protocol
 
 import numpy as np
 
@@ -164,6 +164,11 @@ class Scenario:
         return None, f"the {self.family.name} family's models have none"
 
 
+def _as_is(message):
+    """A message taken whole at its step (a family without message parts: :meth:`Family.message_parts`)."""
+    return message
+
+
 class Family:
     """The interface of a model family.  The defaults below follow the folder's conventions
     (``compile.py`` with ``compile_scenario(family, docs)``, ``messages.py`` with ``CHANNELS``,
@@ -222,6 +227,17 @@ class Family:
 
     def preview_message(self, record: Record) -> dict | None:
         return self.module("messages").preview_message(record)
+
+    def message_parts(self) -> tuple[Callable, Callable, Callable, Callable]:
+        """``(state_parts, state_from, preview_parts, preview_from)``: how the log takes a
+        step's messages at its step (``*_parts(record)``) and makes them later, with its
+        batch (``*_from(parts)``): the messages module's functions of those names when it
+        has them (walking, Pepper, linear), else the messages themselves taken at the step
+        (:meth:`state_message`, :meth:`preview_message`) and used as they are."""
+        messages = self.module("messages")
+        if hasattr(messages, "state_parts"):
+            return messages.state_parts, messages.state_from, messages.preview_parts, messages.preview_from
+        return self.state_message, _as_is, self.preview_message, _as_is
 
     def final_line(self, final: dict) -> str:
         """The summary's line about the last state."""

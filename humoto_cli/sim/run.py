@@ -82,12 +82,11 @@ class Summary:
         self._last = None
 
 
-#: steps whose messages the MCAP log encodes and writes together: a step builds its messages
-#: (the record does not outlive it), or only takes their parts when the family's messages
-#: module says what they are (``state_parts(record)``, ``preview_parts(record)``, made into
-#: the messages by ``state_from(parts)``, ``preview_from(parts)``: walking, Pepper, linear; the
-#: control steps between then run with their caches less disturbed, ~0.7-1.4 ms less per
-#: walk_forward run), and the batch makes and encodes them (JSON, the Foxglove
+#: steps whose messages the MCAP log encodes and writes together: a step takes its messages'
+#: parts (the record does not outlive it; :meth:`~humoto_cli.families.base.Family.message_parts`:
+#: the messages themselves for a family that does not say what their parts are; walking, Pepper
+#: and linear do, and the control steps between then run with their caches less disturbed,
+#: ~0.7-1.4 ms less per walk_forward run), and the batch makes and encodes them (JSON, the Foxglove
 #: scene) while the encoders' code is in the caches, which a control step between them evicts
 #: (inside the loop: ~30 % less time per step than one step at a time;
 #: ``benchmarks/bench_log.py``).  The writer holds a chunk of 128 kiB before it writes anyway.
@@ -115,19 +114,15 @@ class McapSink:
                            protobuf_channels=foxglove.CHANNELS)
         self.scene = self.family.foxglove_encoder(self.metadata)
         self._json = json_bytes
-        messages = self.family.module("messages")
-        self._parts = messages if hasattr(messages, "state_parts") else None  # (made into messages with the batch)
-        self._pending: list[tuple] = []  # (t, state, preview or None) not yet written: messages or their parts
+        # a step's messages taken as parts (or whole), made into messages with the batch
+        self._state_parts, self._state_from, self._preview_parts, self._preview_from = self.family.message_parts()
+        self._pending: list[tuple] = []  # (t, state, preview or None) not yet written, as their parts
         self.path: Path | None = None
         self.t = 0.0
         self.steps = 0
 
     def step(self, record: Record) -> None:
-        if self._parts is not None:
-            self._pending.append((record.t, self._parts.state_parts(record), self._parts.preview_parts(record) if self.preview else None))
-        else:
-            preview = self.family.preview_message(record) if self.preview else None
-            self._pending.append((record.t, self.family.state_message(record), preview))
+        self._pending.append((record.t, self._state_parts(record), self._preview_parts(record) if self.preview else None))
         self.t = record.t
         self.steps += 1
         if len(self._pending) >= BATCH:
@@ -136,10 +131,10 @@ class McapSink:
     def _write_pending(self) -> None:
         """Every pending step's messages in the order they are written: the state first (a
         log cut after any message of a step holds its state), its Foxglove scene, the preview."""
-        write, json_bytes, scene, parts = self.log.write_all, self._json, self.scene.encode, self._parts
+        write, json_bytes, scene = self.log.write_all, self._json, self.scene.encode
+        state_from, preview_from = self._state_from, self._preview_from
         for t, state, preview in self._pending:
-            if parts is not None:
-                state, preview = parts.state_from(state), None if preview is None else parts.preview_from(preview)
+            state, preview = state_from(state), None if preview is None else preview_from(preview)
             tf, update = scene(state, preview)
             messages = [("/hmt/state", json_bytes(state)), ("/tf", tf), ("/scene", update)]
             if preview is not None:
@@ -149,8 +144,7 @@ class McapSink:
 
     def finish(self, last: Record | None, outcome: Outcome) -> None:
         if last is not None:
-            state = self._parts.state_parts(last) if self._parts is not None else self.family.state_message(last)
-            self._pending.append((last.t, state, None))
+            self._pending.append((last.t, self._state_parts(last), None))
             self.t = last.t
         self._write_pending()
         self.log.write("/hmt/run", self.t, {"t": self.t, "step": self.steps, "status": outcome.status.value,
