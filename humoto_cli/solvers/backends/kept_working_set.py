@@ -22,6 +22,10 @@ conditions hold, and it is taken only when they are checked to hold on the answe
 * stationarity: ``H y + g = Eᵀ μ`` within ``Tolerances.rounding (1 + max(|H| |y| + |g|)) sqrt(n)``
   (the polish certificate's, :func:`.polish.polish`: it holds by construction up to how far
   the kept ``R⁻¹`` is from ``H``'s; one 1e-10 away gives an answer 1e-9 away, refused).
+  ``max(|H y| + |g|) (1 - 4 n ε)`` is at most ``max(|H| |y| + |g|)`` as computed (``|H y| <=
+  |H| |y|``, each sum of ``n`` terms to a relative ``n ε``): a residual within the tolerance
+  of that scale holds, and ``|H| |y|`` is computed only for one that does not (the same
+  verdict).
 
 The multipliers returned are in :class:`.QPResult`'s convention: ``-μ`` (negative at a lower
 side), bounds then rows, zero off ``W``.  Activation codes (:mod:`.qp`): ``-1`` lower, ``+1``
@@ -41,6 +45,7 @@ from ..qp import EQUALITY, QP
 from ..tolerances import Tolerances
 
 _EMPTY = np.zeros(0)
+_EPS = float(np.finfo(float).eps)
 _EMPTY_CODES = np.zeros(0, dtype=np.int8)
 
 
@@ -123,7 +128,9 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         return None
     # primal: the rows and the bounds, the working ones at their targets
     r = qp.C @ y
-    outside = max(0.0, float(np.concatenate((qp.lb - y, y - qp.ub, qp.l - r, r - qp.u)).max()))
+    outside = max(0.0, float((qp.lb - y).max()), float((y - qp.ub).max()))
+    if r.size:
+        outside = max(outside, float((qp.l - r).max()), float((r - qp.u).max()))
     if outside > tol.rounding * (1.0 + np.abs(y).max()):
         return None
     if b.size:
@@ -140,8 +147,7 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         residual -= mu[nb:] @ Cw
     if nb:
         residual[bounds] -= mu[:nb]
-    if np.abs(residual).max() > tol.rounding * (1.0 + float((np.abs(qp.H) @ np.abs(y) + np.abs(g)).max())) \
-            * np.sqrt(max(qp.n, 1)):
+    if not stationary(qp, y, Hy, residual, tol):
         return None
     n, lam = qp.n, -mu
     multipliers = np.zeros(n + qp.m)
@@ -154,6 +160,16 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         kept = codes != 0
         final = WorkingSet(bounds[kept[:nb]], codes[:nb][kept[:nb]], rows[kept[nb:]], codes[nb:][kept[nb:]], n, qp.m)
     return y, multipliers, final, outside
+
+
+def stationary(qp: QP, y: np.ndarray, Hy: np.ndarray, residual: np.ndarray, tol: Tolerances) -> bool:
+    """Whether the residual of ``qp``'s stationarity at ``y``, ``H y + g`` less the working
+    rows' part (``Hy = H y``), is within ``Tolerances.rounding (1 + max(|H| |y| + |g|))
+    sqrt(n)`` (see the module docstring: ``|H| |y|`` computed only when the residual exceeds
+    the tolerance of the lower scale ``max(|H y| + |g|) (1 - 4 n ε)``)."""
+    worst, root_n, g = float(np.abs(residual).max(initial=0.0)), math.sqrt(max(qp.n, 1)), qp.g
+    return worst <= tol.rounding * (1.0 + float((np.abs(Hy) + np.abs(g)).max(initial=0.0)) * (1.0 - 4.0 * qp.n * _EPS)) \
+        * root_n or worst <= tol.rounding * (1.0 + float((np.abs(qp.H) @ np.abs(y) + np.abs(g)).max(initial=0.0))) * root_n
 
 
 def codes_of(multipliers: np.ndarray) -> np.ndarray:
