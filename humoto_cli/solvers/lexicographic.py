@@ -49,7 +49,7 @@ from .derived import ByIdentity, frozen
 from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds, tighten_simple
 from .hot_start import Candidate, hierarchical_guess
 from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
-from .qp import EQUALITY, LOWER, QP, UPPER
+from .qp import EQUALITY, LOWER, QP, UPPER, SharedBlock
 from .tolerances import Tolerances, row_weights, weights_within, within_ratio
 
 
@@ -301,19 +301,24 @@ class _Squares:
     receding horizon changes few columns, e.g. the footsteps' in the DCM parametrisation).
     ``H_ij = 2 sum_k w_k M_ki M_kj`` depends on columns ``i`` and ``j`` only, so only the
     rows and columns of ``H`` of the changed columns are computed anew, the others kept (the
-    same numbers up to the last bit of the sums' order)."""
+    same numbers up to the last bit of the sums' order); ``shares`` then says that ``H``'s
+    leading block up to the first changed column is ``near``'s (:class:`.qp.SharedBlock`:
+    the kept factor's backend updates its factor from there without comparing them), else
+    it is ``None``."""
 
-    __slots__ = ("M", "w", "twice_w", "H", "singular", "weights_ok")
+    __slots__ = ("M", "w", "twice_w", "H", "singular", "weights_ok", "shares")
 
     def __init__(self, M: np.ndarray, w: np.ndarray, tol: Tolerances, near: _Squares | None = None) -> None:
         self.M, self.w = Bits(M), Bits(w)
         self.twice_w = 2.0 * w  # (the gradient's 2 W, as 2.0 * w * r evaluates it: the same bits)
         changed = None if near is None else np.flatnonzero((near.M.array() != M).any(axis=0))
+        self.shares = None
         if changed is not None and changed.size <= M.shape[1] // NEAR_SHARE:
             self.H = near.H.copy()
             cols = M.T @ ((2.0 * w)[:, None] * M[:, changed])
             self.H[:, changed] = cols
             self.H[changed, :] = cols.T
+            self.shares = SharedBlock(near.H, int(changed[0]) if changed.size else M.shape[1])
         else:
             self.H = (2.0 * (M.T * w)) @ M
         self.singular = needs_regularisation(self.H, M.shape[1], tol.singular)
@@ -446,7 +451,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         C = _no_rows(n)
         l = u = _EMPTY
         row_codes = _EMPTY_CODES
-    qp = QP(squares.H, g, C, l, u, lb - x0, ub - x0, kept_H=True)
+    qp = QP(squares.H, g, C, l, u, lb - x0, ub - x0, kept_H=True, shares=squares.shares)
     active = None if codes is None else (row_codes, pattern.bound_codes(codes[:m1], lb, ub))
     res = solver.solve(qp, slot=ONE_QP_SLOT, y0=np.zeros(n) if guess_given else None, active=active,
                        max_iter=max_iterations, time_limit=time_limit)

@@ -12,6 +12,7 @@ bound, ``+1`` at the upper bound, ``2`` equality, ``0`` inactive (those of
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,9 @@ class QP:
     #: ``H`` is an array that its maker keeps and never writes (a cached Hessian): a backend
     #: may take the same object for the same numbers
     kept_H: bool = False
+    #: what ``H``'s maker knows it shares with an earlier kept Hessian (:class:`SharedBlock`),
+    #: or ``None``
+    shares: SharedBlock | None = None
 
     @property
     def n(self) -> int:
@@ -63,6 +67,26 @@ class QP:
             _activation(self.C @ y if self.m else np.zeros(0), self.l, self.u, tol),
             _activation(y, self.lb, self.ub, tol),
         )
+
+
+class SharedBlock:
+    """A kept Hessian ``H`` (:attr:`QP.kept_H`) made from an earlier one by recomputing its
+    rows and columns from ``k`` on (:class:`.lexicographic._Squares`): ``H[:k, :k]`` holds the
+    earlier one's numbers, bit for bit.  The earlier one is held by a weak reference (the
+    block is known while it lives; no Hessian is kept alive for it)."""
+
+    __slots__ = ("_earlier", "k")
+
+    def __init__(self, earlier: np.ndarray, k: int) -> None:
+        self._earlier, self.k = weakref.ref(earlier), k
+
+    def block(self, H: np.ndarray) -> int | None:
+        """``k`` when ``H`` is the earlier Hessian (the array, or a view of all of it), else ``None``."""
+        earlier = self._earlier()
+        if earlier is not None and (H is earlier or (H.base is earlier and H.shape == earlier.shape
+                                                      and H.strides == earlier.strides)):
+            return self.k  # (a view of the same shape and strides: of the same memory)
+        return None
 
 
 def _activation(r: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray:

@@ -35,11 +35,22 @@ triangular matrix is the inverse of its leading block: a smaller ``k`` only slic
 transforms (its workspace per shape is updated in place and warm started as for any QP),
 and ``y = R⁻¹ v``.
 
+The shared block is found by comparing the two Hessians (``O(k n)``), or taken from what the
+new one's maker knows (:attr:`.QP.shares`, a :class:`.qp.SharedBlock`: the one-QP shortcut's
+least-squares level made from the last step's by recomputing the changed columns,
+:class:`.lexicographic._Squares`) when it names the factor's Hessian by identity (both kept
+arrays, never written).  A factor that took a block so (``Factor.on_hint``) is not trusted
+beyond its answers: both routes below certify stationarity on the QP itself (a wrong block
+gives the optimum of another Hessian, refused), and a failed update goes to DAQP on the QP.
+
 The answer is DAQP's on the same QP to rounding (the same algorithm on the same LDP; only who
 computes ``R`` differs).  DAQP stops when the rows hold to its own tolerance in ``v``, which
 ``R⁻¹`` can magnify for an ill-conditioned ``H``: an answer ``y`` outside a row or bound by
 more than ``Tolerances.rounding (1 + max |y|)`` is replaced by DAQP's on the QP itself (the
-base class's workspaces), so that this backend is exact wherever DAQP is.  A Hessian that
+base class's workspaces), so that this backend is exact wherever DAQP is; so is one of a
+factor taken on a hint that is not stationary for the QP itself (``H y + g + [I; C]ᵀ λ = 0``
+with the LDP's multipliers, the working set's test: :func:`.kept_working_set.stationary`;
+the factor is then dropped).  A Hessian that
 is not positive definite fails (as DAQP fails: ``non-convex``).
 
 Before the LDP, with the factor updated, the QP is solved on a guessed working set: the
@@ -62,11 +73,11 @@ from functools import lru_cache
 import numpy as np
 
 from ...core.hierarchy import Status
-from ..qp import QP, QPResult
+from ..qp import QP, QPResult, SharedBlock
 from ..tolerances import DEFAULT_TOLERANCES
 from .base import fingerprint
 from .daqp_backend import HESSIANS_PER_SLOT, DaqpBackend
-from .kept_working_set import WorkingSet, answer, codes_of
+from .kept_working_set import WorkingSet, answer, codes_of, stationary
 
 @lru_cache(maxsize=64)
 def _identity(n: int) -> np.ndarray:
@@ -81,6 +92,21 @@ def _free(n: int) -> tuple[np.ndarray, np.ndarray]:
     return np.full(n, -np.inf), np.full(n, np.inf)
 
 
+def _stationary(qp: QP, y: np.ndarray, lam: np.ndarray, bounded: np.ndarray, tol) -> bool:
+    """Whether ``y`` with the LDP's multipliers ``lam`` (its void bounds, the bounds' rows
+    ``bounded``, the rows) is stationary for ``qp`` itself (:func:`.kept_working_set.stationary`):
+    ``H y + g + lam_bounds + Cᵀ lam_rows = 0``.  The LDP's answer is stationary for the QP of
+    the factor's Hessian ``Rᵀ R`` (``v + h + Xᵀ lam = 0`` times ``Rᵀ``); its rows' values and
+    multipliers are the QP's own, so this holds where ``Rᵀ R`` is ``H`` at ``y``."""
+    n, nb = qp.n, bounded.size
+    Hy = qp.H @ y
+    residual = Hy + qp.g
+    residual[bounded] += lam[n:n + nb]
+    if qp.m:
+        residual += lam[n + nb:] @ qp.C
+    return stationary(qp, y, Hy, residual, tol)
+
+
 class Factor:
     """The upper Cholesky factor ``R`` of a Hessian ``H = Rᵀ R``, its inverse, and the last
     rows transformed by it (``C₁ R₁₁⁻¹`` of their first ``k`` columns).  :meth:`update`
@@ -88,7 +114,7 @@ class Factor:
     (:meth:`shared`).  Raises
     ``numpy.linalg.LinAlgError`` when ``H`` is not positive definite."""
 
-    __slots__ = ("H", "_R", "Rinv", "k", "C1", "X1", "_R12", "_H11inv")
+    __slots__ = ("H", "_R", "Rinv", "k", "C1", "X1", "_R12", "_H11inv", "on_hint")
 
     def __init__(self, H: np.ndarray) -> None:
         self.H = H if not H.flags.writeable else H.copy()
@@ -98,6 +124,9 @@ class Factor:
         self.C1 = self.X1 = None  # the rows' first k columns and C₁ R₁₁⁻¹ (k = X1's width)
         self._R12 = False  # whether R's block R₁₂ of the last update is still to be made
         self._H11inv = None  # (k, H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ) of the leading k x k block
+        #: whether a block was taken on a :class:`.SharedBlock` since the factorisation (not
+        #: compared: the answers through the factor are then checked for stationarity)
+        self.on_hint = False
 
     @property
     def R(self) -> np.ndarray:
@@ -117,13 +146,22 @@ class Factor:
             kept = self._H11inv = (k, R11inv @ R11inv.T)
         return kept[1]
 
-    def shared(self, H: np.ndarray, least: int) -> int:
+    def shared(self, H: np.ndarray, least: int, hint: SharedBlock | None = None) -> int:
         """The size ``k`` of a leading block ``H[:k, :k]`` equal to this factor's Hessian's:
         ``H.shape[0]`` when ``H`` is that Hessian, else the last update's ``k`` when that
         block is equal (one comparison of it, then of the rest), else the largest one within
-        it; 0 when it is less than ``least`` (then only that block is compared)."""
+        it; 0 when it is less than ``least`` (then only that block is compared).  ``hint``:
+        what ``H``'s maker knows it shares (:attr:`.QP.shares`); when it names this factor's
+        Hessian, its block (at most the last update's ``k``) is taken without comparing."""
         n, last = H.shape[0], self.H
         p = min(self.k, n, last.shape[0])
+        known = None if hint is None or n != last.shape[0] else hint.block(last)
+        if known is not None:
+            known = min(known, p)
+            if known < least:
+                return 0
+            self.on_hint = True
+            return known
         if p >= least:
             if n == last.shape[0]:  # the first p rows at once (contiguous: twice as fast as the block alone)
                 top = H[:p] == last[:p]
@@ -256,7 +294,7 @@ class KeptFactorBackend(DaqpBackend):
                 self._factors[slot] = Factor(H)
             except np.linalg.LinAlgError:
                 pass
-        k = 0 if repeated or factor is None else factor.shared(H, (n + 1) // 2)
+        k = 0 if repeated or factor is None else factor.shared(H, (n + 1) // 2, qp.shares)
         if 2 * k < n:  # DAQP's own factor: kept in its workspace, made anew, or no costlier than an update
             return super().solve(qp, slot=slot, y0=y0, active=active, max_iter=max_iter, time_limit=time_limit)
         t0 = time.perf_counter()
@@ -264,6 +302,8 @@ class KeptFactorBackend(DaqpBackend):
         try:
             k = factor.update(H, k)
         except np.linalg.LinAlgError:
+            if factor.on_hint:  # (a block taken on a hint: DAQP on the QP itself decides)
+                return super().solve(qp, slot=slot, y0=y0, active=active, max_iter=max_iter, time_limit=time_limit)
             return QPResult(None, Status.FAILED, 0, time.perf_counter() - t0,
                             "daqp_kept_factor: the Hessian is not positive definite (its Cholesky factorisation failed)")
         self._factors[slot] = factor
@@ -290,8 +330,12 @@ class KeptFactorBackend(DaqpBackend):
         y = Rinv @ res.y
         outside = qp.infeasibility(y)
         exact = outside <= self.tolerances.rounding * (1.0 + float(np.max(np.abs(y), initial=0.0)))
-        if exact and res.multipliers is not None:  # the LDP's rows: the void bounds, the bounds', the rows'
-            lam = res.multipliers
+        lam = res.multipliers  # the LDP's rows: the void bounds, the bounds', the rows'
+        if exact and factor.on_hint:  # (the factor's Hessian is H where it was compared: checked at y)
+            exact = lam is not None and _stationary(qp, y, lam, bounded, self.tolerances)
+            if not exact:
+                self._factors.pop(slot)
+        if exact and lam is not None:
             bound_codes = np.zeros(n, dtype=np.int8)
             bound_codes[bounded] = codes_of(lam[n:n + bounded.size])
             self._working[slot] = WorkingSet.of_codes(codes_of(lam[n + bounded.size:]), bound_codes)
