@@ -211,3 +211,29 @@ def test_the_long_walks_hints_name_the_compared_blocks(monkeypatch):
     monkeypatch.setattr(Factor, "update", lambda self, H, k: updates.append(k) or update(self, H, k))
     run(load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml", ["controller.horizon.N=64"]), [])
     assert all(taken) and len(updates) > 0 and len(taken) >= 0.8 * len(updates)  # (22 of 25: the others change size)
+
+
+@pytest.mark.parametrize("m, smallest", [(1, 1.0), (5, 1e-3), (16, 1e-9), (16, 1e-160)])
+def test_the_bordered_factorisation_is_the_factor_and_its_inverse(m, smallest):
+    """:func:`_factor_and_inverse` against ``np.linalg.cholesky`` and ``np.linalg.inv``: ``L``
+    with ``L Lᵀ = S`` and ``-L⁻ᵀ`` (upper triangular, exact zeros below the diagonal), to
+    rounding; with ``λ_min(S)`` below ``1 / c`` (the bordered matrix does not factorise)
+    from the factorisation and inversion apart; an indefinite ``S`` raises."""
+    from humoto_cli.solvers.backends.kept_factor_backend import _bordered, _factor_and_inverse
+
+    rng = np.random.default_rng(m)
+    Q, _ = np.linalg.qr(rng.standard_normal((m, m)))
+    if smallest < 1e-15:  # (a rotation would lose the smallest eigenvalue to rounding: a permutation)
+        Q = np.eye(m)[rng.permutation(m)]
+    S = Q @ np.diag(np.geomspace(1.0, smallest, m)) @ Q.T
+    bordered = _bordered(m)
+    bordered[:m, :m] = S
+    L, minus_inverse = _factor_and_inverse(bordered, m)
+    ref = np.linalg.cholesky(S)
+    assert np.abs(L - ref).max() <= 1e-12 * np.abs(ref).max() / max(smallest, 1e-4)
+    assert np.array_equal(np.tril(minus_inverse, -1), np.zeros((m, m)))
+    assert np.abs(-minus_inverse @ L.T - np.eye(m)).max() <= 1e-13
+    S[0, 0] = -1.0
+    bordered[:m, :m] = S
+    with pytest.raises(np.linalg.LinAlgError):
+        _factor_and_inverse(bordered, m)

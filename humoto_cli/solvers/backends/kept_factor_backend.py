@@ -107,6 +107,38 @@ def _stationary(qp: QP, y: np.ndarray, lam: np.ndarray, bounded: np.ndarray, tol
     return stationary(qp, y, Hy, residual, tol)
 
 
+#: the bordered matrix's last diagonal block ``c I``: it factorises when ``c > 1 / λ_min(S)``
+_BORDER = 1e150
+
+
+def _bordered(m: int) -> np.ndarray:
+    """``[[·, -I], [-I, c I]]`` of ``2m x 2m`` (``c`` :data:`_BORDER`), ``S`` to be written
+    into its leading block (only lower triangles are read)."""
+    out = np.zeros((2 * m, 2 * m))
+    out[m:, :m] = -np.eye(m)
+    out[m:, m:] = _BORDER * np.eye(m)
+    return out
+
+
+def _factor_and_inverse(bordered: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(L, -L⁻ᵀ)`` of ``S = L Lᵀ`` (``S`` the leading ``m x m`` block of ``bordered``: the
+    update's ``R₂₂ᵀ`` and ``-R₂₂⁻¹``) from one Cholesky factorisation::
+
+        [[S, -I], [-I, c I]] = [[L, 0], [-L⁻ᵀ, L_c]] [[L, 0], [-L⁻ᵀ, L_c]]ᵀ,   L_c L_cᵀ = c I - S⁻¹
+
+    (a factor's first ``m`` columns depend on the first ``m`` columns of the matrix alone:
+    ``L`` and ``-L⁻ᵀ`` are those of ``S`` and of ``-I``, to rounding), one LAPACK call where a
+    factorisation and an inversion were two.  ``c I - S⁻¹`` is positive definite when ``c >
+    1/λ_min(S)``; when it is not, ``S`` is factorised and ``L`` inverted apart.  Raises
+    ``numpy.linalg.LinAlgError`` when ``S`` is not positive definite."""
+    try:
+        L = np.linalg.cholesky(bordered)
+    except np.linalg.LinAlgError:
+        L = np.linalg.cholesky(bordered[:m, :m])
+        return L, -np.linalg.inv(L.T)
+    return L[:m, :m], L[m:, :m]
+
+
 class Factor:
     """The upper Cholesky factor ``R`` of a Hessian ``H = Rᵀ R``, its inverse, and the last
     rows transformed by it (``C₁ R₁₁⁻¹`` of their first ``k`` columns).  :meth:`update`
@@ -114,7 +146,7 @@ class Factor:
     (:meth:`shared`).  Raises
     ``numpy.linalg.LinAlgError`` when ``H`` is not positive definite."""
 
-    __slots__ = ("H", "_R", "Rinv", "k", "C1", "X1", "_R12", "_H11inv", "on_hint")
+    __slots__ = ("H", "_R", "Rinv", "k", "C1", "X1", "_R22", "_H11inv", "_bordered", "on_hint")
 
     def __init__(self, H: np.ndarray) -> None:
         self.H = H if not H.flags.writeable else H.copy()
@@ -122,7 +154,8 @@ class Factor:
         self.Rinv = np.linalg.inv(self._R)
         self.k = H.shape[0]  # the leading block kept by the last update
         self.C1 = self.X1 = None  # the rows' first k columns and C₁ R₁₁⁻¹ (k = X1's width)
-        self._R12 = False  # whether R's block R₁₂ of the last update is still to be made
+        self._R22 = None  # R₂₂ᵀ of the last update while R's trailing columns are still to be made
+        self._bordered = None  # [[S, -I], [-I, c I]] of the last update's size (see :func:`_factor_and_inverse`)
         self._H11inv = None  # (k, H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ) of the leading k x k block
         #: whether a block was taken on a :class:`.SharedBlock` since the factorisation (not
         #: compared: the answers through the factor are then checked for stationarity)
@@ -130,12 +163,13 @@ class Factor:
 
     @property
     def R(self) -> np.ndarray:
-        """``R``; its block ``R₁₂ = R₁₁⁻ᵀ H₁₂`` of the last update made when first read (the
-        solves read only ``R⁻¹``)."""
-        if self._R12:
+        """``R``; its blocks ``R₁₂ = R₁₁⁻ᵀ H₁₂`` and ``R₂₂`` of the last update written when
+        first read (the solves read only ``R⁻¹``)."""
+        if self._R22 is not None:
             k = self.k
             self._R[:k, k:] = self.Rinv[:k, :k].T @ self.H[:k, k:]
-            self._R12 = False
+            self._R[k:, k:] = self._R22.T
+            self._R22 = None
         return self._R
 
     def _inverse_11(self, k: int) -> np.ndarray:
@@ -203,12 +237,18 @@ class Factor:
             np.copyto(self.H, H)
         else:
             self.H = H.copy()
+        self._R22 = None
         if k < n:
+            m = n - k
             T = self._inverse_11(k) @ H[:k, k:]  # H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂
-            R[k:, k:] = R22 = np.linalg.cholesky(H[k:, k:] - H[:k, k:].T @ T).T
-            Rinv[k:, k:] = R22inv = np.linalg.inv(R22)
-            np.matmul(T, -R22inv, out=Rinv[:k, k:])
-        self._R, self.Rinv, self.k, self._R12 = R, Rinv, k, k < n
+            bordered = self._bordered
+            if bordered is None or bordered.shape[0] != 2 * m:
+                bordered = self._bordered = _bordered(m)
+            np.subtract(H[k:, k:], H[:k, k:].T @ T, out=bordered[:m, :m])  # H₂₂ - R₁₂ᵀ R₁₂
+            self._R22, minus_R22inv = _factor_and_inverse(bordered, m)
+            np.negative(minus_R22inv, out=Rinv[k:, k:])
+            np.matmul(T, minus_R22inv, out=Rinv[:k, k:])
+        self._R, self.Rinv, self.k = R, Rinv, k
         if self.X1 is not None and self.X1.shape[1] > k:
             self.C1, self.X1 = self.C1[:, :k], self.X1[:, :k]
         return k

@@ -151,8 +151,10 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         return None
     n, lam = qp.n, -mu
     multipliers = np.zeros(n + qp.m)
-    multipliers[bounds] = lam[:nb]
-    multipliers[n + rows] = lam[nb:]
+    if nb:
+        multipliers[bounds] = lam[:nb]
+    if nr:
+        multipliers[n + rows] = lam[nb:]
     codes = codes_of(lam)
     if codes.all():  # (every working row's multiplier non-zero: the same rows)
         final = WorkingSet(bounds, codes[:nb], rows, codes[nb:], n, qp.m)
