@@ -81,14 +81,13 @@ def _targets(held: np.ndarray, codes: np.ndarray, lo: np.ndarray, hi: np.ndarray
     if not held.size:
         return held, _EMPTY, _EMPTY_CODES
     lo, hi = lo[held], hi[held]
-    eq = lo == hi
     if equalities:  # (an equality code holds only a row whose sides are equal)
-        keep = (codes != EQUALITY) | eq
-        held, codes, lo, hi, eq = held[keep], codes[keep], lo[keep], hi[keep], eq[keep]
+        keep = (codes != EQUALITY) | (lo == hi)
+        held, codes, lo, hi = held[keep], codes[keep], lo[keep], hi[keep]
     b = np.where(codes > 0, hi, lo)  # (upper: its upper side; equal sides: either)
     if not math.isfinite(b.sum()):  # (an infinite target, or finite ones beyond double precision: none taken)
         return None
-    return held, b, np.where(eq, 0, codes) if eq.any() else codes
+    return held, b, codes * (lo != hi)  # (the side 0 where both are equal)
 
 
 def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
