@@ -237,3 +237,54 @@ def test_the_bordered_factorisation_is_the_factor_and_its_inverse(m, smallest):
     bordered[:m, :m] = S
     with pytest.raises(np.linalg.LinAlgError):
         _factor_and_inverse(bordered, m)
+
+
+def test_a_working_set_resized_keeps_the_leading_bounds_and_aligns_the_trailing_ones():
+    """:meth:`WorkingSet.resized` against the mapping written out: the leading ``k``
+    variables' bounds as they are; the trailing ones' aligned at the end when the variables
+    are fewer (the first ones left), as they are when more (new ones at the back); the
+    general rows untouched."""
+    from humoto_cli.solvers.backends.kept_working_set import WorkingSet
+
+    n, k = 12, 7
+    bound_codes = np.zeros(n, dtype=np.int8)
+    bound_codes[[1, 6, 7, 8, 10, 11]] = [1, -1, 1, -1, 1, 2]
+    row_codes = np.array([0, -1, 0, 1], dtype=np.int8)
+    ws = WorkingSet.of_codes(row_codes, bound_codes)
+    for n_new in (9, 10, 12, 14):
+        out = ws.resized(n_new, k)
+        expected = np.zeros(n_new, dtype=np.int8)
+        for i, code in enumerate(bound_codes):
+            j = i if i < k or n_new >= n else i - (n - n_new)
+            if code and (i < k or j >= k):
+                expected[j] = code
+        ref = WorkingSet.of_codes(row_codes, expected)
+        assert (out.n, out.m, out.equalities) == (n_new, 4, True)
+        for name in ("bounds", "bound_codes", "rows", "row_codes"):
+            assert np.array_equal(getattr(out, name), getattr(ref, name)), (n_new, name)
+
+
+def test_the_long_walk_keeps_its_working_set_across_its_footsteps_leaving(monkeypatch):
+    """``wpg04/walk_forward`` at N = 64: when a footstep leaves the horizon (fewer
+    variables), the last working set's bounds of the footsteps left are the next QP's
+    (aligned at the end: :meth:`.WorkingSet.resized`), so that after the slot's first QPs
+    every QP is solved on it and none on the least-distance form."""
+    from humoto_cli.families import load_scenario
+    from humoto_cli.paths import specs_dir
+    from humoto_cli.sim.loop import run
+    from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
+    from humoto_cli.solvers.backends.kept_factor_backend import KeptFactorBackend, _identity
+
+    sizes, ldp = [], []
+    solve, daqp = KeptFactorBackend.solve, DaqpBackend.solve
+
+    def on_daqp(self, qp, **kw):
+        if qp.H is _identity(qp.n):  # (the least-distance form's QP)
+            ldp.append(len(sizes))
+        return daqp(self, qp, **kw)
+
+    monkeypatch.setattr(KeptFactorBackend, "solve", lambda self, qp, **kw: sizes.append(qp.n) or solve(self, qp, **kw))
+    monkeypatch.setattr(DaqpBackend, "solve", on_daqp)
+    run(load_scenario(specs_dir() / "wpg04" / "walk_forward.yaml", ["controller.horizon.N=64"]), [])
+    assert len(set(sizes)) >= 3  # (the footsteps in the horizon change in number)
+    assert ldp == [2], ldp  # (the slot's first QP is DAQP's own, the second has no working set yet)

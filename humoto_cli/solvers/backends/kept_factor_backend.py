@@ -55,7 +55,10 @@ is not positive definite fails (as DAQP fails: ``non-convex``).
 
 Before the LDP, with the factor updated, the QP is solved on a guessed working set: the
 caller's codes, else the final working set of this backend's last own answer in the slot
-(a receding horizon's next step mostly keeps it: WPG v.04 at N = 64, 21 steps of 26),
+(a receding horizon's next step mostly keeps it; when the variables are fewer or more, its
+bounds are mapped as a receding horizon's trailing variables move, the earliest leaving at
+the front and new ones entering at the back, :meth:`.kept_working_set.WorkingSet.resized`:
+WPG v.04 at N = 64, every step after the slot's first two, the footsteps leaving included),
 by one KKT solve through ``R⁻¹`` (:func:`.kept_working_set.answer`,
 ``O(|W| n²)`` against the LDP's ``O(m n²)`` rows and DAQP's pass over them).  Its answer is
 taken only when the KKT conditions are checked to hold on it (rows and bounds, the working
@@ -307,10 +310,11 @@ class KeptFactorBackend(DaqpBackend):
             seen.popitem(last=False)
         return False
 
-    def _guess(self, slot: int, qp: QP, active) -> WorkingSet | None:
+    def _guess(self, slot: int, qp: QP, active, k: int) -> WorkingSet | None:
         """The working set to try first: the caller's codes, else the final one of this
-        backend's last own answer in ``slot`` (its bounds' only when the variables are as
-        many), ``None`` when the rows are not as many."""
+        backend's last own answer in ``slot`` (its bounds mapped by
+        :meth:`.WorkingSet.resized` when the variables are not as many, ``k`` the leading
+        block kept), ``None`` when the rows are not as many."""
         if active is not None:
             rows, bounds = active
             if rows.size != qp.m:
@@ -319,7 +323,7 @@ class KeptFactorBackend(DaqpBackend):
         kept = self._working.get(slot)
         if kept is None or kept.m != qp.m:
             return None
-        return kept if kept.n == qp.n else kept.without_bounds(qp.n)
+        return kept if kept.n == qp.n else kept.resized(qp.n, k)
 
     def solve(self, qp: QP, *, slot=0, y0=None, active=None, max_iter=None, time_limit=None) -> QPResult:
         n = qp.n
@@ -348,7 +352,7 @@ class KeptFactorBackend(DaqpBackend):
                             "daqp_kept_factor: the Hessian is not positive definite (its Cholesky factorisation failed)")
         self._factors[slot] = factor
         Rinv = factor.Rinv
-        guess = self._guess(slot, qp, active)
+        guess = self._guess(slot, qp, active, k)
         found = None if guess is None else answer(qp, Rinv, guess, self.tolerances)
         if found is not None:  # one solve on the guessed working set, its KKT conditions checked
             self._working[slot] = found[2]

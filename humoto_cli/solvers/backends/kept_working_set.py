@@ -69,9 +69,18 @@ class WorkingSet:
         equalities = bool((held_rows == EQUALITY).any() or (held_bounds == EQUALITY).any())
         return cls(bounds, held_bounds, rows, held_rows, bound_codes.size, row_codes.size, equalities)
 
-    def without_bounds(self, n: int) -> WorkingSet:
-        """Its general rows alone, for a QP of ``n`` variables."""
-        return WorkingSet(self.bounds[:0], self.bound_codes[:0], self.rows, self.row_codes, n, self.m, self.equalities)
+    def resized(self, n: int, k: int) -> WorkingSet:
+        """For a QP of ``n`` variables whose first ``k`` are this one's first ``k`` and whose
+        others are this one's last ones when fewer (a receding horizon's trailing variables,
+        the DCM parametrisation's footsteps: the earliest leave at the front) or its others
+        followed by new ones when more (new ones enter at the back): the bounds mapped so,
+        those of variables that left dropped; the general rows as they are."""
+        shift = min(n - self.n, 0)  # (fewer: the trailing ones aligned at the end)
+        old = self.bounds
+        keep = (old < k) | (old >= k - shift)
+        bounds = old[keep]
+        return WorkingSet(np.where(bounds < k, bounds, bounds + shift), self.bound_codes[keep], self.rows,
+                          self.row_codes, n, self.m, self.equalities)
 
 
 def _targets(held: np.ndarray, codes: np.ndarray, lo: np.ndarray, hi: np.ndarray, equalities: bool):
