@@ -156,7 +156,12 @@ def test_a_wrong_hint_is_never_taken_silently(seed, small, monkeypatch):
     kept = KeptFactorBackend()
     own = []
     solve = DaqpBackend.solve
-    monkeypatch.setattr(DaqpBackend, "solve", lambda self, qp, **kw: (own.append(self is kept) or True) and solve(self, qp, **kw))
+
+    def counted(self, qp, **kw):
+        own.append(self is kept)
+        return solve(self, qp, **kw)
+
+    monkeypatch.setattr(DaqpBackend, "solve", counted)
     for qp in wrong_hint_qps(seed, small):
         a, b = kept.solve(qp, slot=-1), DaqpBackend().solve(qp)
         assert a.status is b.status is Status.OPTIMAL

@@ -50,8 +50,8 @@ more than ``Tolerances.rounding (1 + max |y|)`` is replaced by DAQP's on the QP 
 base class's workspaces), so that this backend is exact wherever DAQP is; so is one of a
 factor taken on a hint that is not stationary for the QP itself (``H y + g + [I; C]ᵀ λ = 0``
 with the LDP's multipliers, the working set's test: :func:`.kept_working_set.stationary`;
-the factor is then dropped).  A Hessian that
-is not positive definite fails (as DAQP fails: ``non-convex``).
+the factor is then dropped).  A Hessian that is not positive definite fails (as DAQP fails:
+``non-convex``).
 
 Before the LDP, with the factor updated, the QP is solved on a guessed working set: the
 caller's codes, else the final working set of this backend's last own answer in the slot

@@ -178,8 +178,10 @@ def stationary(qp: QP, y: np.ndarray, Hy: np.ndarray, residual: np.ndarray, tol:
     sqrt(n)`` (see the module docstring: ``|H| |y|`` computed only when the residual exceeds
     the tolerance of the lower scale ``max(|H y| + |g|) (1 - 4 n ε)``)."""
     worst, root_n, g = float(np.abs(residual).max(initial=0.0)), math.sqrt(max(qp.n, 1)), qp.g
-    return worst <= tol.rounding * (1.0 + float((np.abs(Hy) + np.abs(g)).max(initial=0.0)) * (1.0 - 4.0 * qp.n * _EPS)) \
-        * root_n or worst <= tol.rounding * (1.0 + float((np.abs(qp.H) @ np.abs(y) + np.abs(g)).max(initial=0.0))) * root_n
+    lower = float((np.abs(Hy) + np.abs(g)).max(initial=0.0)) * (1.0 - 4.0 * qp.n * _EPS)
+    if worst <= tol.rounding * (1.0 + lower) * root_n:
+        return True
+    return worst <= tol.rounding * (1.0 + float((np.abs(qp.H) @ np.abs(y) + np.abs(g)).max(initial=0.0))) * root_n
 
 
 def codes_of(multipliers: np.ndarray) -> np.ndarray:
