@@ -28,9 +28,12 @@ _NULL = re.compile(b"null").search  # (twice as fast as ``b"null" in data``)
 
 
 def _plain(value):
-    """What ``json.dumps`` cannot write of a message: numpy arrays and scalars as lists and numbers."""
+    """What ``json.dumps`` cannot write of a message: numpy arrays and scalars as lists and
+    numbers, a piece of JSON (``orjson.Fragment``) as its value."""
     if hasattr(value, "tolist"):
         return value.tolist()
+    if type(value) is orjson.Fragment:
+        return orjson.loads(orjson.dumps(value))
     raise TypeError(f"{type(value).__name__} is not JSON serialisable")
 
 
@@ -41,7 +44,9 @@ def json_bytes(message) -> bytes:
     make most of their cost.  orjson writes NaN and ±inf as ``null``: a message with a
     ``null`` (or with anything orjson does not take: keys that are not strings, integers
     beyond 64 bits) is written by ``json.dumps`` as before (``NaN``, ``Infinity``; ``None`` is
-    ``null`` in both)."""
+    ``null`` in both).  A message may hold pieces of JSON made once (``orjson.Fragment``: a
+    preview's intervals and phases, the same for every step of a horizon), written as they
+    are (by ``json.dumps``: their value)."""
     try:
         data = orjson.dumps(message, option=_ORJSON)
     except TypeError:  # orjson.JSONEncodeError: a type or an integer it does not take

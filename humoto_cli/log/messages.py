@@ -101,7 +101,7 @@ def floats(a) -> list[float]:
     without one ``float()`` call each)."""
     if type(a) is np.ndarray and a.dtype is _F8 and a.ndim == 1:
         return a.tolist()
-    return [float(v) for v in a]
+    return list(map(float, a))
 
 
 def solver_info(sol) -> dict:
@@ -122,16 +122,23 @@ def with_step(msg: dict, record) -> dict:
     return with_solve(msg, *solve_parts(record))
 
 
-def solve_parts(record) -> tuple[dict | None, dict | None]:
-    """The ``solver`` part of a record's state message (:func:`solver_info`; none for the last
-    state) and what disturbed the robot at its step, taken at the step."""
-    return None if record.solution is None else solver_info(record.solution), record.disturbance
+def solve_parts(record) -> tuple:
+    """What the ``solver`` part of a record's state message and its disturbance are made of,
+    taken at the step: the record's solution (none for the last state) with its objectives
+    computed (:attr:`Solution.objectives`: from its hierarchy's rows while the step's arrays
+    are in the caches), and what disturbed the robot then.  A later step changes nothing of a
+    solution, so its ``solver`` part (:func:`solver_info`) is made with the message
+    (:func:`with_solve`, in the log's batch)."""
+    solution = record.solution
+    if solution is not None:
+        solution.objectives
+    return solution, record.disturbance
 
 
-def with_solve(msg: dict, solver: dict | None, disturbance: dict | None) -> dict:
+def with_solve(msg: dict, solution, disturbance: dict | None) -> dict:
     """:func:`with_step` given the parts :func:`solve_parts` took."""
-    if solver is not None:
-        msg["solver"] = solver
+    if solution is not None:
+        msg["solver"] = solver_info(solution)
     if disturbance is not None:
         msg["disturbance"] = disturbance
     return msg

@@ -15,7 +15,9 @@ from __future__ import annotations
 from operator import attrgetter
 from typing import Literal, Optional
 
-from ...log.messages import Vec2, Vec3, floats as _l, lazy_models, solve_parts, with_solve
+import orjson
+
+from ...log.messages import Vec2, Vec3, lazy_models, solve_parts, with_solve
 from .model import StepRecord
 
 
@@ -98,7 +100,12 @@ def state_message(r: StepRecord) -> dict:
 
 
 def preview_message(r: StepRecord) -> dict:
-    return preview_from(preview_parts(r))
+    """The ``/hmt/preview`` message of ``r``, lists of floats and strings (:func:`preview_from`
+    gives it as the log encodes it)."""
+    t, step, plan, horizon = preview_parts(r)
+    intervals, phases = _horizon_lists(horizon)
+    return {"t": t, "step": step, "intervals": intervals, "phases": phases,
+            "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
 
 
 def state_parts(r: StepRecord) -> tuple:
@@ -118,42 +125,51 @@ def preview_parts(r: StepRecord) -> tuple:
 
 
 def state_from(parts: tuple) -> dict:
-    """The ``/hmt/state`` message of :func:`state_parts`."""
-    t, step, st, cop, sup, swing, wrench, pred, solver, disturbance = parts
-    x, vx, ax, y, vy, ay = _l(st.cstate)
+    """The ``/hmt/state`` message of :func:`state_parts` (the record's vectors are float64
+    arrays: their ``tolist``, the same floats as :func:`humoto_cli.log.messages.floats`)."""
+    t, step, st, cop, sup, swing, wrench, pred, solution, disturbance = parts
+    x, vx, ax, y, vy, ay = st.cstate.tolist()
     feet = {}
     for side, f in st.feet.items():  # (a loop: cheaper than a comprehension's function for two feet)
-        feet[side] = {"position": _l(f.position), "yaw": float(f.yaw)}
+        feet[side] = {"position": f.position.tolist(), "yaw": float(f.yaw)}
     if swing is not None:  # the swinging foot where the swing trajectory has it (StepRecord.feet)
         side, sw = swing
-        position = _l(sw.position)  # (read once, copied for the swing's part: no list shared in a message)
+        position = sw.position.tolist()  # (read once, copied for the swing's part: no list shared in a message)
         feet[side] = {"position": position, "yaw": feet[side]["yaw"]}
     msg = {
         "t": t, "step": step,
         "com": {"position": [x, y, st.com_height], "velocity": [vx, vy, 0.0], "acceleration": [ax, ay, 0.0]},
-        "cop": _l(cop),
+        "cop": cop.tolist(),
         "feet": feet,
-        "support": {"phase": sup.phase._value_, "frame": {"position": _l(sup.position), "yaw": float(sup.yaw)},
-                    "cop_lower": _l(sup.lower), "cop_upper": _l(sup.upper)},
+        "support": {"phase": sup.phase._value_, "frame": {"position": sup.position.tolist(), "yaw": float(sup.yaw)},
+                    "cop_lower": sup.lower.tolist(), "cop_upper": sup.upper.tolist()},
     }
     if wrench is not None:
-        w = _l(wrench)
+        w = wrench.tolist()
         msg["wrench"] = {"force": w[:3], "torque": w[3:]}
         if pred is not None:
             msg["wrench"]["predicted"] = {"force": pred[:, :3].tolist(), "torque": pred[:, 3:].tolist()}
     if swing is not None:
         side, sw = swing
-        msg["swing"] = {"foot": side, "position": position.copy(), "velocity": _l(sw.velocity),
-                        "acceleration": _l(sw.acceleration), "jerk": _l(sw.jerk)}
-    return with_solve(msg, solver, disturbance)
+        msg["swing"] = {"foot": side, "position": position.copy(), "velocity": sw.velocity.tolist(),
+                        "acceleration": sw.acceleration.tolist(), "jerk": sw.jerk.tolist()}
+    return with_solve(msg, solution, disturbance)
 
 
 def preview_from(parts: tuple) -> dict:
-    """The ``/hmt/preview`` message of :func:`preview_parts`."""
+    """The ``/hmt/preview`` message of :func:`preview_parts` as the log encodes it: the
+    horizon's intervals and phases as their JSON (:func:`_horizon_json`); the JSON of
+    :func:`preview_message`, byte for byte (:func:`humoto_cli.log.mcap_log.json_bytes`)."""
     t, step, plan, horizon = parts
-    intervals, phases = _horizon_lists(horizon)
+    intervals, phases = _horizon_json(horizon)
     return {"t": t, "step": step, "intervals": intervals, "phases": phases,
             "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
+
+
+def _horizon_json(p) -> tuple[orjson.Fragment, orjson.Fragment]:
+    """:func:`_horizon_lists` as JSON (``orjson.Fragment``), made once per horizon (in its
+    ``derived``)."""
+    return p.derive("message_json", lambda: tuple(orjson.Fragment(orjson.dumps(v)) for v in _horizon_lists(p)))
 
 
 def _horizon_lists(p) -> tuple[list[float], list[str]]:
