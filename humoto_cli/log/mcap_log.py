@@ -24,6 +24,9 @@ from ..outputs import partial_path
 from .mcap_writer import Writer
 
 _ORJSON = orjson.OPT_SERIALIZE_NUMPY
+#: bytes the file's writes gather before they go to the system: a few compressed chunks (~43 kB
+#: each on a walk) per ``write`` call rather than three calls per chunk
+WRITE_BUFFER = 256 * 1024
 _NULL = re.compile(b"null").search  # (twice as fast as ``b"null" in data``)
 
 
@@ -81,7 +84,7 @@ class McapLog:
                  attachments: dict[str, bytes] | None = None, protobuf_channels: dict[str, type] | None = None) -> None:
         self.path = Path(path)
         self.tmp = partial_path(self.path)
-        self._file = open(self.tmp, "wb")
+        self._file = open(self.tmp, "wb", buffering=WRITE_BUFFER)
         try:
             self._start(channels, metadata or {}, attachments or {}, protobuf_channels or {})
         except BaseException:  # an error or a signal before the log is under way: no file left

@@ -68,6 +68,7 @@ class Writer:
     def __init__(self, stream: IO[bytes], compression: tuple[str, Callable[[bytes], bytes] | None] | None = None,
                  chunk_size: int = CHUNK_SIZE) -> None:
         self._stream = stream
+        self._offset = stream.tell()  # where the next byte goes (counted here: a tell() may be a system call)
         self._compression, self._compress = compression if compression is not None else zstd()
         name = self._compression.encode()
         self._compression_field = struct.pack("<I", len(name)) + name  # (a prefixed string)
@@ -125,9 +126,9 @@ class Writer:
         head = _CHUNK_HEAD.pack(Opcode.CHUNK, _CHUNK_HEAD.size - 9 + len(name) + 8 + len(compressed), start, end, len(data),
                                 zlib.crc32(data)) + name + _LENGTH.pack(len(compressed))
         self._flush()
-        chunk_start = self._stream.tell()
-        self._stream.write(head)
-        self._stream.write(compressed)
+        chunk_start = self._offset
+        self._out(head)
+        self._out(compressed)
         chunk_length = len(head) + len(compressed)
         index_start = chunk_start + chunk_length
         offsets, pieces, at = {}, [], 0
@@ -136,7 +137,7 @@ class Writer:
             pieces.append(_INDEX_HEAD.pack(Opcode.MESSAGE_INDEX, 6 + 8 * len(entries), channel, 8 * len(entries)))
             pieces.append(struct.pack(f"<{len(entries)}Q", *entries))
             at += _INDEX_HEAD.size + 8 * len(entries)
-        self._stream.write(b"".join(pieces))
+        self._out(b"".join(pieces))
         self._chunk_indexes.append(ChunkIndex(
             message_start_time=start, message_end_time=end, chunk_start_offset=chunk_start, chunk_length=chunk_length,
             message_index_offsets=offsets, message_index_length=at, compression=self._compression,
@@ -144,11 +145,15 @@ class Writer:
         self._chunk_start()
 
     # -- the other records -----------------------------------------------------------------
+    def _out(self, data: bytes) -> None:
+        self._stream.write(data)
+        self._offset += len(data)
+
     def _flush(self) -> None:
-        self._stream.write(self._records.end())
+        self._out(self._records.end())
 
     def start(self, profile: str = "", library: str = "") -> None:
-        self._stream.write(MAGIC)
+        self._out(MAGIC)
         Header(profile, library).write(self._records)
         self._flush()
 
@@ -177,7 +182,7 @@ class Writer:
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         self._flush()
-        offset = self._stream.tell()
+        offset = self._offset
         self._metadata_count += 1
         Metadata(name=name, metadata=data).write(self._records)
         self._metadata_indexes.append(MetadataIndex(offset=offset, length=self._records.count, name=name))
@@ -185,7 +190,7 @@ class Writer:
 
     def add_attachment(self, create_time: int, log_time: int, name: str, media_type: str, data: bytes) -> None:
         self._flush()
-        offset = self._stream.tell()
+        offset = self._offset
         self._attachment_count += 1
         attachment = Attachment(create_time=create_time, log_time=log_time, name=name, media_type=media_type, data=data)
         attachment.write(self._records)
@@ -199,7 +204,7 @@ class Writer:
         self._finish_chunk()
         DataEnd(0).write(self._records)
         self._flush()
-        summary_start = self._stream.tell()
+        summary_start = self._offset
         summary = RecordBuilder()
         offsets = []
 
@@ -227,8 +232,8 @@ class Writer:
         data = summary.end()
         crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 8 + 8 + 4, 0 if not data else summary_start, summary_offset_start),
                          zlib.crc32(data))
-        self._stream.write(data)
+        self._out(data)
         Footer(summary_start=0 if not data else summary_start, summary_offset_start=summary_offset_start,
                summary_crc=crc).write(self._records)
         self._flush()
-        self._stream.write(MAGIC)
+        self._out(MAGIC)
