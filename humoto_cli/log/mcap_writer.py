@@ -150,7 +150,8 @@ class Writer:
         self._offset += len(data)
 
     def _flush(self) -> None:
-        self._out(self._records.end())
+        if self._records.count:
+            self._out(self._records.end())
 
     def start(self, profile: str = "", library: str = "") -> None:
         self._out(MAGIC)
