@@ -24,13 +24,19 @@ from ..outputs import partial_path
 from .mcap_writer import Writer
 
 _ORJSON = orjson.OPT_SERIALIZE_NUMPY
+#: bytes the file's writes gather before they go to the system: a few compressed chunks (~43 kB
+#: each on a walk) per ``write`` call rather than three calls per chunk
+WRITE_BUFFER = 256 * 1024
 _NULL = re.compile(b"null").search  # (twice as fast as ``b"null" in data``)
 
 
 def _plain(value):
-    """What ``json.dumps`` cannot write of a message: numpy arrays and scalars as lists and numbers."""
+    """What ``json.dumps`` cannot write of a message: numpy arrays and scalars as lists and
+    numbers, a piece of JSON (``orjson.Fragment``) as its value."""
     if hasattr(value, "tolist"):
         return value.tolist()
+    if type(value) is orjson.Fragment:
+        return orjson.loads(orjson.dumps(value))
     raise TypeError(f"{type(value).__name__} is not JSON serialisable")
 
 
@@ -41,7 +47,9 @@ def json_bytes(message) -> bytes:
     make most of their cost.  orjson writes NaN and ±inf as ``null``: a message with a
     ``null`` (or with anything orjson does not take: keys that are not strings, integers
     beyond 64 bits) is written by ``json.dumps`` as before (``NaN``, ``Infinity``; ``None`` is
-    ``null`` in both)."""
+    ``null`` in both).  A message may hold pieces of JSON made once (``orjson.Fragment``: a
+    preview's intervals and phases, the same for every step of a horizon), written as they
+    are (by ``json.dumps``: their value)."""
     try:
         data = orjson.dumps(message, option=_ORJSON)
     except TypeError:  # orjson.JSONEncodeError: a type or an integer it does not take
@@ -76,7 +84,7 @@ class McapLog:
                  attachments: dict[str, bytes] | None = None, protobuf_channels: dict[str, type] | None = None) -> None:
         self.path = Path(path)
         self.tmp = partial_path(self.path)
-        self._file = open(self.tmp, "wb")
+        self._file = open(self.tmp, "wb", buffering=WRITE_BUFFER)
         try:
             self._start(channels, metadata or {}, attachments or {}, protobuf_channels or {})
         except BaseException:  # an error or a signal before the log is under way: no file left
