@@ -237,3 +237,21 @@ def test_other_backends_give_the_same_long_walk(backend):
     _, other, status = _long(f"controller.solver.backend={backend}")
     assert status is Status.OPTIMAL and all(not r.solution.warnings for r in other)
     assert np.max(np.abs(trajectory(other) - trajectory(base))) <= 1e-9
+
+
+@pytest.mark.parametrize("parametrisation", ["dcm", "cop"])
+def test_the_plans_start_is_its_first_rows_to_the_bit(parametrisation):
+    """What the advance applies (:meth:`StepRecord.plan_start`: the DCM plan makes it from its
+    matrices' first rows, before any part of the plan is made) is row 0 of the plan's CoP and
+    footsteps made whole afterwards, to the bit; and the next state's CoP is that CoP."""
+    _, _, records, _ = run("walk_forward", f"controller.model.parametrisation={parametrisation}")
+    for r, after in zip(records, records[1:]):
+        r._plan = r.solved[0].plan(r.solved[1].chi) if parametrisation == "dcm" else None  # a plan none of whose parts is made
+        cop, footstep = r.plan_start()
+        plan = r.plan()
+        assert np.array_equal(cop, plan["cop"][0]) and np.array_equal(after.cop, cop)
+        if len(plan["footsteps"]):
+            assert np.array_equal(footstep, plan["footsteps"][0])
+        else:
+            assert footstep is None
+        assert r.plan_start()[0] is not None and np.array_equal(r.plan_start()[0], cop)  # once the parts are made

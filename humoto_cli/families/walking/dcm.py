@@ -331,6 +331,24 @@ class Plan(Mapping):
             made = self.made[key] = self._make(key)
         return made
 
+    def start(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """The plan's CoP at the end of the first interval and its first footstep (``None``
+        when the horizon has none): row 0 of ``cop`` and ``footsteps``, from the first rows
+        of their matrices unless the parts are made (what the advance applies: the rest of
+        the horizon's plan is made when read).  The same numbers as the parts' rows, to the
+        bit: row 0 of ``U_d D`` is ``U_d[0] D`` (a product per output row), ``U_0 Ĉ_0ᵀ`` is
+        made whole (its rows are few columns: a product of one row of it may sum in another
+        order), and the footsteps' rows are row products ``F[:2] P``."""
+        made, step, chi = self.made, self.step, self.chi
+        N = step.N
+        (U_d, U_0, F), p0 = step.plan_parts
+        cop = made.get("cop")
+        cop = cop[0] if cop is not None else U_d[0] @ chi[:2 * N].reshape(N, 2) + (U_0 @ step.chi0.reshape(2, 3).T)[0]
+        if not step.M:
+            return cop, None
+        footsteps = made.get("footsteps")
+        return cop, footsteps[0] if footsteps is not None else F[:2] @ chi[2 * N:] + p0
+
     def _make(self, key: str) -> np.ndarray:
         step, chi = self.step, self.chi
         N = step.N

@@ -160,6 +160,16 @@ class StepRecord:
             feet[side] = Foot(sw.position, feet[side].yaw)
         return feet
 
+    def plan_start(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """Row 0 of the plan's ``cop`` and ``footsteps`` (:meth:`plan`; the footstep ``None``
+        when the horizon has none): a plan that makes its parts when read
+        (:class:`.dcm.Plan`) makes them from its matrices' first rows."""
+        plan = self.plan()
+        if type(plan) is not dict:
+            return plan.start()
+        footsteps = plan["footsteps"]
+        return plan["cop"][0], footsteps[0] if len(footsteps) else None
+
     def plan(self) -> dict[str, np.ndarray]:
         """The solution in the world frame (:meth:`.walking_mpc.WalkingStep.plan`): CoP and
         CoM at each interval's end, footsteps, rows [x, y] (evaluated once, for the advance,
@@ -202,7 +212,7 @@ class WalkingModel:
         return None if preview is None else self._condense(preview)
 
     def record(self, step: WalkingStep, solution: Solution) -> StepRecord:
-        if hasattr(step, "spec_record"):  # solved in the DCM (.dcm): recorded in the spec's variables
+        if step.spec_record is not None:  # solved in the DCM (.dcm): recorded in the spec's variables
             return step.spec_record(self, solution)
         # (the CoP array is the model's until the advance replaces it, never written: shared)
         return StepRecord(self.k, self.t, self.state, self.cop, self._support_now(step.preview), None, solution, step)
@@ -259,9 +269,8 @@ class WalkingModel:
     def command(self, record: StepRecord) -> dict:
         """What the robot applies from a step's plan: the CoP at the end of the first interval
         and the first variable footstep (world; ``None`` when the horizon has none)."""
-        plan = record.plan()
-        footsteps = plan["footsteps"]
-        return {"cop": plan["cop"][0], "footstep": footsteps[0] if len(footsteps) else None}
+        cop, footstep = record.plan_start()
+        return {"cop": cop, "footstep": footstep}
 
     def measured(self) -> dict[str, np.ndarray]:
         c = self.state.cstate

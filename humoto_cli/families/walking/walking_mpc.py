@@ -63,6 +63,9 @@ class WalkingStep:
     preview: PreviewHorizon | None = None  # the horizon the step was condensed over
     #: WPG v.04: ``(P, Q, x)`` of the world plan ``P chi + Q x`` (:attr:`_Shape.plan`, ``x = [p_0; ĉ_0]``)
     world: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    #: a step solved in other variables than the spec's records itself in the spec's
+    #: (:meth:`.dcm.DcmStep.spec_record`); ``None``: the model records the step as it is
+    spec_record = None
 
     @property
     def n(self) -> int:
