@@ -255,3 +255,20 @@ def test_the_plans_start_is_its_first_rows_to_the_bit(parametrisation):
         else:
             assert footstep is None
         assert r.plan_start()[0] is not None and np.array_equal(r.plan_start()[0], cop)  # once the parts are made
+
+
+def test_the_dcm_plans_cop_is_the_dense_product():
+    """The plan's CoP (made from ``U_0``'s columns, and at the first interval from floats) is
+    ``U_d D + U_0 Ĉ_0ᵀ`` of :class:`DcmAxis` computed densely, to rounding; ``z_1`` depends
+    on ``d_1`` alone among the variables (what :meth:`Plan.start` uses)."""
+    _, records, _ = _long()
+    for r in records:
+        step, solution = r.solved
+        ax = dcm_axis(tuple(iv.T_ms for iv in step.preview.intervals), step.omega)
+        assert np.all(ax.cop_d[0, 1:] == 0.0)
+        N = step.N
+        dense = ax.cop_d @ solution.chi[:2 * N].reshape(N, 2) + ax.cop_0 @ step.chi0.reshape(2, 3).T
+        fresh = step.plan(solution.chi)
+        start, _ = fresh.start()
+        assert np.max(np.abs(fresh["cop"] - dense)) <= 1e-15 * (1 + np.max(np.abs(dense)))
+        assert np.array_equal(start, fresh["cop"][0])

@@ -193,8 +193,10 @@ def _shape(shape: tuple, w: float) -> _Shape:
 
     and, as ``plan``, what :meth:`DcmStep.plan` evaluates the world plan's CoP and footsteps
     from: one axis's ``z = U_d d + U_0 ĉ_0`` (:class:`DcmAxis`, ``d`` of that axis; the two
-    axes as the two columns of ``D``) and the footsteps' block ``(L ⊗ I) diag(R_{p_j})`` of
-    (2.3)."""
+    axes as the two columns of ``D``): ``U_d``, the three columns of ``U_0``, the footsteps'
+    block ``(L ⊗ I) diag(R_{p_j})`` of (2.3), and the numbers of the first row ``z_1``:
+    ``U_d[0, 0]`` (its only entry: ``U_d`` is bidiagonal and ``d_0`` is a function of
+    ``ĉ_0``) and ``U_0[0]``."""
     T_ms, variable_steps, yaws, frames = shape
     N, M = len(T_ms), len(variable_steps)
     W = _world(T_ms, w, M)
@@ -225,8 +227,11 @@ def _shape(shape: tuple, w: float) -> _Shape:
                "cop_local": local(np.hstack([-np.tile(_I2, (N, 1)), W.cop_0])), "cop": world(W.cop_0),
                "cop_velocity": world(W.dz_0), "capture_point_velocity_end": D @ K[last]}
     ax = dcm_axis(T_ms, w)
-    plan = (ax.cop_d, ax.cop_0, matrices["footsteps"][:, 2 * N:])  # (DcmStep.plan)
-    for a in (*matrices.values(), *zeros.values(), *offsets.values(), *plan):
+    columns = tuple(ax.cop_0[:, j:j + 1].copy() for j in range(3))  # U_0's, each (N, 1)
+    # z_1 is a function of d_1 and ĉ_0 alone (U_d is bidiagonal, d_0 a function of ĉ_0)
+    first = (float(ax.cop_d[0, 0]), *ax.cop_0[0].tolist())
+    plan = (ax.cop_d, columns, matrices["footsteps"][:, 2 * N:], first)  # (DcmStep.plan)
+    for a in (*matrices.values(), *zeros.values(), *offsets.values(), plan[0], *columns, plan[2]):
         a.setflags(write=False)
     return _Shape(N, M, matrices, zeros, offsets, plan)
 
@@ -333,28 +338,37 @@ class Plan(Mapping):
 
     def start(self) -> tuple[np.ndarray, np.ndarray | None]:
         """The plan's CoP at the end of the first interval and its first footstep (``None``
-        when the horizon has none): row 0 of ``cop`` and ``footsteps``, from the first rows
-        of their matrices unless the parts are made (what the advance applies: the rest of
-        the horizon's plan is made when read).  The same numbers as the parts' rows, to the
-        bit: row 0 of ``U_d D`` is ``U_d[0] D`` (a product per output row), ``U_0 Ĉ_0ᵀ`` is
-        made whole (its rows are few columns: a product of one row of it may sum in another
-        order), and the footsteps' rows are row products ``F[:2] P``."""
+        when the horizon has none): row 0 of ``cop`` and ``footsteps``, unless the parts are
+        made from the first rows alone (what the advance applies: the rest of the horizon's
+        plan is made when read), to the bit the parts' rows: ``z_1 = U_d[0, 0] d_1 +
+        U_0[0] ĉ_0`` by the operations of :meth:`_make` on floats (row 0 of the product
+        ``U_d D`` is that of its one entry, exactly), the footstep the row product
+        ``F[:2] P``."""
         made, step, chi = self.made, self.step, self.chi
-        N = step.N
-        (U_d, U_0, F), p0 = step.plan_parts
+        (_, _, F, (u, a, b, c)), p0 = step.plan_parts
         cop = made.get("cop")
-        cop = cop[0] if cop is not None else U_d[0] @ chi[:2 * N].reshape(N, 2) + (U_0 @ step.chi0.reshape(2, 3).T)[0]
+        if cop is not None:
+            cop = cop[0]
+        else:
+            x, vx, ax, y, vy, ay = step.chi0.tolist()
+            dx, dy = chi[:2].tolist()
+            cop = np.array([u * dx + (a * x + b * vx + c * ax), u * dy + (a * y + b * vy + c * ay)])
         if not step.M:
             return cop, None
         footsteps = made.get("footsteps")
-        return cop, footsteps[0] if footsteps is not None else F[:2] @ chi[2 * N:] + p0
+        return cop, footsteps[0] if footsteps is not None else F[:2] @ chi[2 * step.N:] + p0
 
     def _make(self, key: str) -> np.ndarray:
+        """A part of the plan: the CoP ``U_d D + U_0 Ĉ_0ᵀ``, the last product as the sum of
+        ``U_0``'s columns times the state's components, in order (elementwise: what
+        :meth:`start` repeats on floats), the footsteps ``F P + 1_M ⊗ p_0``, the CoM the
+        expression ``com_position``."""
         step, chi = self.step, self.chi
         N = step.N
-        (U_d, U_0, F), p0 = step.plan_parts
+        (U_d, (u0, u1, u2), F, _), p0 = step.plan_parts
         if key == "cop":
-            return U_d @ chi[:2 * N].reshape(N, 2) + U_0 @ step.chi0.reshape(2, 3).T
+            C = step.chi0.reshape(2, 3)  # the state's axes as rows: C[:, j] is component j of both
+            return U_d @ chi[:2 * N].reshape(N, 2) + (u0 * C[:, 0] + u1 * C[:, 1] + u2 * C[:, 2])
         if key == "footsteps":
             return (F @ chi[2 * N:]).reshape(-1, 2) + p0
         if key == "com":
@@ -422,8 +436,7 @@ def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float
     w = omega(com_height, g)
     S = preview.derive(("dcm", w), lambda: _shape(preview.shape, w))
     N, M = S.N, S.M
-    x0 = np.empty(8)  # [p_0; ĉ_0]
-    x0[:2], x0[2:] = support_position, cstate
+    x0 = np.concatenate((support_position, cstate))  # [p_0; ĉ_0]
     p0, c0 = x0[:2], x0[2:]
     expressions = Expressions(_FACTORIES, (S, x0, p0))
     references, regions = walk_bounds_and_references(preview)

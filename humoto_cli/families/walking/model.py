@@ -231,7 +231,7 @@ class WalkingModel:
                 self._swing = (key, side, st.feet[side].position.tolist(), (0.0, 0.0, 0.0))
             _, _, pos, vel = self._swing
             landing = self._landing(preview, command["footstep"], side == "left")
-            ground = st.feet["left" if side == "right" else "right"].position[2]
+            ground = st.feet["left" if side == "right" else "right"].position.item(2)
             now, pos, vel = swing_step(pos, vel, landing, fsm.time_ms / 1000, fsm.duration_ms / 1000,
                                        cfg.step_height, ground, cfg.Ts_ms / 1000)
             record.swing = (side, now)

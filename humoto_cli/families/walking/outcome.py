@@ -123,9 +123,9 @@ class WalkingCriteria:
         tracking = None
         if r.program_step is not None:
             v = r.program_step.references["walk_velocity"]
-            tracking = (c[1] - float(v[0]), c[4] - float(v[1]))
+            tracking = (c[1] - v.item(0), c[4] - v.item(1))
         cop = r.cop
-        return {"cop_margin": _margin(float(cop[0]), float(cop[1]), rect), "capture_point_error": xi, "tracking_error": tracking}
+        return {"cop_margin": _margin(cop.item(0), cop.item(1), rect), "capture_point_error": xi, "tracking_error": tracking}
 
     def assess(self, r: StepRecord) -> tuple[tuple[str, str] | None, dict]:
         """``(check(r), measures(r))``, the state, the support and the capture point read once."""
