@@ -272,3 +272,27 @@ def test_the_dcm_plans_cop_is_the_dense_product():
         start, _ = fresh.start()
         assert np.max(np.abs(fresh["cop"] - dense)) <= 1e-15 * (1 + np.max(np.abs(dense)))
         assert np.array_equal(start, fresh["cop"][0])
+
+
+def test_a_dcm_record_makes_its_spec_step_and_solution_when_read():
+    """A DCM step's record (:class:`dcm.DcmRecord`) holds the solver's step and solution; its
+    step and solution in the spec's variables are made when first read (a run without a log
+    makes neither) and are those :meth:`DcmStep.public` and :meth:`DcmStep.public_solution`
+    make: the same public step, the same ``chi``, objectives and active set; the advance and
+    the monitor read the solver's preview and references, the public step's objects."""
+    _, records, _ = _long()
+    assert all(isinstance(r, dcm.DcmRecord) for r in records)
+    fresh = [r for r in records if r.__dict__["solution"] is None and r.__dict__["program_step"] is None]
+    assert len(fresh) == len(records)  # nothing in the loop read them
+    for r in records:
+        step, solution = r.solved
+        assert r.preview is step.preview and r.references is step.references
+        public = r.program_step
+        assert public is step.public() and r.program_step is public
+        assert public.preview is step.preview and public.references is step.references
+        eager = step.public_solution(solution)
+        lazy = r.solution
+        assert r.solution is lazy and lazy.solved is solution
+        assert np.array_equal(lazy.chi, eager.chi) and lazy.objectives == eager.objectives
+        assert lazy.active_set == eager.active_set and lazy.status is eager.status
+        assert np.array_equal(lazy.chi, step.to_cop(solution.chi))

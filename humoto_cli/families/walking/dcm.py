@@ -312,12 +312,51 @@ class DcmStep(WalkingStep):
 
     def spec_record(self, model: WalkingModel, solution: Solution) -> StepRecord:
         """``model``'s record of this step solved (:meth:`WalkingModel.record` asks the step):
-        its step and solution in the spec's variables, the plan (world) from the solver's
-        variables, and ``solved``: the solver's ``(DcmStep, Solution)``."""
-        record = model.record(self.public(), self.public_solution(solution))
+        a :class:`DcmRecord`, its step and solution in the spec's variables, the plan (world)
+        from the solver's variables, and ``solved``: the solver's ``(DcmStep, Solution)``."""
+        record = DcmRecord(model.k, model.t, model.state, model.cop, model._support_now(self.preview), None, None, None)
         record._plan = self.plan(solution.chi)
         record.solved = (self, solution)
         return record
+
+
+class DcmRecord(StepRecord):
+    """The record of a step solved in the DCM (:meth:`DcmStep.spec_record`): ``program_step``
+    (:meth:`DcmStep.public`) and ``solution`` (:meth:`DcmStep.public_solution`) are in the
+    spec's variables, each made from ``solved`` when first read (then kept; a run without a
+    log reads neither: the advance and the monitor read the solver's step, whose preview and
+    references are the public step's objects)."""
+
+    @property
+    def program_step(self) -> WalkingStep:
+        made = self.__dict__["program_step"]
+        if made is None:
+            made = self.__dict__["program_step"] = self.solved[0].public()
+        return made
+
+    @program_step.setter
+    def program_step(self, value: WalkingStep | None) -> None:  # (None: made when read)
+        self.__dict__["program_step"] = value
+
+    @property
+    def solution(self) -> Solution:
+        made = self.__dict__["solution"]
+        if made is None:
+            step, solution = self.solved
+            made = self.__dict__["solution"] = step.public_solution(solution)
+        return made
+
+    @solution.setter
+    def solution(self, value: Solution | None) -> None:  # (None: made when read)
+        self.__dict__["solution"] = value
+
+    @property
+    def preview(self) -> PreviewHorizon:
+        return self.solved[0].preview
+
+    @property
+    def references(self) -> dict[str, np.ndarray]:
+        return self.solved[0].references
 
 
 class Plan(Mapping):

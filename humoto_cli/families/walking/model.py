@@ -146,6 +146,12 @@ class StepRecord:
     def preview(self) -> PreviewHorizon | None:
         return None if self.program_step is None else self.program_step.preview
 
+    @property
+    def references(self) -> dict[str, np.ndarray] | None:
+        """The step's references (:attr:`.walking_mpc.WalkingStep.references`), ``None``
+        after the last step."""
+        return None if self.program_step is None else self.program_step.references
+
     def wrench_prediction(self) -> np.ndarray | None:
         """WPG v.03: the wrench of the plan at the end of each interval (N, 6)."""
         if self.solution is None or "wrench" not in self.program_step.expressions:

@@ -121,8 +121,9 @@ class WalkingCriteria:
 
     def _measures(self, r: StepRecord, c: list[float], rect: tuple, xi: float) -> dict:
         tracking = None
-        if r.program_step is not None:
-            v = r.program_step.references["walk_velocity"]
+        references = r.references
+        if references is not None:
+            v = references["walk_velocity"]
             tracking = (c[1] - v.item(0), c[4] - v.item(1))
         cop = r.cop
         return {"cop_margin": _margin(cop.item(0), cop.item(1), rect), "capture_point_error": xi, "tracking_error": tracking}
