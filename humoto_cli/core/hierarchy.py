@@ -345,12 +345,15 @@ class Solution:
         (``None`` for the others); ``objectives``: the levels' objectives the caller knows
         to the bit (``None`` for the others; e.g. ``0.0`` for a level whose rows hold exactly
         at ``chi``)."""
-        solution = cls(chi, status, **info)
-        solution._hierarchy, solution._active_tol = hierarchy, active_tol
-        solution._objectives = objectives
-        n_levels = len(hierarchy.levels)
-        solution._values = list(row_values) if row_values is not None else [None] * n_levels
-        return solution
+        return cls(chi, status, **info).evaluated(hierarchy, active_tol, row_values, objectives)
+
+    def evaluated(self, hierarchy: Hierarchy, active_tol: float, row_values: list[np.ndarray | None] | None = None,
+                  objectives: list[float | None] | None = None) -> Solution:
+        """This solution (just made) as :meth:`evaluate` makes it: of ``hierarchy`` at its
+        ``chi``, what is computed from ``chi`` made when first read."""
+        self._hierarchy, self._active_tol, self._objectives = hierarchy, active_tol, objectives
+        self._values = list(row_values) if row_values is not None else [None] * len(hierarchy.levels)
+        return self
 
     def to_json(self) -> dict:
         """The ``hmt solve --json`` document (design.md)."""

@@ -19,13 +19,15 @@ from .tolerances import Tolerances, row_weights, within_ratio
 
 def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances, *,
            outcomes: dict[int, LevelOutcome], time_limit: float | None, message: str = "",
-           row_values: list[np.ndarray] | None = None, weights_checked: bool = False, **info) -> Solution:
+           row_values: list[np.ndarray] | None = None, weights_checked: bool = False,
+           objectives: list[float | None] | None = None, **info) -> Solution:
     """The :class:`Solution` at ``x``; ``outcomes``: level number (from 1) -> the outcome of
     its QP, for the levels that needed one.  A solve that took longer than ``time_limit``
     (backends check their limit while iterating, not while setting up) gets a warning.
     ``row_values``: each level's ``M x`` when the caller has them; ``weights_checked``: the
-    caller knows that no level's weights span more than :attr:`Tolerances.weight_ratio`.  The violations and the
-    active set of the answer are computed when first read (:class:`Solution`)."""
+    caller knows that no level's weights span more than :attr:`Tolerances.weight_ratio`;
+    ``objectives``: those the caller knows (:meth:`Solution.evaluate`).  The violations and
+    the active set of the answer are computed when first read (:class:`Solution`)."""
     uncertified, widened = {}, {}
     for k, o in outcomes.items():  # (one pass: a one-QP answer has one outcome, certified)
         if not o.certified:
@@ -43,9 +45,9 @@ def finish(hierarchy: Hierarchy, x: np.ndarray, status: Status, tol: Tolerances,
     if time_limit is not None and info["time_s"] > time_limit:
         warnings.append(f"the solve took {info['time_s']:.3g} s, beyond its time limit of {time_limit:g} s "
                         f"(backends check their limit while iterating, not while setting up)")
-    solution = Solution.evaluate(hierarchy, x, status, active_tol=tol.report_active, message=message,
-                                 uncertified_reason=reason, widening=max(widened.values(), default=0.0),
-                                 warnings=warnings, row_values=row_values, **info)
+    solution = Solution(x, status, message=message, uncertified_reason=reason,
+                        widening=max(widened.values()) if widened else 0.0, warnings=warnings,
+                        **info).evaluated(hierarchy, tol.report_active, row_values, objectives)
     if not weights_checked:
         solution.warnings.extend(weight_warnings(hierarchy, solution, tol.weight_ratio))
     return solution

@@ -62,7 +62,6 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Callable
 
 import numpy as np
 
@@ -259,7 +258,10 @@ class DcmStep(WalkingStep):
 
     cop_map: Affine | None = None  # Z (support frames) as a function of [D; P]
     chi0: np.ndarray | None = None  # ĉ_0
-    _public: Callable[[], WalkingStep] | None = None
+    #: what :func:`.walking_mpc.form_step` forms the public step from besides the preview and
+    #: the state: the CoM height (m) and gravity (m/s²)
+    height_gravity: tuple[float, float] | None = None
+    _public: WalkingStep | None = None  # public(), once made
     #: what :meth:`plan` is evaluated from: (U_d, U_0, the footsteps' block) of :func:`_shape`, p_0
     plan_parts: tuple | None = None
 
@@ -294,8 +296,17 @@ class DcmStep(WalkingStep):
 
     def public(self) -> WalkingStep:
         """This step in the spec's variables ``[Z; P]`` (the expressions of
-        :func:`.walking_mpc.form_step`, formed when first asked for)."""
-        return self._public()
+        :func:`.walking_mpc.form_step`, formed when first asked for), made when first asked
+        for."""
+        made = self._public
+        if made is None:
+            N, M, preview = self.N, self.M, self.preview
+            height, g = self.height_gravity
+            lazy = Expressions(_PUBLIC_FACTORIES, _SpecForm((preview, self.chi0, height, self.plan_parts[1], g)))
+            made = self._public = WalkingStep(N, M, lazy, self.references, self.regions, self.omega,
+                                              {"cop": 2 * N, "footsteps": 2 * M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS},
+                                              preview)
+        return made
 
     def public_solution(self, solution: Solution) -> Solution:
         """``solution`` (of this step's hierarchy) in the spec's variables: the same
@@ -479,25 +490,25 @@ def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float
     p0, c0 = x0[:2], x0[2:]
     expressions = Expressions(_FACTORIES, (S, x0, p0))
     references, regions = walk_bounds_and_references(preview)
-    made: list[WalkingStep] = []
-
-    def public() -> WalkingStep:  # the record's step: its expressions formed only when asked for
-        if not made:
-            formed: list[Expressions] = []
-
-            def cop_expressions() -> Expressions:
-                if not formed:
-                    formed.append(form_step(preview, c0, com_height, p0, g).expressions)
-                return formed[0]
-
-            lazy = Expressions(_PUBLIC_FACTORIES, cop_expressions)
-            made.append(WalkingStep(N, M, lazy, references, regions, w, {"cop": 2 * N, "footsteps": 2 * M},
-                                    {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview))
-        return made[0]
-
     return DcmStep(N, M, expressions, references, regions, w, {"dcm": 2 * N, "footsteps": 2 * M},
                    {"dcm": DCM_LAYOUT, "footsteps": XY_STEPS}, preview, None,
-                   cop_map=expressions["cop_local"], chi0=c0, _public=public, plan_parts=(S.plan, p0))
+                   cop_map=expressions["cop_local"], chi0=c0, height_gravity=(com_height, g), plan_parts=(S.plan, p0))
+
+
+class _SpecForm:
+    """The expressions of a DCM step in the spec's variables (:func:`.walking_mpc.form_step`
+    of ``args``), formed when first called: the context of its public step's expressions
+    (:meth:`DcmStep.public`; an object, not a closure over the step: no reference cycle)."""
+
+    __slots__ = ("args", "made")
+
+    def __init__(self, args: tuple) -> None:
+        self.args, self.made = args, None
+
+    def __call__(self) -> Expressions:
+        if self.made is None:
+            self.made = form_step(*self.args).expressions
+        return self.made
 
 
 class DcmWalkingModel(WalkingModel):
