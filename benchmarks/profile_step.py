@@ -33,7 +33,8 @@ from humoto_cli.solvers.hot_start import Candidate
 PHASES = [
     ("form", 0, [("/model.py", "form")]),
     ("preview", 1, [("walking/preview_horizon.py", "__call__"), ("pepper/motion_plan.py", "horizon")]),
-    ("condensed model (condensing, model expressions)", 1, [("walking_mpc.py", "form_step"), ("two_point_mass.py", "form_step")]),
+    ("condensed model (condensing, model expressions)", 1, [("walking_mpc.py", "form_step"), ("walking/dcm.py", "form_dcm_step"),
+                                                           ("two_point_mass.py", "form_step")]),
     ("hierarchy (tasks on the expressions)", 0, [("spec/program.py", "hierarchy")]),
     ("expressions (the model's, for the tasks)", 1, [("spec/structure.py", "leaves")]),
     ("tasks (the numbers into the compiled rows)", 1, [("spec/structure.py", "rows")]),

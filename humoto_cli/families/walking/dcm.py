@@ -402,7 +402,7 @@ class Plan(Mapping):
         else:
             x, vx, ax, y, vy, ay = step.chi0.tolist()
             dx, dy = chi[:2].tolist()
-            cop = np.array([u * dx + (a * x + b * vx + c * ax), u * dy + (a * y + b * vy + c * ay)])
+            cop = np.array([u * dx + (a * x + b * vx + c * ax), u * dy + (a * y + b * vy + c * ay)], dtype=float)
         if not step.M:
             return cop, None
         footsteps = made.get("footsteps")

@@ -97,7 +97,8 @@ def swing_step(position, velocity, landing_xy: np.ndarray, elapsed: float, ss_du
     ax, bx, px, wx = _to_rest_at(x, vx, fx, remaining, dt)
     ay, by, py, wy = _to_rest_at(y, vy, fy, remaining, dt)
     az, bz, pz, wz = _to_rest_at(z, vz, z_f, t_z, dt)
-    now = SwingState(np.array([x, y, z, vx, vy, vz, 2 * bx, 2 * by, 2 * bz, 6 * ax, 6 * ay, 0.0]).reshape(4, 3))
+    rows = [x, y, z, vx, vy, vz, 2 * bx, 2 * by, 2 * bz, 6 * ax, 6 * ay, 0.0]
+    now = SwingState(np.array(rows, dtype=float).reshape(4, 3))  # (floats: no dtype to discover)
     to_apex = half - elapsed
     if 0 < to_apex < dt:
         descent = Cubic.to_rest(ground + step_height, 0.0, ground, remaining - to_apex)
