@@ -59,7 +59,7 @@ weights would span more than :data:`AUTO_SPAN` (``e^{2 ω N T}``, see :func:`par
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -331,6 +331,22 @@ class DcmStep(WalkingStep):
         return record
 
 
+def _made_when_read(name: str, make: Callable[[StepRecord], object]) -> property:
+    """A field of a record made by ``make(record)`` when read while it is ``None`` (then kept),
+    set as a plain field."""
+
+    def get(self):
+        made = self.__dict__[name]
+        if made is None:
+            made = self.__dict__[name] = make(self)
+        return made
+
+    def put(self, value) -> None:
+        self.__dict__[name] = value
+
+    return property(get, put)
+
+
 class DcmRecord(StepRecord):
     """The record of a step solved in the DCM (:meth:`DcmStep.spec_record`): ``program_step``
     (:meth:`DcmStep.public`) and ``solution`` (:meth:`DcmStep.public_solution`) are in the
@@ -338,28 +354,8 @@ class DcmRecord(StepRecord):
     log reads neither: the advance and the monitor read the solver's step, whose preview and
     references are the public step's objects)."""
 
-    @property
-    def program_step(self) -> WalkingStep:
-        made = self.__dict__["program_step"]
-        if made is None:
-            made = self.__dict__["program_step"] = self.solved[0].public()
-        return made
-
-    @program_step.setter
-    def program_step(self, value: WalkingStep | None) -> None:  # (None: made when read)
-        self.__dict__["program_step"] = value
-
-    @property
-    def solution(self) -> Solution:
-        made = self.__dict__["solution"]
-        if made is None:
-            step, solution = self.solved
-            made = self.__dict__["solution"] = step.public_solution(solution)
-        return made
-
-    @solution.setter
-    def solution(self, value: Solution | None) -> None:  # (None: made when read)
-        self.__dict__["solution"] = value
+    program_step = _made_when_read("program_step", lambda r: r.solved[0].public())
+    solution = _made_when_read("solution", lambda r: r.solved[0].public_solution(r.solved[1]))
 
     @property
     def preview(self) -> PreviewHorizon:
