@@ -12,6 +12,7 @@ hierarchies on every backend, against independent references) are run with; the 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 
@@ -133,7 +134,7 @@ def weights_within(pairs: list[tuple[np.ndarray, np.ndarray]], ratio: float) -> 
     """Whether the effective row weights of every level ``(M, w)`` of ``pairs`` span at most
     ``ratio`` (:func:`within_ratio` of :func:`row_weights`), kept with the arrays when all
     are read-only (:mod:`.derived`)."""
-    arrays = tuple(a for pair in pairs for a in pair)
+    arrays = tuple(chain.from_iterable(pairs))
     return _WITHIN.derive(arrays, lambda: all(within_ratio(row_weights(M, w), ratio) for M, w in pairs), (ratio,))
 
 
