@@ -237,3 +237,62 @@ def test_other_backends_give_the_same_long_walk(backend):
     _, other, status = _long(f"controller.solver.backend={backend}")
     assert status is Status.OPTIMAL and all(not r.solution.warnings for r in other)
     assert np.max(np.abs(trajectory(other) - trajectory(base))) <= 1e-9
+
+
+@pytest.mark.parametrize("parametrisation", ["dcm", "cop"])
+def test_the_plans_start_is_its_first_rows_to_the_bit(parametrisation):
+    """What the advance applies (:meth:`StepRecord.plan_start`: the DCM plan makes it from its
+    matrices' first rows, before any part of the plan is made) is row 0 of the plan's CoP and
+    footsteps made whole afterwards, to the bit; and the next state's CoP is that CoP."""
+    _, _, records, _ = run("walk_forward", f"controller.model.parametrisation={parametrisation}")
+    for r, after in zip(records, records[1:]):
+        r._plan = r.solved[0].plan(r.solved[1].chi) if parametrisation == "dcm" else None  # a plan none of whose parts is made
+        cop, footstep = r.plan_start()
+        plan = r.plan()
+        assert np.array_equal(cop, plan["cop"][0]) and np.array_equal(after.cop, cop)
+        if len(plan["footsteps"]):
+            assert np.array_equal(footstep, plan["footsteps"][0])
+        else:
+            assert footstep is None
+        assert r.plan_start()[0] is not None and np.array_equal(r.plan_start()[0], cop)  # once the parts are made
+
+
+def test_the_dcm_plans_cop_is_the_dense_product():
+    """The plan's CoP (made from ``U_0``'s columns, and at the first interval from floats) is
+    ``U_d D + U_0 Ĉ_0ᵀ`` of :class:`DcmAxis` computed densely, to rounding; ``z_1`` depends
+    on ``d_1`` alone among the variables (what :meth:`Plan.start` uses)."""
+    _, records, _ = _long()
+    for r in records:
+        step, solution = r.solved
+        ax = dcm_axis(tuple(iv.T_ms for iv in step.preview.intervals), step.omega)
+        assert np.all(ax.cop_d[0, 1:] == 0.0)
+        N = step.N
+        dense = ax.cop_d @ solution.chi[:2 * N].reshape(N, 2) + ax.cop_0 @ step.chi0.reshape(2, 3).T
+        fresh = step.plan(solution.chi)
+        start, _ = fresh.start()
+        assert np.max(np.abs(fresh["cop"] - dense)) <= 1e-15 * (1 + np.max(np.abs(dense)))
+        assert np.array_equal(start, fresh["cop"][0])
+
+
+def test_a_dcm_record_makes_its_spec_step_and_solution_when_read():
+    """A DCM step's record (:class:`dcm.DcmRecord`) holds the solver's step and solution; its
+    step and solution in the spec's variables are made when first read (a run without a log
+    makes neither) and are those :meth:`DcmStep.public` and :meth:`DcmStep.public_solution`
+    make: the same public step, the same ``chi``, objectives and active set; the advance and
+    the monitor read the solver's preview and references, the public step's objects."""
+    _, records, _ = _long()
+    assert all(isinstance(r, dcm.DcmRecord) for r in records)
+    fresh = [r for r in records if r.__dict__["solution"] is None and r.__dict__["program_step"] is None]
+    assert len(fresh) == len(records)  # nothing in the loop read them
+    for r in records:
+        step, solution = r.solved
+        assert r.preview is step.preview and r.references is step.references
+        public = r.program_step
+        assert public is step.public() and r.program_step is public
+        assert public.preview is step.preview and public.references is step.references
+        eager = step.public_solution(solution)
+        lazy = r.solution
+        assert r.solution is lazy and lazy.solved is solution
+        assert np.array_equal(lazy.chi, eager.chi) and lazy.objectives == eager.objectives
+        assert lazy.active_set == eager.active_set and lazy.status is eager.status
+        assert np.array_equal(lazy.chi, step.to_cop(solution.chi))

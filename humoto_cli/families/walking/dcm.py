@@ -59,10 +59,9 @@ weights would span more than :data:`AUTO_SPAN` (``e^{2 ω N T}``, see :func:`par
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Callable
 
 import numpy as np
 
@@ -193,8 +192,10 @@ def _shape(shape: tuple, w: float) -> _Shape:
 
     and, as ``plan``, what :meth:`DcmStep.plan` evaluates the world plan's CoP and footsteps
     from: one axis's ``z = U_d d + U_0 ĉ_0`` (:class:`DcmAxis`, ``d`` of that axis; the two
-    axes as the two columns of ``D``) and the footsteps' block ``(L ⊗ I) diag(R_{p_j})`` of
-    (2.3)."""
+    axes as the two columns of ``D``): ``U_d``, the three columns of ``U_0``, the footsteps'
+    block ``(L ⊗ I) diag(R_{p_j})`` of (2.3), and the numbers of the first row ``z_1``:
+    ``U_d[0, 0]`` (its only entry: ``U_d`` is bidiagonal and ``d_0`` is a function of
+    ``ĉ_0``) and ``U_0[0]``."""
     T_ms, variable_steps, yaws, frames = shape
     N, M = len(T_ms), len(variable_steps)
     W = _world(T_ms, w, M)
@@ -225,8 +226,11 @@ def _shape(shape: tuple, w: float) -> _Shape:
                "cop_local": local(np.hstack([-np.tile(_I2, (N, 1)), W.cop_0])), "cop": world(W.cop_0),
                "cop_velocity": world(W.dz_0), "capture_point_velocity_end": D @ K[last]}
     ax = dcm_axis(T_ms, w)
-    plan = (ax.cop_d, ax.cop_0, matrices["footsteps"][:, 2 * N:])  # (DcmStep.plan)
-    for a in (*matrices.values(), *zeros.values(), *offsets.values(), *plan):
+    columns = tuple(ax.cop_0[:, j:j + 1].copy() for j in range(3))  # U_0's, each (N, 1)
+    # z_1 is a function of d_1 and ĉ_0 alone (U_d is bidiagonal, d_0 a function of ĉ_0)
+    first = (float(ax.cop_d[0, 0]), *ax.cop_0[0].tolist())
+    plan = (ax.cop_d, columns, matrices["footsteps"][:, 2 * N:], first)  # (DcmStep.plan)
+    for a in (*matrices.values(), *zeros.values(), *offsets.values(), plan[0], *columns, plan[2]):
         a.setflags(write=False)
     return _Shape(N, M, matrices, zeros, offsets, plan)
 
@@ -254,7 +258,10 @@ class DcmStep(WalkingStep):
 
     cop_map: Affine | None = None  # Z (support frames) as a function of [D; P]
     chi0: np.ndarray | None = None  # ĉ_0
-    _public: Callable[[], WalkingStep] | None = None
+    #: what :func:`.walking_mpc.form_step` forms the public step from besides the preview and
+    #: the state: the CoM height (m) and gravity (m/s²)
+    height_gravity: tuple[float, float] | None = None
+    _public: WalkingStep | None = None  # public(), once made
     #: what :meth:`plan` is evaluated from: (U_d, U_0, the footsteps' block) of :func:`_shape`, p_0
     plan_parts: tuple | None = None
 
@@ -289,8 +296,17 @@ class DcmStep(WalkingStep):
 
     def public(self) -> WalkingStep:
         """This step in the spec's variables ``[Z; P]`` (the expressions of
-        :func:`.walking_mpc.form_step`, formed when first asked for)."""
-        return self._public()
+        :func:`.walking_mpc.form_step`, formed when first asked for), made when first asked
+        for."""
+        made = self._public
+        if made is None:
+            N, M, preview = self.N, self.M, self.preview
+            height, g = self.height_gravity
+            lazy = Expressions(_PUBLIC_FACTORIES, _SpecForm((preview, self.chi0, height, self.plan_parts[1], g)))
+            made = self._public = WalkingStep(N, M, lazy, self.references, self.regions, self.omega,
+                                              {"cop": 2 * N, "footsteps": 2 * M}, {"cop": XY_INTERVALS, "footsteps": XY_STEPS},
+                                              preview)
+        return made
 
     def public_solution(self, solution: Solution) -> Solution:
         """``solution`` (of this step's hierarchy) in the spec's variables: the same
@@ -307,12 +323,47 @@ class DcmStep(WalkingStep):
 
     def spec_record(self, model: WalkingModel, solution: Solution) -> StepRecord:
         """``model``'s record of this step solved (:meth:`WalkingModel.record` asks the step):
-        its step and solution in the spec's variables, the plan (world) from the solver's
-        variables, and ``solved``: the solver's ``(DcmStep, Solution)``."""
-        record = model.record(self.public(), self.public_solution(solution))
+        a :class:`DcmRecord`, its step and solution in the spec's variables, the plan (world)
+        from the solver's variables, and ``solved``: the solver's ``(DcmStep, Solution)``."""
+        record = DcmRecord(model.k, model.t, model.state, model.cop, model._support_now(self.preview), None, None, None)
         record._plan = self.plan(solution.chi)
         record.solved = (self, solution)
         return record
+
+
+def _made_when_read(name: str, make: Callable[[StepRecord], object]) -> property:
+    """A field of a record made by ``make(record)`` when read while it is ``None`` (then kept),
+    set as a plain field."""
+
+    def get(self):
+        made = self.__dict__[name]
+        if made is None:
+            made = self.__dict__[name] = make(self)
+        return made
+
+    def put(self, value) -> None:
+        self.__dict__[name] = value
+
+    return property(get, put)
+
+
+class DcmRecord(StepRecord):
+    """The record of a step solved in the DCM (:meth:`DcmStep.spec_record`): ``program_step``
+    (:meth:`DcmStep.public`) and ``solution`` (:meth:`DcmStep.public_solution`) are in the
+    spec's variables, each made from ``solved`` when first read (then kept; a run without a
+    log reads neither: the advance and the monitor read the solver's step, whose preview and
+    references are the public step's objects)."""
+
+    program_step = _made_when_read("program_step", lambda r: r.solved[0].public())
+    solution = _made_when_read("solution", lambda r: r.solved[0].public_solution(r.solved[1]))
+
+    @property
+    def preview(self) -> PreviewHorizon:
+        return self.solved[0].preview
+
+    @property
+    def references(self) -> dict[str, np.ndarray]:
+        return self.solved[0].references
 
 
 class Plan(Mapping):
@@ -331,12 +382,39 @@ class Plan(Mapping):
             made = self.made[key] = self._make(key)
         return made
 
+    def start(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """The plan's CoP at the end of the first interval and its first footstep (``None``
+        when the horizon has none): row 0 of ``cop`` and ``footsteps``, unless the parts are
+        made from the first rows alone (what the advance applies: the rest of the horizon's
+        plan is made when read), to the bit the parts' rows: ``z_1 = U_d[0, 0] d_1 +
+        U_0[0] ĉ_0`` by the operations of :meth:`_make` on floats (row 0 of the product
+        ``U_d D`` is that of its one entry, exactly), the footstep the row product
+        ``F[:2] P``."""
+        made, step, chi = self.made, self.step, self.chi
+        (_, _, F, (u, a, b, c)), p0 = step.plan_parts
+        cop = made.get("cop")
+        if cop is not None:
+            cop = cop[0]
+        else:
+            x, vx, ax, y, vy, ay = step.chi0.tolist()
+            dx, dy = chi[:2].tolist()
+            cop = np.array([u * dx + (a * x + b * vx + c * ax), u * dy + (a * y + b * vy + c * ay)], dtype=float)
+        if not step.M:
+            return cop, None
+        footsteps = made.get("footsteps")
+        return cop, footsteps[0] if footsteps is not None else F[:2] @ chi[2 * step.N:] + p0
+
     def _make(self, key: str) -> np.ndarray:
+        """A part of the plan: the CoP ``U_d D + U_0 Ĉ_0ᵀ``, the last product as the sum of
+        ``U_0``'s columns times the state's components, in order (elementwise: what
+        :meth:`start` repeats on floats), the footsteps ``F P + 1_M ⊗ p_0``, the CoM the
+        expression ``com_position``."""
         step, chi = self.step, self.chi
         N = step.N
-        (U_d, U_0, F), p0 = step.plan_parts
+        (U_d, (u0, u1, u2), F, _), p0 = step.plan_parts
         if key == "cop":
-            return U_d @ chi[:2 * N].reshape(N, 2) + U_0 @ step.chi0.reshape(2, 3).T
+            C = step.chi0.reshape(2, 3)  # the state's axes as rows: C[:, j] is component j of both
+            return U_d @ chi[:2 * N].reshape(N, 2) + (u0 * C[:, 0] + u1 * C[:, 1] + u2 * C[:, 2])
         if key == "footsteps":
             return (F @ chi[2 * N:]).reshape(-1, 2) + p0
         if key == "com":
@@ -404,30 +482,29 @@ def form_dcm_step(preview: PreviewHorizon, cstate: np.ndarray, com_height: float
     w = omega(com_height, g)
     S = preview.derive(("dcm", w), lambda: _shape(preview.shape, w))
     N, M = S.N, S.M
-    x0 = np.empty(8)  # [p_0; ĉ_0]
-    x0[:2], x0[2:] = support_position, cstate
+    x0 = np.concatenate((support_position, cstate))  # [p_0; ĉ_0]
     p0, c0 = x0[:2], x0[2:]
     expressions = Expressions(_FACTORIES, (S, x0, p0))
     references, regions = walk_bounds_and_references(preview)
-    made: list[WalkingStep] = []
-
-    def public() -> WalkingStep:  # the record's step: its expressions formed only when asked for
-        if not made:
-            formed: list[Expressions] = []
-
-            def cop_expressions() -> Expressions:
-                if not formed:
-                    formed.append(form_step(preview, c0, com_height, p0, g).expressions)
-                return formed[0]
-
-            lazy = Expressions(_PUBLIC_FACTORIES, cop_expressions)
-            made.append(WalkingStep(N, M, lazy, references, regions, w, {"cop": 2 * N, "footsteps": 2 * M},
-                                    {"cop": XY_INTERVALS, "footsteps": XY_STEPS}, preview))
-        return made[0]
-
     return DcmStep(N, M, expressions, references, regions, w, {"dcm": 2 * N, "footsteps": 2 * M},
                    {"dcm": DCM_LAYOUT, "footsteps": XY_STEPS}, preview, None,
-                   cop_map=expressions["cop_local"], chi0=c0, _public=public, plan_parts=(S.plan, p0))
+                   cop_map=expressions["cop_local"], chi0=c0, height_gravity=(com_height, g), plan_parts=(S.plan, p0))
+
+
+class _SpecForm:
+    """The expressions of a DCM step in the spec's variables (:func:`.walking_mpc.form_step`
+    of ``args``), formed when first called: the context of its public step's expressions
+    (:meth:`DcmStep.public`; an object, not a closure over the step: no reference cycle)."""
+
+    __slots__ = ("args", "made")
+
+    def __init__(self, args: tuple) -> None:
+        self.args, self.made = args, None
+
+    def __call__(self) -> Expressions:
+        if self.made is None:
+            self.made = form_step(*self.args).expressions
+        return self.made
 
 
 class DcmWalkingModel(WalkingModel):

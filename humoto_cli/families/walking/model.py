@@ -146,6 +146,12 @@ class StepRecord:
     def preview(self) -> PreviewHorizon | None:
         return None if self.program_step is None else self.program_step.preview
 
+    @property
+    def references(self) -> dict[str, np.ndarray] | None:
+        """The step's references (:attr:`.walking_mpc.WalkingStep.references`), ``None``
+        after the last step."""
+        return None if self.program_step is None else self.program_step.references
+
     def wrench_prediction(self) -> np.ndarray | None:
         """WPG v.03: the wrench of the plan at the end of each interval (N, 6)."""
         if self.solution is None or "wrench" not in self.program_step.expressions:
@@ -159,6 +165,16 @@ class StepRecord:
             side, sw = self.swing
             feet[side] = Foot(sw.position, feet[side].yaw)
         return feet
+
+    def plan_start(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """Row 0 of the plan's ``cop`` and ``footsteps`` (:meth:`plan`; the footstep ``None``
+        when the horizon has none): a plan that makes its parts when read
+        (:class:`.dcm.Plan`) makes them from its matrices' first rows."""
+        plan = self.plan()
+        if type(plan) is not dict:
+            return plan.start()
+        footsteps = plan["footsteps"]
+        return plan["cop"][0], footsteps[0] if len(footsteps) else None
 
     def plan(self) -> dict[str, np.ndarray]:
         """The solution in the world frame (:meth:`.walking_mpc.WalkingStep.plan`): CoP and
@@ -202,7 +218,7 @@ class WalkingModel:
         return None if preview is None else self._condense(preview)
 
     def record(self, step: WalkingStep, solution: Solution) -> StepRecord:
-        if hasattr(step, "spec_record"):  # solved in the DCM (.dcm): recorded in the spec's variables
+        if step.spec_record is not None:  # solved in the DCM (.dcm): recorded in the spec's variables
             return step.spec_record(self, solution)
         # (the CoP array is the model's until the advance replaces it, never written: shared)
         return StepRecord(self.k, self.t, self.state, self.cop, self._support_now(step.preview), None, solution, step)
@@ -221,7 +237,7 @@ class WalkingModel:
                 self._swing = (key, side, st.feet[side].position.tolist(), (0.0, 0.0, 0.0))
             _, _, pos, vel = self._swing
             landing = self._landing(preview, command["footstep"], side == "left")
-            ground = st.feet["left" if side == "right" else "right"].position[2]
+            ground = st.feet["left" if side == "right" else "right"].position.item(2)
             now, pos, vel = swing_step(pos, vel, landing, fsm.time_ms / 1000, fsm.duration_ms / 1000,
                                        cfg.step_height, ground, cfg.Ts_ms / 1000)
             record.swing = (side, now)
@@ -259,9 +275,8 @@ class WalkingModel:
     def command(self, record: StepRecord) -> dict:
         """What the robot applies from a step's plan: the CoP at the end of the first interval
         and the first variable footstep (world; ``None`` when the horizon has none)."""
-        plan = record.plan()
-        footsteps = plan["footsteps"]
-        return {"cop": plan["cop"][0], "footstep": footsteps[0] if len(footsteps) else None}
+        cop, footstep = record.plan_start()
+        return {"cop": cop, "footstep": footstep}
 
     def measured(self) -> dict[str, np.ndarray]:
         c = self.state.cstate

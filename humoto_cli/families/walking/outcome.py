@@ -121,11 +121,12 @@ class WalkingCriteria:
 
     def _measures(self, r: StepRecord, c: list[float], rect: tuple, xi: float) -> dict:
         tracking = None
-        if r.program_step is not None:
-            v = r.program_step.references["walk_velocity"]
-            tracking = (c[1] - float(v[0]), c[4] - float(v[1]))
+        references = r.references
+        if references is not None:
+            v = references["walk_velocity"]
+            tracking = (c[1] - v.item(0), c[4] - v.item(1))
         cop = r.cop
-        return {"cop_margin": _margin(float(cop[0]), float(cop[1]), rect), "capture_point_error": xi, "tracking_error": tracking}
+        return {"cop_margin": _margin(cop.item(0), cop.item(1), rect), "capture_point_error": xi, "tracking_error": tracking}
 
     def assess(self, r: StepRecord) -> tuple[tuple[str, str] | None, dict]:
         """``(check(r), measures(r))``, the state, the support and the capture point read once."""
