@@ -50,6 +50,7 @@ from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds, tighten_simple
 from .hot_start import Candidate, hierarchical_guess
 from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
 from .qp import EQUALITY, LOWER, QP, UPPER
+from .sparse_rows import differing_rows, general_rows, screened_rows, sparse_rows
 from .tolerances import Tolerances, row_weights, weights_within, within_ratio
 
 
@@ -194,6 +195,7 @@ class _BoundsPattern:
         self.positive = self.gains > 0
         self.unique = distinct(self.cols)
         self.general = np.flatnonzero(~self.simple & (count > 0))
+        self.general.setflags(write=False)  # (the rows kept with a read-only M are recognised by it, :mod:`.sparse_rows`)
 
         n = M.shape[1]
         #: every column bounded once with gain 1: the bounds are a permutation of the rows'
@@ -202,6 +204,16 @@ class _BoundsPattern:
             self.perm = np.empty(n, dtype=int)
             self.perm[self.cols] = self.rows
             self.inverse = self.cols  # row i bounds column inverse[i]
+        #: one row per column, not a permutation: a column's bounds as one gather from
+        #: ``[lo, hi, -inf, inf]`` divided by its gain (1 on the unbounded columns)
+        self.lower_at = self.upper_at = self.divisors = None
+        if self.unique and self.perm is None:
+            m, r = M.shape[0], self.rows
+            self.lower_at, self.upper_at = np.full(n, 2 * m), np.full(n, 2 * m + 1)
+            self.lower_at[self.cols] = np.where(self.positive, r, m + r)
+            self.upper_at[self.cols] = np.where(self.positive, m + r, r)
+            self.divisors = np.ones(n)
+            self.divisors[self.cols] = self.gains
         self.gains2 = self.gains ** 2  # |row|^2 of a row of one non-zero
         self.gain_max = float(np.max(np.abs(self.gains), initial=0.0))
         self._w: Bits | None = None  # the weights of the last weights_ok, its ratio and its verdict
@@ -220,6 +232,9 @@ class _BoundsPattern:
         ``-inf``/``+inf`` on the other columns."""
         if self.perm is not None:
             return lo[self.perm], hi[self.perm]
+        if self.lower_at is not None:
+            sides = np.concatenate((lo, hi, _INFINITE_SIDES))
+            return sides[self.lower_at] / self.divisors, sides[self.upper_at] / self.divisors
         r, c, g = self.rows, self.cols, self.gains
         lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
         blo = np.where(self.positive, lo[r], hi[r]) / g
@@ -331,6 +346,7 @@ NEAR_SHARE = 4
 KEPT_FACTOR_N = 64
 
 _EMPTY = np.zeros(0)
+_INFINITE_SIDES = np.array([-np.inf, np.inf])
 _NO_ORIGINS = np.zeros(0, dtype=int)
 _EMPTY_CODES = np.zeros(0, dtype=np.int8)
 #: a turned general row at least this share of its interval inside both its bounds at the
@@ -342,8 +358,10 @@ ONE_QP_SLOT = -1
 
 
 def _bounded(rows: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """The ``rows`` with a finite side (the others can never be violated)."""
-    return rows[np.isfinite(lo[rows]) | np.isfinite(hi[rows])]
+    """The ``rows`` with a finite side (the others can never be violated): ``rows`` itself
+    when all have one."""
+    bounded = np.isfinite(lo[rows]) | np.isfinite(hi[rows])
+    return rows if bounded.all() else rows[bounded]
 
 
 def one_qp_shape(hierarchy: Hierarchy, ws: Workspace) -> bool:
@@ -401,13 +419,19 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     as that old row without bounds, so that the backend's ``A`` (and what it made of it) is
     kept; the QP without the row has the answer of the QP with it when the row holds there
     (the check of level 1's rows below), else the QP is solved again with its true rows
-    (within what is left of ``time_limit``)."""
+    (within what is left of ``time_limit``).
+
+    Large sparse read-only levels (:mod:`.sparse_rows`; WPG v.04 in the DCM parametrisation
+    at N = 64) take their products ``M x``, ``M' v`` from their non-zeros (the same numbers to
+    rounding), and level 1's rows ``C`` given to the backend are read-only objects kept with
+    ``M1``: the same ``M1`` and ``keep`` give the same ``qp.C``, and the same ``C`` screened
+    after the same last rows the same screened one (never written: screening copies)."""
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
     pattern = ws.bounds_pattern(M1)
     gen = pattern.general
-    if pattern.rows.size + gen.size != lo1.size or (gen.size and not (lo1[gen] < hi1[gen]).all()):
+    if pattern.rows.size + gen.size != lo1.size or (gen.size and not ((lo1 < hi1) | pattern.simple).all()):
         return None
     level2 = hierarchy.levels[1]
     if not level2.equalities:
@@ -421,7 +445,11 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     if squares.singular and (backend.needs_pd or gen.size):
         return None  # (general rows: only a unique optimum makes the answer independent of the start)
     x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
-    g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
+    sparse2 = sparse_rows(M2)  # (large sparse rows: their products from the non-zeros, :mod:`.sparse_rows`)
+    if sparse2 is None:
+        g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
+    else:
+        g = sparse2.transposed_times(squares.twice_w * (sparse2.times(x0) - lo2))
     m1 = lo1.size
     solver = ws.kept_factor(backend) if gen.size and n >= KEPT_FACTOR_N and backend.name == "daqp" else backend
     keep = _bounded(gen, lo1, hi1) if gen.size else gen  # (the general rows with a finite side)
@@ -430,17 +458,23 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     else:
         codes = None if solver.has_working_set(ONE_QP_SLOT, squares.H, keep.size) else guessed()
     screened = False
+    general = general_rows(M1) if gen.size else None  # (kept with a large sparse M1, :mod:`.sparse_rows`)
     if gen.size:
-        C = M1[keep]
-        c0 = C @ x0
+        if general is None:
+            C = M1[keep]
+            c0 = C @ x0
+        else:  # (one read-only object while M1 and keep repeat)
+            C = general.rows(M1, keep)
+            c0 = general.sparse.times(x0)[keep]
         l, u, row_codes = lo1[keep] - c0, hi1[keep] - c0, None if codes is None else codes[:m1][keep]
         old = ws.rows if screen else None
-        if old is not None and old.shape == C.shape:
+        if old is not None and old.shape == C.shape and old is not C:
             margin = SCREEN_MARGIN * (u - l)  # (rows with an infinite side are not screened)
             stale = (l < -margin) & (u > margin) & (True if row_codes is None else row_codes == 0)
-            stale &= (C != old).any(axis=1)
-            if screened := bool(stale.any()):  # (C, l and u are this call's own arrays)
-                C[stale], l[stale], u[stale] = old[stale], -np.inf, np.inf
+            stale &= differing_rows(C, old)
+            if screened := bool(stale.any()):  # (l and u are this call's own arrays; a read-only C is copied)
+                C = screened_rows(C, old, stale)
+                l[stale], u[stale] = -np.inf, np.inf
         ws.rows = C
     else:
         C = _no_rows(n)
@@ -468,7 +502,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         return None  # a vertex outside the bounds or rows by more than rounding: the general route polishes it
     r1 = None
     if gen.size or outside * pattern.gain_max > tol.rounding:  # (else every row g x holds to rounding (1 + |r|))
-        r1 = M1 @ x
+        r1 = M1 @ x if general is None else general.sparse.times(x)
         v1 = violation(r1, lo1, hi1)
         if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
             if not screened:
@@ -484,7 +518,8 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
             return again
     out.x = x
     if gen.size:  # level 1's weights over all its rows (the general rows' numbers are not in the pattern)
-        weights1 = weights_within([(M1, w1)], tol.weight_ratio)
+        weights1 = weights_within([(M1, w1)], tol.weight_ratio) if general is None else \
+            general.weights_within(M1, w1, tol.weight_ratio)
     else:
         weights1 = pattern.weights_ok(w1, tol.weight_ratio)
     working = None

@@ -142,8 +142,8 @@ class DaqpBackend(Backend):
         bl, bu = b[:n + m], b[n + m:]
         eq = bl == bu
         equalities = eq.tobytes()  # (bytes: compared and searched at C speed)
-        if not C.flags.c_contiguous:
-            C = np.ascontiguousarray(C)
+        if not (C.flags.c_contiguous and C.flags.writeable):  # (DAQP takes writeable buffers only)
+            C = np.array(C, order="C")
         # eps_prox = 0: no automatic proximal iterations.  They bias an ill-conditioned but
         # regular H (a 1e-6 weight beside a 1e6 one); hmt regularises singular levels itself.
         settings = (int(max_iter) if max_iter else _ITERATION_LIMIT, float(time_limit or 0.0)) if max_iter or time_limit \
