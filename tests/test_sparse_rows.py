@@ -5,12 +5,14 @@ dense computation it replaces."""
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
 from humoto_cli.sim.loop import collect
 from humoto_cli.solvers import sparse_rows as sr
+from humoto_cli.solvers.derived import frozen
 from humoto_cli.solvers.tolerances import weights_within
 
 
@@ -41,8 +43,11 @@ def test_the_products_are_the_dense_ones_to_rounding(seed, matvec, monkeypatch):
     rng = np.random.default_rng(seed)
     m, n = 300 + 20 * seed, 100 + 10 * seed
     M = random_sparse(rng, m, n, 0.05, zero_rows=(0, 7, m - 1), zero_cols=(3, n - 1))
-    S = sr.SparseRows(M)
+    S = sr.SparseRows(M, np.flatnonzero(M))
     x, v = rng.normal(size=n), rng.normal(size=m)
+    csr = sp.csr_array(M)  # (scipy's own conversion: the same arrays)
+    assert np.array_equal(S.indptr, csr.indptr) and np.array_equal(S.indices, csr.indices)
+    assert np.array_equal(S.data, csr.data)
     assert close(S.times(x), M @ x, np.abs(M) @ np.abs(x) + 1.0)
     assert close(S.transposed_times(v), M.T @ v, np.abs(M.T) @ np.abs(v) + 1.0)
     assert S.times(x)[[0, 7, m - 1]].tolist() == [0.0, 0.0, 0.0]
@@ -81,6 +86,9 @@ def test_general_rows_are_one_read_only_object_while_keep_repeats():
     assert np.array_equal(other, M[0:140:2])
     keep[:] = 0  # the caller's writeable keep changed afterwards: the kept rows are not fooled
     assert np.array_equal(general.rows(M, np.arange(0, 140, 2)), M[0:140:2])
+    assert np.shares_memory(C, M) and frozen(C)  # a range: a read-only view
+    scattered = general.rows(M, np.array([5, 3, 4]))
+    assert np.array_equal(scattered, M[[5, 3, 4]]) and not scattered.flags.writeable
 
 
 def test_the_weights_verdict_is_the_dense_one():

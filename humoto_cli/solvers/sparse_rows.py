@@ -47,34 +47,39 @@ SPARSE_MAX_DENSITY = 0.125
 
 
 class SparseRows:
-    """``M`` (``m x n``) as compressed sparse rows: ``M x`` and ``M' v`` as sums over the
-    non-zeros only (``M' v`` from the same arrays, read as the compressed columns of
-    ``M'``: a second pass over memory the first one brought in)."""
+    """``M`` (``m x n``) as compressed sparse rows (scipy's CSR arrays: ``indptr``,
+    ``indices``, ``data``, from the positions ``flat`` of its non-zeros in row-major order):
+    ``M x`` and ``M' v`` as sums over the non-zeros only (``M' v`` from the same arrays read
+    as the compressed columns of ``M'``: a second pass over memory the first one brought in)."""
 
-    __slots__ = ("rows",)
+    __slots__ = ("shape", "indptr", "indices", "data")
 
-    def __init__(self, M: np.ndarray) -> None:
-        self.rows = sp.csr_array(M)
+    def __init__(self, M: np.ndarray, flat: np.ndarray) -> None:
+        m, n = self.shape = M.shape
+        self.indptr = np.searchsorted(flat, np.arange(0, m * n + 1, n)).astype(np.int32)
+        self.indices = (flat % n).astype(np.int32)
+        self.data = M.ravel()[flat]
 
     def times(self, x: np.ndarray) -> np.ndarray:
         """``M x``."""
-        S = self.rows
+        m, n = self.shape
         if _sparsetools is None:
-            return S @ x
-        m, n = S.shape
+            return self._csr() @ x
         y = np.zeros(m)
-        _sparsetools.csr_matvec(m, n, S.indptr, S.indices, S.data, np.asarray(x, dtype=float), y)
+        _sparsetools.csr_matvec(m, n, self.indptr, self.indices, self.data, np.asarray(x, dtype=float), y)
         return y
 
     def transposed_times(self, v: np.ndarray) -> np.ndarray:
         """``M' v``."""
-        S = self.rows
+        m, n = self.shape
         if _sparsetools is None:
-            return S.T @ v
-        m, n = S.shape
+            return self._csr().T @ v
         y = np.zeros(n)
-        _sparsetools.csc_matvec(n, m, S.indptr, S.indices, S.data, np.asarray(v, dtype=float), y)
+        _sparsetools.csc_matvec(n, m, self.indptr, self.indices, self.data, np.asarray(v, dtype=float), y)
         return y
+
+    def _csr(self) -> sp.csr_array:
+        return sp.csr_array((self.data, self.indices, self.indptr), shape=self.shape)
 
 
 _SPARSE = ByIdentity(256)
@@ -90,7 +95,8 @@ def sparse_rows(M: np.ndarray) -> SparseRows | None:
     if kept is None:
         if not frozen(M):
             return None
-        kept = SparseRows(M) if np.count_nonzero(M) <= SPARSE_MAX_DENSITY * M.size else False
+        flat = np.flatnonzero(np.ravel(M != 0))  # (of booleans: several times faster than of the numbers)
+        kept = SparseRows(M, flat) if flat.size <= SPARSE_MAX_DENSITY * M.size else False
         _SPARSE.put((M,), kept)
     return kept or None
 
@@ -110,12 +116,16 @@ class GeneralRows:
 
     def rows(self, M: np.ndarray, keep: np.ndarray) -> np.ndarray:
         """``M[keep]`` (``keep`` an index array), read-only: the same object while ``keep``
-        (by value) repeats."""
+        (by value) repeats; a view of ``M`` when ``keep`` is a range (the DCM's CoP rows:
+        no copy)."""
         last = self._keep
         if last is not keep and (last is None or last.shape != keep.shape or not np.array_equal(last, keep)):
-            C = M[keep]
-            C.setflags(write=False)
-            self._keep = keep if not keep.flags.writeable else keep.copy()
+            if keep.size and np.all(np.diff(keep) == 1):
+                C = M[keep[0]:keep[-1] + 1]  # (read-only as M is)
+            else:
+                C = M[keep]
+                C.setflags(write=False)
+            self._keep = keep if frozen(keep) else keep.copy()
             self._C = C
         return self._C
 
@@ -164,6 +174,8 @@ _PAIRS = ByIdentity(64)
 
 
 def _pair(C: np.ndarray, old: np.ndarray) -> _Pair | None:
+    if C.flags.writeable or old.flags.writeable:  # (a caller's own rows: nothing kept, no look-up)
+        return None
     pair = _PAIRS.get((C, old))
     if pair is None and frozen(C) and frozen(old):
         differ = (C != old).any(axis=1)
