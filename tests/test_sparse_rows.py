@@ -1,11 +1,10 @@
-"""Large sparse rows in compressed form (:mod:`humoto_cli.solvers.sparse_rows`): the products
-are the dense products to rounding, what is kept is kept only for read-only arrays, a kept
-array is never written, and the one-QP shortcut's answers at N = 64 (DCM) are those of the
-dense computation it replaces."""
+"""Level 1's general rows kept with a large sparse read-only level 1
+(:mod:`humoto_cli.solvers.sparse_rows`): the row values are the dense products to rounding,
+what is kept is kept only for read-only arrays, a kept array is never written, and the
+one-QP shortcut's answers at N = 64 (DCM) are those of the dense computations it replaces."""
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 from humoto_cli.core.hierarchy import Status
 from humoto_cli.families import load_scenario
@@ -35,39 +34,37 @@ def close(a, b, scale):
     return bool(np.all(np.abs(a - b) <= 1e-14 * scale))
 
 
-@pytest.mark.parametrize("seed", range(5))
-@pytest.mark.parametrize("matvec", ["kernel", "public"])
-def test_the_products_are_the_dense_ones_to_rounding(seed, matvec, monkeypatch):
-    if matvec == "public":  # (the fallback when scipy's private kernel is not there)
-        monkeypatch.setattr(sr, "_sparsetools", None)
+@pytest.mark.parametrize("seed", range(6))
+def test_the_row_values_are_the_dense_products_to_rounding(seed):
     rng = np.random.default_rng(seed)
-    m, n = 300 + 20 * seed, 100 + 10 * seed
-    M = random_sparse(rng, m, n, 0.05, zero_rows=(0, 7, m - 1), zero_cols=(3, n - 1))
-    S = sr.SparseRows(M, np.flatnonzero(M))
-    x, v = rng.normal(size=n), rng.normal(size=m)
-    csr = sp.csr_array(M)  # (scipy's own conversion: the same arrays)
-    assert np.array_equal(S.indptr, csr.indptr) and np.array_equal(S.indices, csr.indices)
-    assert np.array_equal(S.data, csr.data)
+    m, n = 150 + 20 * seed, 100 + 10 * seed
+    zero_rows = () if seed == 0 else (0, 7, m - 1)  # (seed 0: no row of zeros)
+    M = random_sparse(rng, m, n, 0.05, zero_rows=zero_rows, zero_cols=(3, n - 1))
+    S = sr.SparseRows(M)
+    x = rng.normal(size=n)
     assert close(S.times(x), M @ x, np.abs(M) @ np.abs(x) + 1.0)
-    assert close(S.transposed_times(v), M.T @ v, np.abs(M.T) @ np.abs(v) + 1.0)
-    assert S.times(x)[[0, 7, m - 1]].tolist() == [0.0, 0.0, 0.0]
-    assert S.transposed_times(v)[[3, n - 1]].tolist() == [0.0, 0.0]
+    assert all(S.times(x)[i] == 0.0 for i in zero_rows)
+    assert S.times(np.zeros(n)).tolist() == [0.0] * m
+    F = np.asfortranarray(M)  # (the non-zeros in row-major order whatever the memory's)
+    assert close(sr.SparseRows(F).times(x), M @ x, np.abs(M) @ np.abs(x) + 1.0)
+    assert sr.SparseRows(np.zeros((m, n))).times(x).tolist() == [0.0] * m
 
 
-def test_only_large_sparse_read_only_matrices_are_kept():
+def test_only_large_sparse_read_only_levels_are_kept():
     rng = np.random.default_rng(1)
-    M = random_sparse(rng, 200, 100, 0.05)
-    assert sr.sparse_rows(M) is None  # writeable: its numbers may change
+    M = random_sparse(rng, 150, 150, 0.04)
+    assert sr.general_rows(M) is None  # writeable: its numbers may change
     F = frozen_copy(M)
-    S = sr.sparse_rows(F)
-    assert S is not None and sr.sparse_rows(F) is S  # kept with the array
-    assert sr.sparse_rows(frozen_copy(M[:40])) is None  # small: the dense products
-    assert sr.sparse_rows(frozen_copy(random_sparse(rng, 200, 100, 0.5))) is None  # dense
-    assert sr.sparse_rows(frozen_copy(np.zeros((200, 100)))) is not None  # no non-zero at all
-    assert sr.sparse_rows(frozen_copy(np.zeros((200, 100)))).times(np.ones(100)).tolist() == [0.0] * 200
+    kept = sr.general_rows(F)
+    assert kept is not None and sr.general_rows(F) is kept  # kept with the array
+    assert sr.general_rows(frozen_copy(M[:40])) is None  # small: the dense computations
+    dense = frozen_copy(random_sparse(rng, 150, 150, 0.5))
+    assert sr.general_rows(dense) is None and sr.general_rows(dense) is None
+    zeros = frozen_copy(np.zeros((150, 150)))
+    assert sr.general_rows(zeros).sparse.times(np.ones(150)).tolist() == [0.0] * 150
     view = M[:, :]
     view.setflags(write=False)
-    assert sr.sparse_rows(view) is None  # a read-only view of writeable memory
+    assert sr.general_rows(view) is None  # a read-only view of writeable memory
 
 
 def test_general_rows_are_one_read_only_object_while_keep_repeats():
@@ -86,7 +83,7 @@ def test_general_rows_are_one_read_only_object_while_keep_repeats():
     assert np.array_equal(other, M[0:140:2])
     keep[:] = 0  # the caller's writeable keep changed afterwards: the kept rows are not fooled
     assert np.array_equal(general.rows(M, np.arange(0, 140, 2)), M[0:140:2])
-    assert np.shares_memory(C, M) and frozen(C)  # a range: a read-only view
+    assert frozen(C) and not np.shares_memory(C, M)  # (a view would hold M beyond its life)
     scattered = general.rows(M, np.array([5, 3, 4]))
     assert np.array_equal(scattered, M[[5, 3, 4]]) and not scattered.flags.writeable
 
@@ -142,9 +139,9 @@ def walk64():
 
 
 def test_the_walk_at_n64_is_the_dense_computations_to_rounding(walk64, monkeypatch):
-    """Each step of WPG v.04 at N = 64 (DCM, general rows kept and screened, level 2 in
-    compressed form) against the same run with every product dense (no matrix large enough),
-    twice (the second time from the kept objects)."""
+    """Each step of WPG v.04 at N = 64 (DCM, general rows kept and screened, level 1's
+    values from its non-zeros) against the same run with the dense computations (no level
+    large enough), twice (the second time from the kept objects)."""
     from humoto_cli.solvers import lexicographic
 
     seen = []
@@ -158,12 +155,62 @@ def test_the_walk_at_n64_is_the_dense_computations_to_rounding(walk64, monkeypat
     sparse, status = collect(walk64)
     again, _ = collect(walk64)
     assert status is Status.OPTIMAL and all(r.solution.status is Status.OPTIMAL for r in sparse + again)
-    M1, M2 = seen[5]
-    assert sr.general_rows(M1) is not None and sr.sparse_rows(M2) is not None  # the route under test
+    assert sr.general_rows(seen[5][0]) is not None  # the route under test
     monkeypatch.setattr(sr, "SPARSE_MIN_SIZE", 10**12)
     dense, _ = collect(walk64)
     assert len(sparse) == len(dense) == len(again) > 20
     for a, b, c in zip(sparse, again, dense):
         scale = 1.0 + np.max(np.abs(c.solution.chi))
-        assert np.max(np.abs(a.solution.chi - c.solution.chi)) <= 1e-9 * scale
-        assert np.max(np.abs(b.solution.chi - c.solution.chi)) <= 1e-9 * scale
+        assert np.max(np.abs(a.solution.chi - c.solution.chi)) <= 1e-12 * scale
+        assert np.max(np.abs(b.solution.chi - c.solution.chi)) <= 1e-12 * scale
+
+
+def test_a_repeated_run_gives_the_backend_the_same_read_only_rows(walk64, monkeypatch):
+    """What the kept-factor backend may rely on: at N = 64 ``qp.C`` is read-only, and a run
+    repeated hands it, step by step, the very objects of the first run (the kept rows, or
+    the kept screened rows after the same last rows)."""
+    from humoto_cli.solvers.backends.kept_factor_backend import KeptFactorBackend
+
+    given = []
+    real = KeptFactorBackend.solve
+
+    def spy(self, qp, **kwargs):
+        given.append(qp.C)
+        return real(self, qp, **kwargs)
+
+    monkeypatch.setattr(KeptFactorBackend, "solve", spy)
+    collect(walk64)
+    first = len(given)
+    collect(walk64)
+    assert first > 20 and len(given) == 2 * first
+    assert all(not C.flags.writeable for C in given)
+    assert all(a is b for a, b in zip(given[:first], given[first:]))
+
+
+def test_the_kept_rows_go_with_their_level():
+    import gc
+
+    M = frozen_copy(random_sparse(np.random.default_rng(6), 150, 150, 0.04))
+    general = sr.general_rows(M)
+    general.rows(M, np.arange(10, 140))
+    before = len(sr._GENERAL)
+    del M, general
+    gc.collect()
+    assert len(sr._GENERAL) == before - 1
+
+
+def test_daqp_takes_read_only_rows():
+    """DAQP's own buffers must be writeable: a kept (read-only) ``qp.C`` is copied for it, and
+    the answer is the one for the same rows writeable."""
+    from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
+    from humoto_cli.solvers.qp import QP
+
+    rng = np.random.default_rng(7)
+    n, m = 6, 4
+    A = rng.normal(size=(n, n))
+    H, g, C = A.T @ A + np.eye(n), rng.normal(size=n), rng.normal(size=(m, n))
+    bounds = (-np.ones(m) * 0.1, np.ones(m) * 0.1, -np.ones(n), np.ones(n))
+    kept = frozen_copy(C)
+    ro = DaqpBackend().solve(QP(H, g, kept, *bounds))
+    rw = DaqpBackend().solve(QP(H, g, C.copy(), *bounds))
+    assert ro.status is Status.OPTIMAL and np.array_equal(ro.y, rw.y) and kept.tobytes() == C.tobytes()

@@ -50,7 +50,7 @@ from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds, tighten_simple
 from .hot_start import Candidate, hierarchical_guess
 from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
 from .qp import EQUALITY, LOWER, QP, UPPER
-from .sparse_rows import differing_rows, general_rows, screened_rows, sparse_rows
+from .sparse_rows import differing_rows, general_rows, screened_rows
 from .tolerances import Tolerances, row_weights, weights_within, within_ratio
 
 
@@ -421,11 +421,12 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     (the check of level 1's rows below), else the QP is solved again with its true rows
     (within what is left of ``time_limit``).
 
-    Large sparse read-only levels (:mod:`.sparse_rows`; WPG v.04 in the DCM parametrisation
-    at N = 64) take their products ``M x``, ``M' v`` from their non-zeros (the same numbers to
-    rounding), and level 1's rows ``C`` given to the backend are read-only objects kept with
-    ``M1``: the same ``M1`` and ``keep`` give the same ``qp.C``, and the same ``C`` screened
-    after the same last rows the same screened one (never written: screening copies)."""
+    A large sparse read-only level 1 (:mod:`.sparse_rows`; WPG v.04 in the DCM
+    parametrisation at N = 64) takes its row values ``M1 x`` from its non-zeros (the same
+    numbers to rounding), and its rows ``C`` given to the backend are read-only objects kept
+    with ``M1``: the same ``M1`` and ``keep`` give the same ``qp.C``, and the same ``C``
+    screened after the same last rows the same screened one (never written: screening
+    copies)."""
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
@@ -445,11 +446,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     if squares.singular and (backend.needs_pd or gen.size):
         return None  # (general rows: only a unique optimum makes the answer independent of the start)
     x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
-    sparse2 = sparse_rows(M2)  # (large sparse rows: their products from the non-zeros, :mod:`.sparse_rows`)
-    if sparse2 is None:
-        g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
-    else:
-        g = sparse2.transposed_times(squares.twice_w * (sparse2.times(x0) - lo2))
+    g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
     m1 = lo1.size
     solver = ws.kept_factor(backend) if gen.size and n >= KEPT_FACTOR_N and backend.name == "daqp" else backend
     keep = _bounded(gen, lo1, hi1) if gen.size else gen  # (the general rows with a finite side)

@@ -1,27 +1,32 @@
-"""Large sparse rows kept in compressed form with the read-only arrays they come from, for
-the one-QP shortcut (:func:`.lexicographic._fast_one_qp`).
+"""Level 1's general rows of the one-QP shortcut (:func:`.lexicographic._fast_one_qp`) kept
+with a large sparse read-only level 1.
 
 WPG v.04 in the DCM parametrisation at N = 64 (:mod:`humoto_cli.families.walking.dcm`) hands
 the shortcut a level 1 of 144 x 144 with 4 % non-zeros (126 CoP-in-support rows of 2-9
-non-zeros, and bounds) and a level 2 of 384 x 144 with 10 %: read-only objects of the
-compiled structure (:mod:`.derived`), met again whenever the structure recurs, but another
-one at every step of a run, so that a step reads them from beyond the core's caches.  A
-read-only ``M`` of at least :data:`SPARSE_MIN_SIZE` entries with at most
-:data:`SPARSE_MAX_DENSITY` of them non-zero is therefore kept in compressed sparse rows
-(:class:`SparseRows`) and its products ``M x`` and ``M' v`` are taken from there: the same
-sums as the dense products' but for the order of their additions (the same numbers to
-rounding).  Smaller or denser matrices (N = 16's 96 x 36 at 16 %, Pepper's rows, new at every
-step) keep the dense products.
+non-zeros, and bounds): a read-only object of the compiled structure (:mod:`.derived`), met
+again whenever the structure recurs, but another one at every step of a run, so that a step
+reads it from beyond the core's caches.  For a read-only level 1 of at least
+:data:`SPARSE_MIN_SIZE` entries with at most :data:`SPARSE_MAX_DENSITY` of them non-zero,
+what depends on ``M`` alone is kept with it (:class:`GeneralRows`, :func:`general_rows`):
 
-For such a level 1 (:func:`general_rows`) what depends on ``M`` alone is kept with it
-(:class:`GeneralRows`): the general rows the shortcut gives its backend, ``C = M[keep]``, as
-one read-only array while ``keep`` repeats, and the verdict on the level's weights for a
-read-only ``w``.  The rows the shortcut screens (a general row that changed but holds with a
-margin is given as the backend's last one, :func:`.lexicographic._fast_one_qp`) are kept per
-pair of read-only arrays (:func:`differing_rows`, :func:`screened_rows`): the same ``C``
-after the same ``old`` with the same screened rows is the same read-only object (a run
-repeated, a gait's structures met again), so a backend may recognise a repeated ``qp.C`` by
-its identity.  A kept array is never written: screening copies it first.
+* its non-zeros row by row (:class:`SparseRows`), from which its row values ``M x`` are
+  summed: the dense product's sums but for the order of their additions (the same numbers to
+  rounding), without reading its zeros;
+* the general rows the shortcut gives its backend, ``C = M[keep]``, as one read-only array
+  while ``keep`` repeats;
+* the verdict on the level's weights for a read-only ``w``.
+
+The rows the shortcut screens (a general row that changed but holds with a margin is given
+as the backend's last one) are kept per pair of read-only arrays (:func:`differing_rows`,
+:func:`screened_rows`): the same ``C`` after the same ``old`` with the same screened rows is
+the same read-only object (a run repeated, a gait's structures met again), so a backend may
+recognise a repeated ``qp.C`` by its identity.  A kept array is never written: screening
+copies it first.  Smaller or denser levels (N = 16's, Pepper's, whose rows are new at every
+step) keep the shortcut's dense computations.
+
+Level 2 keeps its dense products: its 384 x 144 at 10 % summed from its non-zeros by numpy
+(gather, multiply, ``add.reduceat``) measured no faster than the dense gradient at N = 64;
+scipy's CSR kernels halve it, but importing ``scipy.sparse`` costs 0.13-0.17 s and 22 MB.
 """
 
 from __future__ import annotations
@@ -29,76 +34,41 @@ from __future__ import annotations
 import weakref
 
 import numpy as np
-import scipy.sparse as sp
 
 from .derived import ByIdentity, frozen
 from .tolerances import weights_within
 
-try:  # scipy's kernels behind ``csr @ x``, without its Python dispatch (~10 µs a step at N = 64)
-    from scipy.sparse import _sparsetools
-except ImportError:  # (a private module: without it, the public products)
-    _sparsetools = None
-
-#: a read-only matrix of at least this many entries ... (:func:`sparse_rows`)
+#: a read-only level 1 of at least this many entries ... (:func:`general_rows`)
 SPARSE_MIN_SIZE = 8192
 #: ... and at most this share of them non-zero is kept in compressed form (WPG v.04 at
-#: N = 64: level 2 at 10 %, level 1 at 4 %)
+#: N = 64: 4 %; N = 16's and Pepper's levels are smaller)
 SPARSE_MAX_DENSITY = 0.125
 
 
 class SparseRows:
-    """``M`` (``m x n``) as compressed sparse rows (scipy's CSR arrays: ``indptr``,
-    ``indices``, ``data``, from the positions ``flat`` of its non-zeros in row-major order):
-    ``M x`` and ``M' v`` as sums over the non-zeros only (``M' v`` from the same arrays read
-    as the compressed columns of ``M'``: a second pass over memory the first one brought in)."""
+    """``M`` by its non-zeros, row by row (``data`` at columns ``cols``, row ``i``'s from
+    ``starts[i]``): ``M x`` as each row's sum of ``M_ij x_j`` in the order of ``j``."""
 
-    __slots__ = ("shape", "indptr", "indices", "data")
+    __slots__ = ("m", "data", "cols", "starts", "nonempty")
 
-    def __init__(self, M: np.ndarray, flat: np.ndarray) -> None:
-        m, n = self.shape = M.shape
-        self.indptr = np.searchsorted(flat, np.arange(0, m * n + 1, n)).astype(np.int32)
-        self.indices = (flat % n).astype(np.int32)
+    def __init__(self, M: np.ndarray) -> None:
+        self.m, n = M.shape
+        flat = np.flatnonzero(np.ravel(M != 0))  # (of booleans: several times faster than of the numbers)
+        rows, self.cols = np.divmod(flat, n)
         self.data = M.ravel()[flat]
+        self.starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]]) if flat.size else flat
+        self.nonempty = None if self.starts.size == self.m else rows[self.starts]  # (None: no row of zeros)
 
     def times(self, x: np.ndarray) -> np.ndarray:
         """``M x``."""
-        m, n = self.shape
-        if _sparsetools is None:
-            return self._csr() @ x
-        y = np.zeros(m)
-        _sparsetools.csr_matvec(m, n, self.indptr, self.indices, self.data, np.asarray(x, dtype=float), y)
+        if not self.starts.size:
+            return np.zeros(self.m)
+        sums = np.add.reduceat(self.data * x[self.cols], self.starts)
+        if self.nonempty is None:
+            return sums
+        y = np.zeros(self.m)
+        y[self.nonempty] = sums
         return y
-
-    def transposed_times(self, v: np.ndarray) -> np.ndarray:
-        """``M' v``."""
-        m, n = self.shape
-        if _sparsetools is None:
-            return self._csr().T @ v
-        y = np.zeros(n)
-        _sparsetools.csc_matvec(n, m, self.indptr, self.indices, self.data, np.asarray(v, dtype=float), y)
-        return y
-
-    def _csr(self) -> sp.csr_array:
-        return sp.csr_array((self.data, self.indices, self.indptr), shape=self.shape)
-
-
-_SPARSE = ByIdentity(256)
-
-
-def sparse_rows(M: np.ndarray) -> SparseRows | None:
-    """The compressed form of ``M`` when it is read-only (:func:`.derived.frozen`), has at
-    least :data:`SPARSE_MIN_SIZE` entries and at most :data:`SPARSE_MAX_DENSITY` of them
-    non-zero (kept with ``M``), else ``None`` (the dense products then)."""
-    if M.size < SPARSE_MIN_SIZE:
-        return None
-    kept = _SPARSE.get((M,))
-    if kept is None:
-        if not frozen(M):
-            return None
-        flat = np.flatnonzero(np.ravel(M != 0))  # (of booleans: several times faster than of the numbers)
-        kept = SparseRows(M, flat) if flat.size <= SPARSE_MAX_DENSITY * M.size else False
-        _SPARSE.put((M,), kept)
-    return kept or None
 
 
 class GeneralRows:
@@ -116,15 +86,12 @@ class GeneralRows:
 
     def rows(self, M: np.ndarray, keep: np.ndarray) -> np.ndarray:
         """``M[keep]`` (``keep`` an index array), read-only: the same object while ``keep``
-        (by value) repeats; a view of ``M`` when ``keep`` is a range (the DCM's CoP rows:
-        no copy)."""
+        (by value) repeats.  A copy, not a view of ``M`` (which would hold ``M``, and this
+        entry with it, beyond ``M``'s own life)."""
         last = self._keep
         if last is not keep and (last is None or last.shape != keep.shape or not np.array_equal(last, keep)):
-            if keep.size and np.all(np.diff(keep) == 1):
-                C = M[keep[0]:keep[-1] + 1]  # (read-only as M is)
-            else:
-                C = M[keep]
-                C.setflags(write=False)
+            C = M[keep]
+            C.setflags(write=False)
             self._keep = keep if frozen(keep) else keep.copy()
             self._C = C
         return self._C
@@ -144,18 +111,19 @@ _GENERAL = ByIdentity(256)
 
 
 def general_rows(M: np.ndarray) -> GeneralRows | None:
-    """What is kept with a level 1 ``M`` that :func:`sparse_rows` keeps in compressed form,
-    else ``None``."""
+    """What is kept with a level 1 ``M`` that is read-only (:func:`.derived.frozen`), has at
+    least :data:`SPARSE_MIN_SIZE` entries and at most :data:`SPARSE_MAX_DENSITY` of them
+    non-zero, else ``None`` (the dense computations then)."""
     if M.size < SPARSE_MIN_SIZE:
         return None
     kept = _GENERAL.get((M,))
     if kept is None:
-        sparse = sparse_rows(M)
-        if sparse is None:
+        if not frozen(M):
             return None
-        kept = GeneralRows(sparse)
+        sparse = np.count_nonzero(M) <= SPARSE_MAX_DENSITY * M.size
+        kept = GeneralRows(SparseRows(M)) if sparse else False  # (False: kept as not sparse)
         _GENERAL.put((M,), kept)
-    return kept
+    return kept or None
 
 
 class _Pair:
