@@ -67,6 +67,16 @@ def satisfied(rows: LevelRows, x: np.ndarray, tol: float) -> bool:
     return bool(np.all(np.abs(violation(r, rows.lo, rows.hi)) <= tol * (1.0 + np.abs(r))))
 
 
+def holds(r: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float) -> bool:
+    """Whether every row of values ``r`` holds to ``tol (1 + |r|)``: ``|v_i| <= tol (1 +
+    |r_i|)``, ``v`` the violation (2.2).  First by the largest excess ``max_i max(r_i - hi_i,
+    lo_i - r_i) <= tol`` (at least every ``|v_i|``, computed as ``v_i``'s own subtraction:
+    sufficient, the same verdict), then row by row."""
+    if max((r - hi).max(initial=-np.inf), (lo - r).max(initial=-np.inf)) <= tol:
+        return True
+    return not np.any(np.abs(violation(r, lo, hi)) > tol * (1.0 + np.abs(r)))
+
+
 def box_projection(rows: LevelRows, fs: FeasibleSet) -> np.ndarray | None:
     """The exact answer of a level of simple bounds over the whole space (nothing pinned or
     retained yet), when they intersect: the projection of ``x`` onto their box (what the
@@ -194,7 +204,7 @@ class _BoundsPattern:
         self.gains = M[self.rows, self.cols]
         self.positive = self.gains > 0
         self.unique = distinct(self.cols)
-        self.general = np.flatnonzero(~self.simple & (count > 0))
+        self.general = np.array(np.flatnonzero(~self.simple & (count > 0)))  # (memory of its own, not a view of nonzero's)
         self.general.setflags(write=False)  # (the rows kept with a read-only M are recognised by it, :mod:`.sparse_rows`)
 
         n = M.shape[1]
@@ -369,6 +379,18 @@ def _bounded(rows: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return rows if bounded.all() else rows[bounded]
 
 
+def _inequalities(rows: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """``(keep, lo[keep], hi[keep])`` for the ``rows`` with a finite side (:func:`_bounded`),
+    or ``(None, None, None)`` when one of the ``rows`` is not an inequality ``lo < hi``."""
+    lk, hk = lo[rows], hi[rows]
+    if not (lk < hk).all():
+        return None, None, None
+    bounded = (lk > -np.inf) | (hk < np.inf)  # (lo < hi: a side is finite when it is not its infinity)
+    if bounded.all():
+        return rows, lk, hk
+    return rows[bounded], lk[bounded], hk[bounded]
+
+
 def one_qp_shape(hierarchy: Hierarchy, ws: Workspace) -> bool:
     """Whether ``hierarchy`` is one QP when its level 1 can hold: two levels, level 1 of
     inequality rows and simple rows (bounds, ``lo == hi`` allowed): hard constraints then."""
@@ -437,8 +459,13 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
     pattern = ws.bounds_pattern(M1)
     gen = pattern.general
-    if pattern.rows.size + gen.size != lo1.size or (gen.size and not ((lo1 < hi1) | pattern.simple).all()):
+    if pattern.rows.size + gen.size != lo1.size:
         return None
+    keep = gen
+    if gen.size:  # (their sides read once: the general rows must be inequalities; those with a finite side are kept)
+        keep, lk, hk = _inequalities(gen, lo1, hi1)
+        if keep is None:
+            return None
     level2 = hierarchy.levels[1]
     if not level2.equalities:
         return None
@@ -454,7 +481,6 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
     m1 = lo1.size
     solver = ws.kept_factor(backend) if gen.size and n >= KEPT_FACTOR_N and backend.name == "daqp" else backend
-    keep = _bounded(gen, lo1, hi1) if gen.size else gen  # (the general rows with a finite side)
     if offered and solver.keeps_working_sets:
         codes = None
     else:
@@ -468,7 +494,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         else:  # (one read-only object while M1 and keep repeat)
             C = general.rows(M1, keep)
             c0 = general.sparse.times(x0)[keep]
-        l, u, row_codes = lo1[keep] - c0, hi1[keep] - c0, None if codes is None else codes[:m1][keep]
+        l, u, row_codes = lk - c0, hk - c0, None if codes is None else codes[:m1][keep]
         old = ws.rows if screen else None
         if old is not None and old.shape == C.shape and old is not C:
             margin = SCREEN_MARGIN * (u - l)  # (rows with an infinite side are not screened)
@@ -505,8 +531,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     r1 = None
     if gen.size or outside * pattern.gain_max > tol.rounding:  # (else every row g x holds to rounding (1 + |r|))
         r1 = M1 @ x if general is None else general.sparse.times(x)
-        v1 = violation(r1, lo1, hi1)
-        if np.any(np.abs(v1) > tol.rounding * (1.0 + np.abs(r1))):
+        if not holds(r1, lo1, hi1, tol.rounding):
             if not screened:
                 return None
             left = None if time_limit is None else time_limit - out.backend_time_s
