@@ -383,8 +383,12 @@ def _inequalities(rows: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     """``(keep, lo[keep], hi[keep])`` for the ``rows`` with a finite side (:func:`_bounded`),
     or ``(None, None, None)`` when one of the ``rows`` is not an inequality ``lo < hi``."""
     lk, hk = lo[rows], hi[rows]
-    if not (lk < hk).all():
+    width = hk - lk  # (> 0 exactly where lo < hi, NaN where a side is; finite where both sides are)
+    least = width.min(initial=np.inf)
+    if not least > 0.0:
         return None, None, None
+    if width.max(initial=0.0) < np.inf:  # every row an inequality with both sides finite
+        return rows, lk, hk
     bounded = (lk > -np.inf) | (hk < np.inf)  # (lo < hi: a side is finite when it is not its infinity)
     if bounded.all():
         return rows, lk, hk
@@ -498,11 +502,14 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
         old = ws.rows if screen else None
         if old is not None and old.shape == C.shape and old is not C:
             margin = SCREEN_MARGIN * (u - l)  # (rows with an infinite side are not screened)
-            stale = (l < -margin) & (u > margin) & (True if row_codes is None else row_codes == 0)
+            stale = (l < -margin) & (u > margin)
+            if row_codes is not None:
+                stale &= row_codes == 0
             stale &= differing_rows(C, old)
             if screened := bool(stale.any()):  # (l and u are this call's own arrays; a read-only C is copied)
                 C = screened_rows(C, old, stale)
-                l[stale], u[stale] = -np.inf, np.inf
+                np.copyto(l, -np.inf, where=stale)
+                np.copyto(u, np.inf, where=stale)
         ws.rows = C
     else:
         C = _no_rows(n)
