@@ -162,7 +162,7 @@ class Workspace:
             self.squares.move_to_end(key)
         else:
             near = last is not None and last.M.shape == M.shape and last.w.matches(w)
-            entry = _Squares(M, w, tol, last if near else None)
+            entry = _Squares(M, w, tol, last if near else None, last)
             self.squares[key] = entry
             if len(self.squares) > SQUARES_KEPT:
                 self.squares.popitem(last=False)
@@ -329,14 +329,29 @@ class _Squares:
     same numbers up to the last bit of the sums' order); ``shares`` then says that ``H``'s
     leading block up to the first changed column is ``near``'s (:class:`.qp.SharedBlock`:
     the kept factor's backend updates its factor from there without comparing them), else
-    it is ``None``."""
+    it is ``None``.
 
-    __slots__ = ("M", "w", "twice_w", "H", "singular", "weights_ok", "shares")
+    The gradient (:meth:`gradient`) of a large level (at least :data:`LEAD_MIN_SIZE` entries)
+    whose leading columns are those of an earlier level's (``near``'s up to its first changed
+    column, or ``lead_from``'s, the last level of any shape, when they are equal) is computed
+    from that level's leading block (:attr:`lead`, one read-only array shared by the levels
+    that have it, read at every step: in the core's caches) and a copy of its own trailing
+    columns (:attr:`tail`): WPG v.04 in the DCM parametrisation at N = 64, whose 26
+    structures share their first 128 of 138-144 columns (the CoP's and the DCM's), the
+    footsteps' their own."""
 
-    def __init__(self, M: np.ndarray, w: np.ndarray, tol: Tolerances, near: _Squares | None = None) -> None:
+    __slots__ = ("M", "w", "twice_w", "H", "singular", "weights_ok", "shares", "lead", "tail")
+
+    def __init__(self, M: np.ndarray, w: np.ndarray, tol: Tolerances, near: _Squares | None = None,
+                 lead_from: _Squares | None = None) -> None:
         self.M, self.w = Bits(M), Bits(w)
         self.twice_w = 2.0 * w  # (the gradient's 2 W, as 2.0 * w * r evaluates it: the same bits)
         changed = None if near is None else np.flatnonzero((near.M.array() != M).any(axis=0))
+        self.lead = _leading_block(M, near if near is not None else lead_from, changed)
+        self.tail = None
+        if self.lead is not None:
+            self.tail = M[:, self.lead.shape[1]:].copy()
+            self.tail.setflags(write=False)
         self.shares = None
         if changed is not None and changed.size <= M.shape[1] // NEAR_SHARE:
             self.H = near.H.copy()
@@ -348,6 +363,49 @@ class _Squares:
             self.H = (2.0 * (M.T * w)) @ M
         self.singular = needs_regularisation(self.H, M.shape[1], tol.singular)
         self.weights_ok = within_ratio(row_weights(M, w), tol.weight_ratio)
+
+    def gradient(self, M: np.ndarray, x0: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """``g = M' (2 w * (M x0 - b))`` (``M`` the level's rows, whose numbers these are):
+        with a leading block ``L = M[:, :c]``, ``M x0 = L x0[:c] + T x0[c:]`` and ``g = (L' v,
+        T' v)`` (``T`` the trailing columns): the dense products' sums grouped otherwise
+        (the same numbers to rounding)."""
+        L = self.lead
+        if L is None:
+            return M.T @ (self.twice_w * (M @ x0 - b))
+        c, T = L.shape[1], self.tail
+        v = self.twice_w * (L @ x0[:c] + T @ x0[c:] - b)
+        g = np.empty(x0.size)
+        g[:c] = L.T @ v
+        g[c:] = T.T @ v
+        return g
+
+
+def _leading_block(M: np.ndarray, other: _Squares | None, changed: np.ndarray | None) -> np.ndarray | None:
+    """The leading block of ``M``'s columns its gradient reads from ``other``'s (:class:`_Squares`):
+    ``other``'s own (or its leading columns) when ``M``'s first columns are those (known
+    from ``changed``, the columns where ``M`` differs from ``other``'s rows of its shape, else
+    compared), else for ``other`` of ``M``'s shape a read-only copy of ``M``'s columns before
+    the first changed one; ``None`` when ``M`` is small (:data:`LEAD_MIN_SIZE`), or the block
+    would be less than half of its columns."""
+    m, n = M.shape
+    if M.size < LEAD_MIN_SIZE or other is None:
+        return None
+    first = n if changed is None or not changed.size else int(changed[0])
+    L = other.lead
+    if L is not None and L.shape[0] == m:
+        c = min(L.shape[1], first)
+        if 2 * c >= n and (changed is not None or np.array_equal(M[:, :c], L[:, :c])):
+            return L if c == L.shape[1] else L[:, :c]
+    if changed is None or 2 * first < n:
+        return None
+    L = M[:, :first].copy()
+    L.setflags(write=False)
+    return L
+
+
+#: a least-squares level of at least this many entries may have its gradient computed from a
+#: leading block shared with other levels (:class:`_Squares`); N = 16's and Pepper's are smaller
+LEAD_MIN_SIZE = 8192
 
 
 #: a level 2 whose changed columns are at most 1/NEAR_SHARE of its columns has its Hessian
@@ -482,7 +540,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     if squares.singular and (backend.needs_pd or gen.size):
         return None  # (general rows: only a unique optimum makes the answer independent of the start)
     x0 = np.minimum(np.maximum(start, lb), ub)  # from the projection of the start onto the box, as the general path
-    g = M2.T @ (squares.twice_w * (M2 @ x0 - lo2))
+    g = squares.gradient(M2, x0, lo2)
     m1 = lo1.size
     solver = ws.kept_factor(backend) if gen.size and n >= KEPT_FACTOR_N and backend.name == "daqp" else backend
     if offered and solver.keeps_working_sets:
