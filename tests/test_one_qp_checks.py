@@ -159,3 +159,29 @@ def test_the_walk_at_n64_takes_its_gradients_from_one_block_and_its_answers_are_
     for a, c in zip(shared, dense):
         assert a.solution.status is c.solution.status is Status.OPTIMAL
         assert np.max(np.abs(a.solution.chi - c.solution.chi)) <= 1e-12 * (1.0 + np.max(np.abs(c.solution.chi)))
+
+
+def test_level1_is_the_pattern_and_the_kept_general_rows():
+    """``Workspace.level1``: the pattern of ``bounds_pattern`` and ``general_rows``' object
+    for a large sparse read-only level 1 (kept with its pattern), ``None`` for a writeable
+    one, a small one, or one without general rows."""
+    from humoto_cli.solvers import sparse_rows as sr
+
+    rng = np.random.default_rng(3)
+    n = 150
+    M = np.zeros((n, n))
+    M[np.arange(20), np.arange(20)] = 1.0  # bounds
+    M[20:] = rng.normal(size=(n - 20, n)) * (rng.random((n - 20, n)) < 0.04)
+    M[20:, 0] = 1.0  # (every general row has a non-zero)
+    ws = Workspace()
+    F = frozen_copy(M)
+    pattern, general = ws.level1(F)
+    assert pattern is ws.bounds_pattern(F) and general is sr.general_rows(F) and general is not None
+    assert ws.level1(F) == (pattern, general)
+    W = M.copy()
+    p2, g2 = Workspace().level1(W)
+    assert np.array_equal(p2.general, pattern.general) and g2 is None
+    bounds = frozen_copy(np.eye(n))
+    assert Workspace().level1(bounds)[1] is None
+    small = frozen_copy(M[:40, :40])
+    assert Workspace().level1(small)[1] is None

@@ -50,7 +50,7 @@ from .feasible_set import NO_ORIGIN, FeasibleSet, tighten_bounds, tighten_simple
 from .hot_start import Candidate, hierarchical_guess
 from .level_qp import HessianCache, LevelOutcome, LevelRows, guess_codes, needs_regularisation, solve_level
 from .qp import EQUALITY, LOWER, QP, UPPER, SharedBlock
-from .sparse_rows import differing_rows, general_rows, screened_rows
+from .sparse_rows import GeneralRows, differing_rows, general_rows, screened_rows
 from .tolerances import Tolerances, row_weights, weights_within, within_ratio
 
 
@@ -180,8 +180,19 @@ class Workspace:
         if self.bounds is None or not self.bounds.matches(M):
             self.bounds = _BoundsPattern(M)
             if frozen(M):
+                self.bounds.kept = general_rows(M) if self.bounds.general.size else None
                 _PATTERNS.put((M,), self.bounds)
         return self.bounds
+
+    def level1(self, M: np.ndarray) -> tuple[_BoundsPattern, GeneralRows | None]:
+        """:meth:`bounds_pattern` and what is kept with ``M``'s general rows
+        (:func:`.sparse_rows.general_rows`; ``None`` without general rows): one look-up for
+        a read-only ``M`` whose pattern is kept with it."""
+        pattern = _PATTERNS.get((M,))
+        if pattern is not None:
+            return pattern, pattern.kept
+        pattern = self.bounds_pattern(M)
+        return pattern, general_rows(M) if pattern.general.size else None
 
     def hessian(self, slot: int) -> HessianCache:
         cache = self.hessians.get(slot)
@@ -229,6 +240,9 @@ class _BoundsPattern:
         self._w: Bits | None = None  # the weights of the last weights_ok, its ratio and its verdict
         self._w_ratio, self._w_ok = 0.0, False
         self._w_frozen: np.ndarray | None = None  # those weights when read-only (recognised by identity)
+        #: what is kept with the general rows of the read-only M a pattern is kept with
+        #: (:meth:`Workspace.level1`; :mod:`.sparse_rows`)
+        self.kept: GeneralRows | None = None
 
     def matches(self, M: np.ndarray) -> bool:
         """Whether ``M`` has this pattern: the same non-zeros, the same numbers in its simple
@@ -519,7 +533,7 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked
-    pattern = ws.bounds_pattern(M1)
+    pattern, general = ws.level1(M1)  # (general: kept with a large sparse M1, :mod:`.sparse_rows`)
     gen = pattern.general
     if pattern.rows.size + gen.size != lo1.size:
         return None
@@ -548,7 +562,6 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     else:
         codes = None if solver.has_working_set(ONE_QP_SLOT, squares.H, keep.size) else guessed()
     screened = False
-    general = general_rows(M1) if gen.size else None  # (kept with a large sparse M1, :mod:`.sparse_rows`)
     if gen.size:
         if general is None:
             C = M1[keep]
