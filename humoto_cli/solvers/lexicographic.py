@@ -529,7 +529,8 @@ def _fast_one_qp(hierarchy: Hierarchy, backend: Backend, tol: Tolerances, ws: Wo
     numbers to rounding), and its rows ``C`` given to the backend are read-only objects kept
     with ``M1``: the same ``M1`` and ``keep`` give the same ``qp.C``, and the same ``C``
     screened after the same last rows the same screened one (never written: screening
-    copies)."""
+    copies).  A large level 2 whose leading columns are an earlier one's takes its gradient
+    from their shared block (:meth:`_Squares.gradient`, the same numbers to rounding)."""
     if not backend.exact:
         return None
     M1, lo1, hi1, w1 = hierarchy.levels[0].stacked

@@ -25,8 +25,11 @@ copies it first.  Smaller or denser levels (N = 16's, Pepper's, whose rows are n
 step) keep the shortcut's dense computations.
 
 Level 2 keeps its dense products: its 384 x 144 at 10 % summed from its non-zeros by numpy
-(gather, multiply, ``add.reduceat``) measured no faster than the dense gradient at N = 64;
-scipy's CSR kernels halve it, but importing ``scipy.sparse`` costs 0.13-0.17 s and 22 MB.
+(gather, multiply, ``add.reduceat``) measured no faster than the dense gradient at N = 64
+(again in round 8, with the column sums by a second compressed copy); scipy's CSR kernels
+halve it, but importing ``scipy.sparse`` costs 0.13-0.17 s and 22 MB.  What cuts it is
+reading less cold memory: the structures share their leading columns, so the gradient reads
+one shared block and each structure's few own columns (:class:`.lexicographic._Squares`).
 """
 
 from __future__ import annotations
