@@ -27,6 +27,11 @@ conditions hold, and it is taken only when they are checked to hold on the answe
   of that scale holds, and ``|H| |y|`` is computed only for one that does not (the same
   verdict).
 
+Each test is made first against the tolerance of the scale 0 (``rounding``, ``rounding
+sqrt(n)``; for the signs ``code · μ`` within ``rounding``, a side being its code or ``0``),
+which a residual within it meets at every scale: the scales, and the sides, are computed only
+for one that does not (the same verdicts).
+
 The multipliers returned are in :class:`.QPResult`'s convention: ``-μ`` (negative at a lower
 side), bounds then rows, zero off ``W``.  Activation codes (:mod:`.qp`): ``-1`` lower, ``+1``
 upper, ``2`` equality (held only on a row whose sides are equal, as DAQP reads it), ``0`` off.
@@ -84,19 +89,24 @@ class WorkingSet:
 
 
 def _targets(held: np.ndarray, codes: np.ndarray, lo: np.ndarray, hi: np.ndarray, equalities: bool):
-    """The rows ``held`` with ``codes`` as held (indices), their targets and their sides
-    (``-1`` lower, ``+1`` upper, ``0`` both sides equal); ``None`` when a target is infinite
-    (no such working set).  ``equalities``: whether a code may be ``EQUALITY``."""
+    """The rows ``held`` with ``codes`` as held (indices), their targets and their codes
+    (:func:`_sides` gives their sides); ``None`` when a target is infinite (no such working
+    set).  ``equalities``: whether a code may be ``EQUALITY``."""
     if not held.size:
         return held, _EMPTY, _EMPTY_CODES
-    lo, hi = lo[held], hi[held]
     if equalities:  # (an equality code holds only a row whose sides are equal)
-        keep = (codes != EQUALITY) | (lo == hi)
-        held, codes, lo, hi = held[keep], codes[keep], lo[keep], hi[keep]
-    b = np.where(codes > 0, hi, lo)  # (upper: its upper side; equal sides: either)
+        keep = (codes != EQUALITY) | (lo[held] == hi[held])
+        held, codes = held[keep], codes[keep]
+    b = np.where(codes > 0, hi[held], lo[held])  # (upper: its upper side; equal sides: either)
     if not math.isfinite(b.sum()):  # (an infinite target, or finite ones beyond double precision: none taken)
         return None
-    return held, b, codes * (lo != hi)  # (the side 0 where both are equal)
+    return held, b, codes
+
+
+def _sides(held: np.ndarray, codes: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The sides of the rows ``held`` with ``codes`` (:func:`_targets`'): ``-1`` lower, ``+1``
+    upper, ``0`` where both sides are equal."""
+    return codes * (lo[held] != hi[held])
 
 
 def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
@@ -109,8 +119,8 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
     bounds_held = _targets(ws.bounds, ws.bound_codes, qp.lb, qp.ub, ws.equalities)
     if rows_held is None or bounds_held is None:
         return None
-    rows, b_rows, side_rows = rows_held
-    bounds, b, side = bounds_held
+    rows, b_rows, codes_rows = rows_held
+    bounds, b, codes = bounds_held
     nb, nr = bounds.size, rows.size
     g = qp.g
     h = g @ Rinv  # R⁻ᵀ g
@@ -119,9 +129,9 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         X = Cw @ Rinv
         if nb:
             X = np.concatenate([Rinv[bounds], X])
-            b, side = np.concatenate([b, b_rows]), np.concatenate([side, side_rows])
+            b, codes = np.concatenate([b, b_rows]), np.concatenate([codes, codes_rows])
         else:
-            b, side = b_rows, side_rows
+            b, codes = b_rows, codes_rows
     else:
         X = Rinv[bounds]
     if b.size:
@@ -143,11 +153,15 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         return None
     if b.size:
         held = (r[rows] if not nb else y[bounds] if not nr else np.concatenate([y[bounds], r[rows]])) - b
-        if (np.abs(held) - tol.rounding * np.abs(b)).max() > tol.rounding:
-            return None
-        # dual: the multipliers' signs (side -1 wants mu >= 0, side +1 mu <= 0)
-        if (side * mu).max() > tol.rounding * (1.0 + np.abs(mu).max()):
-            return None
+        rounding = tol.rounding
+        if np.abs(held).max() > rounding and (np.abs(held) - rounding * np.abs(b)).max() > rounding:
+            return None  # (|held| within the rounding is within rounding (1 + |b|): only then computed)
+        # dual: the multipliers' signs (side -1 wants mu >= 0, side +1 mu <= 0; a side is its
+        # code or 0, so that codes * mu within the rounding is sides * mu within rounding (1 + max |mu|))
+        if (codes * mu).max() > rounding:
+            side = np.concatenate([_sides(bounds, codes[:nb], qp.lb, qp.ub), _sides(rows, codes[nb:], qp.l, qp.u)])
+            if (side * mu).max() > rounding * (1.0 + np.abs(mu).max()):
+                return None
     # stationarity: H y + g = Eᵀ mu
     Hy = qp.H @ y
     residual = Hy + g
@@ -178,6 +192,8 @@ def stationary(qp: QP, y: np.ndarray, Hy: np.ndarray, residual: np.ndarray, tol:
     sqrt(n)`` (see the module docstring: ``|H| |y|`` computed only when the residual exceeds
     the tolerance of the lower scale ``max(|H y| + |g|) (1 - 4 n ε)``)."""
     worst, root_n, g = float(np.abs(residual).max(initial=0.0)), math.sqrt(max(qp.n, 1)), qp.g
+    if worst <= tol.rounding * root_n:  # (within the tolerance of any scale: no scale computed)
+        return True
     lower = float((np.abs(Hy) + np.abs(g)).max(initial=0.0)) * (1.0 - 4.0 * qp.n * _EPS)
     if worst <= tol.rounding * (1.0 + lower) * root_n:
         return True
