@@ -73,3 +73,21 @@ def test_the_stationarity_verdict_at_the_scale_0_tolerance_is_the_full_scales(se
                 residual = rng.uniform(-1.0, 1.0, n) * worst
                 residual[rng.integers(n)] = worst * rng.choice([-1.0, 1.0])
                 assert stationary(qp, y, Hy, residual, tol) == full_verdict(qp, y, residual, tol), (size, worst)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_without_general_rows_the_answer_is_daqps_and_its_violation_the_qps(seed):
+    """Bounds alone (``C`` of no rows): on DAQP's working set the answer is DAQP's, and the
+    violation it reports is :meth:`.QP.infeasibility` at its answer."""
+    rng = np.random.default_rng(seed)
+    n = 12
+    B = rng.standard_normal((n + 3, n))
+    lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
+    lb[::2], ub[::2] = -0.1, 0.2
+    qp = QP(B.T @ B + 0.1 * np.eye(n), 5 * rng.standard_normal(n), np.zeros((0, n)), np.zeros(0), np.zeros(0), lb, ub)
+    ref, rows, bounds = daqps_codes(qp)
+    assert bounds.any()
+    found = answer(qp, inverse_factor(qp.H), WorkingSet.of_codes(rows, bounds), DEFAULT_TOLERANCES)
+    assert found is not None
+    assert np.abs(found[0] - ref.y).max() <= 1e-10 * (1 + np.abs(ref.y).max())
+    assert found[3] == qp.infeasibility(found[0])

@@ -146,9 +146,13 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         return None
     # primal: the rows and the bounds, the working ones at their targets
     r = qp.C @ y
-    outside = max(0.0, float((qp.lb - y).max()), float((y - qp.ub).max()))
-    if r.size:
-        outside = max(outside, float((qp.l - r).max()), float((r - qp.u).max()))
+    n, m = y.size, r.size
+    gaps = np.empty(2 * (n + m))  # lb - y, y - ub, l - r, r - u: the largest, 0 when none is positive
+    np.subtract(qp.lb, y, out=gaps[:n])
+    np.subtract(y, qp.ub, out=gaps[n:2 * n])
+    np.subtract(qp.l, r, out=gaps[2 * n:2 * n + m])
+    np.subtract(r, qp.u, out=gaps[2 * n + m:])
+    outside = float(gaps.max(initial=0.0))
     if outside > tol.rounding * (1.0 + np.abs(y).max()):
         return None
     if b.size:
@@ -171,8 +175,8 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
         residual[bounds] -= mu[:nb]
     if not stationary(qp, y, Hy, residual, tol):
         return None
-    n, lam = qp.n, -mu
-    multipliers = np.zeros(n + qp.m)
+    lam = -mu
+    multipliers = np.zeros(n + m)
     if nb:
         multipliers[bounds] = lam[:nb]
     if nr:
