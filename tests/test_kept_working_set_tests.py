@@ -2,31 +2,20 @@
 against the computations they stand for: a held row's side is its code or 0 (both sides
 equal), tested first as the code, so that an equal-sided bound held at either code gives the
 same answer; the stationarity test against the tolerance of the scale 0 first has the full
-scale's verdict at that boundary too."""
+scale's verdict at that boundary too; the violation reported (one maximum over the bounds' and
+the rows' gaps) is :meth:`.QP.infeasibility`'s, with no general rows too."""
 
 import math
 
 import numpy as np
 import pytest
 
-from humoto_cli.core.hierarchy import Status
-from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
-from humoto_cli.solvers.backends.kept_working_set import WorkingSet, answer, codes_of, stationary
+from humoto_cli.solvers.backends.kept_working_set import WorkingSet, answer, stationary
 from humoto_cli.solvers.qp import QP
 from humoto_cli.solvers.tolerances import DEFAULT_TOLERANCES
 from test_kept_factor import random_qps
 from test_kept_factor_checks import full_verdict
-
-
-def inverse_factor(H):
-    return np.linalg.inv(np.linalg.cholesky(H).T)
-
-
-def daqps_codes(qp):
-    res = DaqpBackend().solve(qp)
-    assert res.status is Status.OPTIMAL
-    codes = codes_of(res.multipliers)
-    return res, codes[qp.n:], codes[:qp.n]
+from test_kept_working_set import daqps_working_set, inverse_factor
 
 
 @pytest.mark.parametrize("seed", range(8))
@@ -36,7 +25,7 @@ def test_an_equal_sided_bound_held_at_either_code_gives_the_same_answer(seed):
     is the same, DAQP's; a bound whose sides differ held at the wrong code is refused."""
     tol = DEFAULT_TOLERANCES
     for qp in random_qps(seed, steps=3):
-        ref, rows, bounds = daqps_codes(qp)
+        ref, rows, bounds = daqps_working_set(qp)
         Rinv = inverse_factor(qp.H)
         assert qp.lb[0] == qp.ub[0] and bounds[0] != 0
         found = answer(qp, Rinv, WorkingSet.of_codes(rows, bounds), tol)
@@ -85,7 +74,7 @@ def test_without_general_rows_the_answer_is_daqps_and_its_violation_the_qps(seed
     lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
     lb[::2], ub[::2] = -0.1, 0.2
     qp = QP(B.T @ B + 0.1 * np.eye(n), 5 * rng.standard_normal(n), np.zeros((0, n)), np.zeros(0), np.zeros(0), lb, ub)
-    ref, rows, bounds = daqps_codes(qp)
+    ref, rows, bounds = daqps_working_set(qp)
     assert bounds.any()
     found = answer(qp, inverse_factor(qp.H), WorkingSet.of_codes(rows, bounds), DEFAULT_TOLERANCES)
     assert found is not None
