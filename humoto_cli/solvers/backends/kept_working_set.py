@@ -193,8 +193,9 @@ def answer(qp: QP, Rinv: np.ndarray, ws: WorkingSet, tol: Tolerances):
 def stationary(qp: QP, y: np.ndarray, Hy: np.ndarray, residual: np.ndarray, tol: Tolerances) -> bool:
     """Whether the residual of ``qp``'s stationarity at ``y``, ``H y + g`` less the working
     rows' part (``Hy = H y``), is within ``Tolerances.rounding (1 + max(|H| |y| + |g|))
-    sqrt(n)`` (see the module docstring: ``|H| |y|`` computed only when the residual exceeds
-    the tolerance of the lower scale ``max(|H y| + |g|) (1 - 4 n ε)``)."""
+    sqrt(n)`` (see the module docstring: no scale computed for a residual within
+    ``rounding sqrt(n)``, ``|H| |y|`` only for one beyond the tolerance of the lower scale
+    ``max(|H y| + |g|) (1 - 4 n ε)``)."""
     worst, root_n, g = float(np.abs(residual).max(initial=0.0)), math.sqrt(max(qp.n, 1)), qp.g
     if worst <= tol.rounding * root_n:  # (within the tolerance of any scale: no scale computed)
         return True
