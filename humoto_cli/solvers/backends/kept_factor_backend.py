@@ -24,8 +24,9 @@ factor is kept per slot (:class:`Factor`) and, when the new ``H`` shares its lea
     R⁻¹ = [[R₁₁⁻¹, -R₁₁⁻¹ R₁₂ R₂₂⁻¹], [0, R₂₂⁻¹]]
 
 (computed as ``T = H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂`` with ``H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ`` kept with the block,
-``R₁₂ᵀ R₁₂ = H₁₂ᵀ T`` and ``(R⁻¹)₁₂ = -T R₂₂⁻¹``: one product of the size of ``H₁₂`` by the
-leading block per update; ``R₁₂`` itself only when ``R`` is read)
+``R₁₂ᵀ R₁₂ = H₁₂ᵀ T`` and R⁻¹'s trailing columns ``[-T R₂₂⁻¹; R₂₂⁻¹] = [T; -I] (-R₂₂⁻¹)``
+as one product: one product of the size of ``H₁₂`` by the leading block per update; ``R₁₂``
+itself only when ``R`` is read)
 
 and ``C R⁻¹ = [C₁ R₁₁⁻¹, C₁ (R⁻¹)₁₂ + C₂ R₂₂⁻¹]``, whose first block is kept while ``C₁``
 (the rows' first ``k`` columns) repeats (the leading block of the inverse of an upper
@@ -149,7 +150,7 @@ class Factor:
     (:meth:`shared`).  Raises
     ``numpy.linalg.LinAlgError`` when ``H`` is not positive definite."""
 
-    __slots__ = ("H", "_R", "Rinv", "k", "C1", "X1", "_R22", "_H11inv", "_bordered", "on_hint")
+    __slots__ = ("H", "_R", "Rinv", "k", "C1", "X1", "_R22", "_H11inv", "_bordered", "_stacked", "on_hint")
 
     def __init__(self, H: np.ndarray) -> None:
         self.H = H if not H.flags.writeable else H.copy()
@@ -159,6 +160,7 @@ class Factor:
         self.C1 = self.X1 = None  # the rows' first k columns and C₁ R₁₁⁻¹ (k = X1's width)
         self._R22 = None  # R₂₂ᵀ of the last update while R's trailing columns are still to be made
         self._bordered = None  # [[S, -I], [-I, c I]] of the last update's size (see :func:`_factor_and_inverse`)
+        self._stacked = None  # [T; -I] of the last update's sizes: R⁻¹'s trailing columns are [T; -I] (-R₂₂⁻¹)
         self._H11inv = None  # (k, H₁₁⁻¹ = R₁₁⁻¹ R₁₁⁻ᵀ) of the leading k x k block
         #: whether a block was taken on a :class:`.SharedBlock` since the factorisation (not
         #: compared: the answers through the factor are then checked for stationarity)
@@ -243,14 +245,17 @@ class Factor:
         self._R22 = None
         if k < n:
             m = n - k
-            T = self._inverse_11(k) @ H[:k, k:]  # H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂
+            stacked = self._stacked
+            if stacked is None or stacked.shape != (n, m):
+                stacked = self._stacked = np.vstack([np.zeros((k, m)), -np.eye(m)])
+            T = stacked[:k]
+            np.matmul(self._inverse_11(k), H[:k, k:], out=T)  # H₁₁⁻¹ H₁₂ = R₁₁⁻¹ R₁₂
             bordered = self._bordered
             if bordered is None or bordered.shape[0] != 2 * m:
                 bordered = self._bordered = _bordered(m)
             np.subtract(H[k:, k:], H[:k, k:].T @ T, out=bordered[:m, :m])  # H₂₂ - R₁₂ᵀ R₁₂
             self._R22, minus_R22inv = _factor_and_inverse(bordered, m)
-            np.negative(minus_R22inv, out=Rinv[k:, k:])
-            np.matmul(T, minus_R22inv, out=Rinv[:k, k:])
+            np.matmul(stacked, minus_R22inv, out=Rinv[:, k:])  # [-T R₂₂⁻¹; R₂₂⁻¹]: [T; -I] (-R₂₂⁻¹)
         self._R, self.Rinv, self.k = R, Rinv, k
         if self.X1 is not None and self.X1.shape[1] > k:
             self.C1, self.X1 = self.C1[:, :k], self.X1[:, :k]
