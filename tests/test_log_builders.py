@@ -1,0 +1,63 @@
+"""The MCAP sink's messages are the families' message builders' (issue 13): the log takes a
+step's messages as parts and encodes them with its batch (orjson, preview fragments, Foxglove
+templates); read back, every ``/hmt/state`` and ``/hmt/preview`` message equals what
+``Family.state_message`` / ``preview_message`` build for the same record (every float bit for
+bit, keys in order), and every ``/tf`` and ``/scene`` message is ``Family.foxglove_scene`` of
+those messages, serialised by protobuf itself (the same bytes)."""
+
+import json
+import struct
+
+import pytest
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from mcap.reader import make_reader
+
+from humoto_cli.families import load_scenario
+from humoto_cli.paths import specs_dir
+from humoto_cli.sim.loop import Collect, run
+from humoto_cli.sim.run import McapSink
+
+PROTOBUF = {"/tf": FrameTransform, "/scene": SceneUpdate}
+SCENARIOS = ["wpg04/walk_forward", "wpg04/turn", "wpg04/push_recovery", "wpg03/follower", "pepper/s_curve", "linear/double_integrator"]
+
+
+def same(a, b) -> bool:
+    """Equal JSON values, with the same types, keys in the same order and every float's bits."""
+    if isinstance(a, float) or isinstance(b, float):
+        return type(a) is type(b) and struct.pack("<d", a) == struct.pack("<d", b)
+    if isinstance(a, dict):
+        return type(b) is dict and list(a) == list(b) and all(same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return type(b) is list and len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    return type(a) is type(b) and a == b
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_the_log_s_messages_are_the_builders(name, tmp_path):
+    scenario = load_scenario(specs_dir() / f"{name}.yaml")
+    keep = Collect()
+    outcome = run(scenario, [keep])
+    sink = McapSink(scenario, tmp_path / "log.mcap")
+    for r in keep.records:
+        sink.step(r)
+    sink.finish(keep.last, outcome)
+    fam = scenario.family
+    expected = []  # (topic, bytes or a decoded JSON value), in the order the sink writes them
+    steps = [(r, scenario.preview) for r in keep.records] + ([(keep.last, False)] if keep.last is not None else [])
+    for r, with_preview in steps:
+        state = fam.state_message(r)
+        preview = fam.preview_message(r) if with_preview else None
+        tf, scene = fam.foxglove_scene(state, preview, scenario.metadata)
+        expected += [("/hmt/state", state), ("/tf", tf.SerializeToString()), ("/scene", scene.SerializeToString())]
+        if preview is not None:
+            expected.append(("/hmt/preview", preview))
+    with open(tmp_path / "log.mcap", "rb") as f:
+        written = [(c.topic, m.data) for _, c, m in make_reader(f, validate_crcs=True).iter_messages(log_time_order=False)]
+    assert written[-1][0] == "/hmt/run" and len(written) == len(expected) + 1
+    for (topic, data), (topic0, message) in zip(written, expected):
+        assert topic == topic0
+        if type(message) is bytes:  # (the templates write a double that is 0.0: the same message once decoded)
+            assert PROTOBUF[topic].FromString(data).SerializeToString() == message, topic
+        else:
+            assert same(json.loads(data), json.loads(json.dumps(message))), (topic, data)
