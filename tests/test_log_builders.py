@@ -61,3 +61,34 @@ def test_the_log_s_messages_are_the_builders(name, tmp_path):
             assert PROTOBUF[topic].FromString(data).SerializeToString() == message, topic
         else:
             assert same(json.loads(data), json.loads(json.dumps(message))), (topic, data)
+
+
+def _objects(value):
+    """``value`` and what its tuples, lists and dicts hold, recursively (not into other objects)."""
+    yield value
+    if type(value) in (tuple, list):
+        for v in value:
+            yield from _objects(v)
+    elif type(value) is dict:
+        for v in value.values():
+            yield from _objects(v)
+
+
+@pytest.mark.parametrize("name", ["wpg04/walk_forward", "pepper/s_curve", "linear/double_integrator"])
+def test_the_log_s_pending_steps_hold_no_solution(name, tmp_path):
+    """The steps the log's batch holds keep their solve's fields, not the solution (its
+    hierarchy's rows), and write what the solution's ``solver`` part is."""
+    from humoto_cli.core.hierarchy import Solution
+    from humoto_cli.log.messages import solver_info
+
+    scenario = load_scenario(specs_dir() / f"{name}.yaml")
+    keep = Collect()
+    run(scenario, [keep], max_steps=5)
+    sink = McapSink(scenario, tmp_path / "log.mcap")
+    for r in keep.records:
+        sink.step(r)
+    assert len(sink._pending) == len(keep.records)
+    assert not any(isinstance(x, Solution) for step in sink._pending for x in _objects(step))
+    for r, (_, parts, _) in zip(keep.records, sink._pending):
+        assert same(sink._state_from(parts)["solver"], solver_info(r.solution))
+    sink.abort()

@@ -105,14 +105,24 @@ def floats(a) -> list[float]:
 
 
 def solver_info(sol) -> dict:
-    """The ``solver`` part of a state message (the status's ``_value_``: its value, without
-    the Python-level ``Enum.value`` property a step would pay ~1 µs for)."""
-    certified = sol.certified
-    info = {"status": sol.status._value_, "time_s": sol.time_s, "backend_time_s": sol.backend_time_s,
-            "iterations": int(sol.iterations), "objectives": floats(sol.objectives), "certified": certified,
-            "widening": float(sol.widening), "warnings": list(sol.warnings)}
+    """The ``solver`` part of a state message."""
+    return _solver_part(*_solve_fields(sol))
+
+
+def _solve_fields(sol) -> tuple:
+    """What the ``solver`` part of a solution's state message is made of (its objectives
+    computed, :attr:`Solution.objectives`), without the solution: not its hierarchy's rows."""
+    return (sol.status, sol.time_s, sol.backend_time_s, sol.iterations, sol.objectives, sol.certified, sol.widening,
+            sol.warnings, sol.uncertified_reason)
+
+
+def _solver_part(status, time_s, backend_time_s, iterations, objectives, certified, widening, warnings, reason) -> dict:
+    """:func:`solver_info` of :func:`_solve_fields` (the status's ``_value_``: its value,
+    without the Python-level ``Enum.value`` property a step would pay ~1 µs for)."""
+    info = {"status": status._value_, "time_s": time_s, "backend_time_s": backend_time_s, "iterations": int(iterations),
+            "objectives": floats(objectives), "certified": certified, "widening": float(widening), "warnings": list(warnings)}
     if not certified:
-        info["uncertified_reason"] = sol.uncertified_reason
+        info["uncertified_reason"] = reason
     return info
 
 
@@ -124,21 +134,21 @@ def with_step(msg: dict, record) -> dict:
 
 def solve_parts(record) -> tuple:
     """What the ``solver`` part of a record's state message and its disturbance are made of,
-    taken at the step: the record's solution (none for the last state) with its objectives
-    computed (:attr:`Solution.objectives`: from its hierarchy's rows while the step's arrays
-    are in the caches), and what disturbed the robot then.  A later step changes nothing of a
-    solution, so its ``solver`` part (:func:`solver_info`) is made with the message
-    (:func:`with_solve`, in the log's batch)."""
+    taken at the step: the fields of the record's solution (none for the last state;
+    :func:`_solve_fields`), its objectives computed (:attr:`Solution.objectives`: from its
+    hierarchy's rows while the step's arrays are in the caches), and what disturbed the robot
+    then.  The solution is not kept (its hierarchy's rows: ~55 kB a step on Pepper, for the
+    steps the log's batch holds, ``humoto_cli.sim.run.BATCH``); a later step changes none of
+    its fields, and the ``solver`` part is made of them with the message (:func:`with_solve`,
+    in the log's batch)."""
     solution = record.solution
-    if solution is not None:
-        solution.objectives
-    return solution, record.disturbance
+    return None if solution is None else _solve_fields(solution), record.disturbance
 
 
-def with_solve(msg: dict, solution, disturbance: dict | None) -> dict:
+def with_solve(msg: dict, solve: tuple | None, disturbance: dict | None) -> dict:
     """:func:`with_step` given the parts :func:`solve_parts` took."""
-    if solution is not None:
-        msg["solver"] = solver_info(solution)
+    if solve is not None:
+        msg["solver"] = _solver_part(*solve)
     if disturbance is not None:
         msg["disturbance"] = disturbance
     return msg

@@ -75,9 +75,9 @@ def preview_parts(r: LinearRecord) -> tuple | None:
 
 def state_from(parts: tuple) -> dict:
     """The ``/hmt/state`` message of :func:`state_parts`."""
-    t, step, system, x, u, solution, disturbance = parts
+    t, step, system, x, u, solve, disturbance = parts
     return with_solve({"t": t, "step": step, "states": split(x, system.states), "controls": split(u, system.controls),
-                       "outputs": split(system.output(x, u), system.outputs)}, solution, disturbance)
+                       "outputs": split(system.output(x, u), system.outputs)}, solve, disturbance)
 
 
 def preview_from(parts: tuple | None) -> dict | None:

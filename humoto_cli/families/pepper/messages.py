@@ -88,7 +88,7 @@ def preview_parts(r: PepperRecord) -> tuple:
 
 def state_from(parts: tuple) -> dict:
     """The ``/hmt/state`` message of :func:`state_parts`."""
-    t, step, st, angular_velocity, body_height, cop, wheels, saturated, solution, disturbance = parts
+    t, step, st, angular_velocity, body_height, cop, wheels, saturated, solve, disturbance = parts
     (bp, bv, ba), (dp, dv, da) = _columns(st.base), _columns(st.body)
     return with_solve({
         "t": t, "step": step,
@@ -96,7 +96,7 @@ def state_from(parts: tuple) -> dict:
         "body": {"position": dp + [body_height], "velocity": dv, "acceleration": da},
         "cop": _l(cop),
         "wheels": {"velocity": _l(wheels), "saturated": saturated.tolist()},
-    }, solution, disturbance)
+    }, solve, disturbance)
 
 
 def _columns(a) -> list[list[float]]:

@@ -127,7 +127,7 @@ def preview_parts(r: StepRecord) -> tuple:
 def state_from(parts: tuple) -> dict:
     """The ``/hmt/state`` message of :func:`state_parts` (the record's vectors are float64
     arrays: their ``tolist``, the same floats as :func:`humoto_cli.log.messages.floats`)."""
-    t, step, st, cop, sup, swing, wrench, pred, solution, disturbance = parts
+    t, step, st, cop, sup, swing, wrench, pred, solve, disturbance = parts
     x, vx, ax, y, vy, ay = st.cstate.tolist()
     feet = {}
     for side, f in st.feet.items():  # (a loop: cheaper than a comprehension's function for two feet)
@@ -153,7 +153,7 @@ def state_from(parts: tuple) -> dict:
         side, sw = swing
         msg["swing"] = {"foot": side, "position": position.copy(), "velocity": sw.velocity.tolist(),
                         "acceleration": sw.acceleration.tolist(), "jerk": sw.jerk.tolist()}
-    return with_solve(msg, solution, disturbance)
+    return with_solve(msg, solve, disturbance)
 
 
 def preview_from(parts: tuple) -> dict:
