@@ -8,7 +8,7 @@ one run.
 The records of a run are collected once, then written by both sinks ``--repeat`` times; a
 step's time is its minimum over the repeats (the VM's other processes preempt some steps of
 every run by 4-8 ms); phases: the median over the steps; the sink: the mean over the steps
-(it encodes the messages of 32 steps at a time, ``humoto_cli.sim.run.BATCH``), and "the whole
+(it encodes the messages of ``humoto_cli.sim.run.BATCH`` steps at a time), and "the whole
 log per step": opening the log (schemas, metadata, attachments; its minimum), every step
 (the sum of the minima: the steps that finish a chunk pay its compression) and closing it
 (the last chunk, the summary; its minimum), divided by the steps.  Phases: the same functions

@@ -89,8 +89,12 @@ class Summary:
 #: ~0.7-1.4 ms less per walk_forward run), and the batch makes and encodes them (JSON, the Foxglove
 #: scene) while the encoders' code is in the caches, which a control step between them evicts
 #: (inside the loop: ~30 % less time per step than one step at a time;
-#: ``benchmarks/bench_log.py``).  The writer holds a chunk of 128 kiB before it writes anyway.
-BATCH = 32
+#: ``benchmarks/bench_log.py``).  A batch's first message still finds them cold (~34 µs more):
+#: 64 steps pay that once where 32 paid it twice (~0.6 µs less per walk_forward step inside the
+#: loop), and hold ~0.2 MB of parts (a pending step keeps its solve's fields, not the solution:
+#: :func:`humoto_cli.log.messages.solve_parts`).  The writer holds a chunk of 128 kiB before it
+#: writes anyway.
+BATCH = 64
 
 
 class McapSink:
