@@ -6,31 +6,17 @@ bit, keys in order), and every ``/tf`` and ``/scene`` message is ``Family.foxglo
 those messages, serialised by protobuf itself (the same bytes)."""
 
 import json
-import struct
 
 import pytest
-from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.reader import make_reader
 
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
 from humoto_cli.sim.loop import Collect, run
 from humoto_cli.sim.run import McapSink
+from test_log_encoding import PROTOBUF, same
 
-PROTOBUF = {"/tf": FrameTransform, "/scene": SceneUpdate}
 SCENARIOS = ["wpg04/walk_forward", "wpg04/turn", "wpg04/push_recovery", "wpg03/follower", "pepper/s_curve", "linear/double_integrator"]
-
-
-def same(a, b) -> bool:
-    """Equal JSON values, with the same types, keys in the same order and every float's bits."""
-    if isinstance(a, float) or isinstance(b, float):
-        return type(a) is type(b) and struct.pack("<d", a) == struct.pack("<d", b)
-    if isinstance(a, dict):
-        return type(b) is dict and list(a) == list(b) and all(same(a[k], b[k]) for k in a)
-    if isinstance(a, list):
-        return type(b) is list and len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
-    return type(a) is type(b) and a == b
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
