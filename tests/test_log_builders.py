@@ -78,3 +78,19 @@ def test_the_log_s_pending_steps_hold_no_solution(name, tmp_path):
     for r, (_, parts, _) in zip(keep.records, sink._pending):
         assert same(sink._state_from(parts)["solver"], solver_info(r.solution))
     sink.abort()
+
+
+def test_varints_are_protobuf_s():
+    """The Foxglove templates' varints (timestamps, lengths) against protobuf's encoder, at
+    every byte count's edges and on random numbers up to 2**64."""
+    import random
+
+    from google.protobuf.internal.encoder import _VarintBytes
+
+    from humoto_cli.draw.foxglove import _varint
+
+    rng = random.Random(13)
+    numbers = {0, 1, 10**9 - 1, 10**9, 2**64 - 1} | {2**b + d for b in range(1, 64) for d in (-1, 0, 1)}
+    numbers |= {rng.randrange(2**b) for b in (8, 14, 21, 28, 30, 35, 36, 64) for _ in range(200)}
+    for n in sorted(numbers):
+        assert _varint(n) == _VarintBytes(n), n

@@ -115,13 +115,26 @@ class Slots:
 
 
 def _varint(n: int) -> bytes:
-    """A protobuf varint of ``n >= 0``."""
+    """A protobuf varint of ``n >= 0``: 7 bits a byte, the least significant first, the high
+    bit set on every byte but the last.  Below 2**35 (a timestamp's nanoseconds; its seconds
+    for a thousand years) the bytes are one integer's, its 7-bit groups spread to 8 bits each
+    (``int.to_bytes``: ~3x faster than a loop per byte on the nanoseconds' 5 bytes)."""
+    if n < 0x80:
+        return _ONE_BYTE[n]
+    if n < 1 << 35:
+        k = (n.bit_length() + 6) // 7
+        spread = n & 0x7F | (n & 0x3F80) << 1 | (n & 0x1FC000) << 2 | (n & 0xFE00000) << 3 | (n & 0x7F0000000) << 4
+        return (spread | _CONTINUED[k]).to_bytes(k, "little")
     out = bytearray()
     while n > 0x7F:
         out.append(n & 0x7F | 0x80)
         n >>= 7
     out.append(n)
     return bytes(out)
+
+
+_ONE_BYTE = [bytes((n,)) for n in range(0x80)]
+_CONTINUED = [sum(0x80 << 8 * i for i in range(k - 1)) for k in range(6)]  # the high bits of a k-byte varint's first k - 1 bytes
 
 
 def _tag(message_type, name: str) -> bytes:
