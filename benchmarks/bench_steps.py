@@ -55,6 +55,7 @@ from cvxpy_walk import CvxpyWalk
 from hierarchies import SHAPES, DaqpHierarchy, whole_body
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
+from humoto_cli.sim.run import BATCH
 from humoto_cli.solvers import Solver
 from humoto_cli.solvers.backends.daqp_backend import DaqpBackend
 
@@ -196,7 +197,7 @@ def walk_loop(walk, repeat: int) -> None:
     print(f"| without a log | {bare * 1e3:.1f} | {bare / steps * US:.0f} |")
     print(f"| with the MCAP log | {logged * 1e3:.1f} | {logged / steps * US:.0f} |")
     print(f"| with the log as written before issue 13 (`tests/log_reference.py`) | {before * 1e3:.1f} | {before / steps * US:.0f} |")
-    print(f"| the MCAP sink's step inside the loop (mean; every 32nd encodes the last 32) | | {sink * US:.1f} "
+    print(f"| the MCAP sink's step inside the loop (mean; every {BATCH}th encodes the last {BATCH}) | | {sink * US:.1f} "
           f"(before: {sink_before * US:.1f}) |")
     print(f"| the log's share of the loop (its opening and closing included) | {(logged - bare) * 1e3:.1f} "
           f"| {(logged - bare) / steps * US:.0f} |")

@@ -26,7 +26,7 @@ import numpy as np
 from closed_loop import per_step_minima
 from humoto_cli.families import load_scenario
 from humoto_cli.paths import specs_dir
-from humoto_cli.sim.run import McapSink, Summary, simulate
+from humoto_cli.sim.run import BATCH, McapSink, Summary, simulate
 from humoto_cli.solvers.hot_start import Candidate
 
 # (label, depth, [(path suffix, function name) or a function])
@@ -52,7 +52,7 @@ PHASES = [
     ("monitor (fell, diverged)", 0, [("sim/monitor.py", "step")]),
     ("advance", 0, [("/model.py", "advance")]),
     ("summary sink", 0, [Summary.step]),
-    ("MCAP sink (its steps; every 32nd encodes and writes the last 32)", 0, [McapSink.step]),
+    (f"MCAP sink (its steps; every {BATCH}th encodes and writes the last {BATCH})", 0, [McapSink.step]),
     ("the messages' parts taken at the step (objectives included)", 1, [("/messages.py", "state_parts"), ("/messages.py", "preview_parts")]),
     ("the messages made from them with the batch", 1, [("/messages.py", "state_from"), ("/messages.py", "preview_from")]),
     ("Foxglove scene (templates)", 1, [(f"families/{f}/foxglove.py", "encode") for f in ("walking", "pepper", "linear")]),
