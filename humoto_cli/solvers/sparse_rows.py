@@ -19,9 +19,11 @@ what depends on ``M`` alone is kept with it (:class:`GeneralRows`, :func:`genera
 The rows the shortcut screens (a general row that changed but holds with a margin is given
 as the backend's last one) are kept per pair of read-only arrays (:func:`differing_rows`,
 :func:`screened_rows`): the same ``C`` after the same ``old`` with the same screened rows is
-the same read-only object (a run repeated, a gait's structures met again), so a backend may
-recognise a repeated ``qp.C`` by its identity.  A kept array is never written: screening
-copies it first.  Smaller or denser levels (N = 16's, Pepper's, whose rows are new at every
+the same read-only object (a run repeated, a gait's structures met again), so that the next
+step's pair is recognised by identity too (no backend keys on ``qp.C``'s identity: DAQP's
+workspace and the kept factor's rows compare its numbers).  The cost is memory: each pair
+keeps a screened copy of ``C`` and each kept level its ``C`` (on the N = 64 long walk 28 pairs,
+4.0 MB, and 30 levels, 4.7 MB).  A kept array is never written: screening copies it first.  Smaller or denser levels (N = 16's, Pepper's, whose rows are new at every
 step) keep the shortcut's dense computations.
 
 Level 2 keeps its dense products: its 384 x 144 at 10 % summed from its non-zeros by numpy

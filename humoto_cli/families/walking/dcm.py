@@ -350,9 +350,11 @@ def _made_when_read(name: str, make: Callable[[StepRecord], object]) -> property
 class DcmRecord(StepRecord):
     """The record of a step solved in the DCM (:meth:`DcmStep.spec_record`): ``program_step``
     (:meth:`DcmStep.public`) and ``solution`` (:meth:`DcmStep.public_solution`) are in the
-    spec's variables, each made from ``solved`` when first read (then kept; a run without a
-    log reads neither: the advance and the monitor read the solver's step, whose preview and
-    references are the public step's objects)."""
+    spec's variables, each made from ``solved`` when first read (then kept).  The loop's
+    advance and monitor read neither (they read the solver's step, whose preview and
+    references are the public step's objects); a run without a log never makes
+    ``program_step``, but :func:`humoto_cli.sim.run.simulate`'s summary reads every step's
+    ``solution`` (its times and warnings: a :class:`SpecSolution` of copied fields, ~1.4 µs)."""
 
     program_step = _made_when_read("program_step", lambda r: r.solved[0].public())
     solution = _made_when_read("solution", lambda r: r.solved[0].public_solution(r.solved[1]))
