@@ -23,8 +23,9 @@ the same read-only object (a run repeated, a gait's structures met again), so th
 step's pair is recognised by identity too (no backend keys on ``qp.C``'s identity: DAQP's
 workspace and the kept factor's rows compare its numbers).  The cost is memory: each pair
 keeps a screened copy of ``C`` and each kept level its ``C`` (on the N = 64 long walk 28 pairs,
-4.0 MB, and 30 levels, 4.7 MB).  A kept array is never written: screening copies it first.  Smaller or denser levels (N = 16's, Pepper's, whose rows are new at every
-step) keep the shortcut's dense computations.
+4.0 MB, and 30 levels, 4.7 MB; at most 64 of each, about 19 MB).  A kept array is never
+written: screening copies it first.  Smaller or denser levels (N = 16's, Pepper's, whose rows
+are new at every step) keep the shortcut's dense computations.
 
 Level 2 keeps its dense products: its 384 x 144 at 10 % summed from its non-zeros by numpy
 (gather, multiply, ``add.reduceat``) measured no faster than the dense gradient at N = 64
@@ -112,7 +113,11 @@ class GeneralRows:
         return ok
 
 
-_GENERAL = ByIdentity(256)
+#: the large sparse level 1s kept (each with its rows' non-zeros and its general rows, ~150 kB
+#: at N = 64): 64, as the screened pairs (:data:`_PAIRS`), not the 256 structures a program
+#: may keep: a gait's structures are fewer (30 on the N = 64 long walk), and 256 would let
+#: these entries reach ~40 MB
+_GENERAL = ByIdentity(64)
 
 
 def general_rows(M: np.ndarray) -> GeneralRows | None:
