@@ -102,10 +102,7 @@ def state_message(r: StepRecord) -> dict:
 def preview_message(r: StepRecord) -> dict:
     """The ``/hmt/preview`` message of ``r``, lists of floats and strings (:func:`preview_from`
     gives it as the log encodes it)."""
-    t, step, plan, horizon = preview_parts(r)
-    intervals, phases = _horizon_lists(horizon)
-    return {"t": t, "step": step, "intervals": intervals, "phases": phases,
-            "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
+    return _preview(preview_parts(r), _horizon_lists)
 
 
 def state_parts(r: StepRecord) -> tuple:
@@ -160,8 +157,15 @@ def preview_from(parts: tuple) -> dict:
     """The ``/hmt/preview`` message of :func:`preview_parts` as the log encodes it: the
     horizon's intervals and phases as their JSON (:func:`_horizon_json`); the JSON of
     :func:`preview_message`, byte for byte (:func:`humoto_cli.log.mcap_log.json_bytes`)."""
+    return _preview(parts, _horizon_json)
+
+
+def _preview(parts: tuple, horizon_pieces) -> dict:
+    """The ``/hmt/preview`` message of :func:`preview_parts`, the horizon's intervals and
+    phases as ``horizon_pieces(horizon)`` gives them (:func:`_horizon_lists` or
+    :func:`_horizon_json`)."""
     t, step, plan, horizon = parts
-    intervals, phases = _horizon_json(horizon)
+    intervals, phases = horizon_pieces(horizon)
     return {"t": t, "step": step, "intervals": intervals, "phases": phases,
             "cop": plan["cop"].tolist(), "com": plan["com"].tolist(), "footsteps": plan["footsteps"].tolist()}
 
