@@ -325,7 +325,7 @@ class DcmStep(WalkingStep):
         """``model``'s record of this step solved (:meth:`WalkingModel.record` asks the step):
         a :class:`DcmRecord`, its step and solution in the spec's variables, the plan (world)
         from the solver's variables, and ``solved``: the solver's ``(DcmStep, Solution)``."""
-        record = DcmRecord(model.k, model.t, model.state, model.cop, model._support_now(self.preview), None, None, None)
+        record = model.new_record(DcmRecord, self.preview, None, None)
         record._plan = self.plan(solution.chi)
         record.solved = (self, solution)
         return record

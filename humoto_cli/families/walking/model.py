@@ -220,8 +220,14 @@ class WalkingModel:
     def record(self, step: WalkingStep, solution: Solution) -> StepRecord:
         if step.spec_record is not None:  # solved in the DCM (.dcm): recorded in the spec's variables
             return step.spec_record(self, solution)
-        # (the CoP array is the model's until the advance replaces it, never written: shared)
-        return StepRecord(self.k, self.t, self.state, self.cop, self._support_now(step.preview), None, solution, step)
+        return self.new_record(StepRecord, step.preview, solution, step)
+
+    def new_record(self, kind: type[StepRecord], preview: PreviewHorizon, solution: Solution | None,
+                   step: WalkingStep | None) -> StepRecord:
+        """A record of kind ``kind`` (:class:`StepRecord` or a subclass) of this control step:
+        its time, state, CoP and the support now over ``preview`` (the CoP array is the
+        model's until the advance replaces it, never written: shared)."""
+        return kind(self.k, self.t, self.state, self.cop, self._support_now(preview), None, solution, step)
 
     def advance(self, record: StepRecord, command: dict | None = None, forcing: tuple[Forcing, ...] = ()) -> None:
         """Move by ``T_s`` under ``command`` (default: the record's, :meth:`command`) and the
